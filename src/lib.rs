@@ -1,0 +1,20 @@
+//! # halffield
+//!
+//! RoboCup 2D *Half Field Offense* as an in-process, seeded, bit-for-bit deterministic simulation,
+//! faithful to rcssserver 15.2.2 as HFO runs it.
+//!
+//! Data flows one way:
+//!
+//! ```text
+//! seed ─► sim (rcssserver model + HFO referee) ─► hfo (features, actions, rewards, Env) ─► agents / learn
+//!          sim state ─► render ─► frames / video / heatmaps ─► viewer
+//! ```
+//!
+//! - [`seed`]: one root seed split into named random streams; no global RNG.
+//! - [`sim`]: the server model. Knows nothing of the layers above it.
+//! - [`hfo`]: HFO's client side: trials, statuses, features, actions, rewards, tasks, `Env`/`VecEnv`.
+#![warn(missing_docs)]
+
+pub mod seed;
+pub mod sim;
+pub mod trace;

@@ -1,0 +1,405 @@
+//! The match state: plain data (`Clone`, `PartialEq`, `serde`), nothing else.
+//!
+//! # How it works
+//! 1. [`MatchState`] holds everything that determines the future of a match except the configuration
+//!    and the random streams (those live beside it in [`crate::sim::Snapshot`]).
+//! 2. Positions are metres in rcssserver's global frame (the left team's frame: +x toward the right goal,
+//!    +y "down" on a monitor), velocities are metres per cycle *after* the cycle's decay (what the server
+//!    logs and sends), angles are radians in (−π, π].
+//! 3. Scratch memory of the step (accumulators, contact lists) is not state; it lives in
+//!    [`crate::sim::Match`] and is rebuilt every cycle.
+
+use serde::{Deserialize, Serialize};
+use std::ops::{Add, AddAssign, Mul, Neg, Sub, SubAssign};
+
+/// A 2D vector in metres (or metres per cycle). Our own type so that nothing outside `sim::physics`
+/// depends on a rapier/nalgebra version.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Vec2 {
+    /// x component.
+    pub x: f64,
+    /// y component.
+    pub y: f64,
+}
+
+impl Vec2 {
+    /// The zero vector.
+    pub const ZERO: Vec2 = Vec2 { x: 0.0, y: 0.0 };
+
+    /// A vector from components.
+    #[inline]
+    pub const fn new(x: f64, y: f64) -> Vec2 {
+        Vec2 { x, y }
+    }
+
+    /// `(r cos θ, r sin θ)`, rcssserver's `PVector::fromPolar`.
+    #[inline]
+    pub fn polar(r: f64, theta: f64) -> Vec2 {
+        let (s, c) = theta.sin_cos();
+        Vec2::new(r * c, r * s)
+    }
+
+    /// Euclidean length.
+    #[inline]
+    pub fn norm(self) -> f64 {
+        self.x.hypot(self.y)
+    }
+
+    /// Squared length.
+    #[inline]
+    pub fn norm2(self) -> f64 {
+        self.x * self.x + self.y * self.y
+    }
+
+    /// Direction `atan2(y, x)`; the zero vector has direction 0.
+    #[inline]
+    pub fn angle(self) -> f64 {
+        if self.x == 0.0 && self.y == 0.0 {
+            0.0
+        } else {
+            self.y.atan2(self.x)
+        }
+    }
+
+    /// Dot product.
+    #[inline]
+    pub fn dot(self, o: Vec2) -> f64 {
+        self.x * o.x + self.y * o.y
+    }
+
+    /// Distance to another point.
+    #[inline]
+    pub fn dist(self, o: Vec2) -> f64 {
+        (self - o).norm()
+    }
+
+    /// Squared distance to another point.
+    #[inline]
+    pub fn dist2(self, o: Vec2) -> f64 {
+        (self - o).norm2()
+    }
+
+    /// Rotated by `theta` radians (counter-clockwise in the math frame).
+    #[inline]
+    pub fn rotate(self, theta: f64) -> Vec2 {
+        let (s, c) = theta.sin_cos();
+        Vec2::new(self.x * c - self.y * s, self.x * s + self.y * c)
+    }
+
+    /// `true` when both components are finite.
+    #[inline]
+    pub fn is_finite(self) -> bool {
+        self.x.is_finite() && self.y.is_finite()
+    }
+}
+
+impl Add for Vec2 {
+    type Output = Vec2;
+    #[inline]
+    fn add(self, o: Vec2) -> Vec2 {
+        Vec2::new(self.x + o.x, self.y + o.y)
+    }
+}
+impl AddAssign for Vec2 {
+    #[inline]
+    fn add_assign(&mut self, o: Vec2) {
+        self.x += o.x;
+        self.y += o.y;
+    }
+}
+impl Sub for Vec2 {
+    type Output = Vec2;
+    #[inline]
+    fn sub(self, o: Vec2) -> Vec2 {
+        Vec2::new(self.x - o.x, self.y - o.y)
+    }
+}
+impl SubAssign for Vec2 {
+    #[inline]
+    fn sub_assign(&mut self, o: Vec2) {
+        self.x -= o.x;
+        self.y -= o.y;
+    }
+}
+impl Mul<f64> for Vec2 {
+    type Output = Vec2;
+    #[inline]
+    fn mul(self, k: f64) -> Vec2 {
+        Vec2::new(self.x * k, self.y * k)
+    }
+}
+impl Neg for Vec2 {
+    type Output = Vec2;
+    #[inline]
+    fn neg(self) -> Vec2 {
+        Vec2::new(-self.x, -self.y)
+    }
+}
+
+/// Normalises an angle in radians into [−π, π] (rcssserver's `normalize_angle`).
+#[inline]
+pub fn normalize_angle(mut a: f64) -> f64 {
+    if !a.is_finite() {
+        return 0.0;
+    }
+    if a.abs() > 2.0 * std::f64::consts::PI {
+        a %= 2.0 * std::f64::consts::PI;
+    }
+    if a < -std::f64::consts::PI {
+        a += 2.0 * std::f64::consts::PI;
+    }
+    if a > std::f64::consts::PI {
+        a -= 2.0 * std::f64::consts::PI;
+    }
+    a
+}
+
+/// Team side. In HFO the offense is always [`Side::Left`] and attacks the +x goal.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum Side {
+    /// The left team (HFO offense), attacking x = +52.5.
+    Left,
+    /// The right team (HFO defense), defending x = +52.5.
+    Right,
+}
+
+impl Side {
+    /// rcssserver's one-letter side (`l`/`r`) as used in logs, upper-case as in HFO messages.
+    pub fn letter(self) -> char {
+        match self {
+            Side::Left => 'L',
+            Side::Right => 'R',
+        }
+    }
+}
+
+/// A player's identity: side and uniform number (1–11).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub struct PlayerId {
+    /// Team side.
+    pub side: Side,
+    /// Uniform number, 1–11.
+    pub unum: u8,
+}
+
+/// What happened to a player in the last cycle (rcssserver's per-cycle state bits).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct CycleFlags {
+    /// A kick command was executed (accepted and kickable).
+    pub kicked: bool,
+    /// A tackle command was executed (success or failure).
+    pub tackled: bool,
+    /// A catch command succeeded.
+    pub caught: bool,
+    /// The player and the ball overlapped at the end of the step.
+    pub ball_collision: bool,
+    /// The player overlapped another player at the end of the step.
+    pub player_collision: bool,
+    /// The player touched a goal post during its move.
+    pub post_collision: bool,
+}
+
+/// One player.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PlayerState {
+    /// Side and uniform number.
+    pub id: PlayerId,
+    /// Goalie (may catch).
+    pub goalie: bool,
+    /// Index into `SimConfig::player_types` (HFO uses type 0 only).
+    pub player_type: usize,
+    /// Position, m.
+    pub pos: Vec2,
+    /// Velocity after the last cycle's decay, m/cycle.
+    pub vel: Vec2,
+    /// Body direction (committed), rad.
+    pub body: f64,
+    /// Neck angle relative to the body, rad (no physical effect; kept for logs and features).
+    pub neck: f64,
+    /// Stamina, [0, stamina_max].
+    pub stamina: f64,
+    /// Effort, [effort_min, effort_max].
+    pub effort: f64,
+    /// Recovery, [recover_min, 1].
+    pub recovery: f64,
+    /// Remaining stamina capacity (v13+ model).
+    pub capacity: f64,
+    /// Cycles the player stays frozen after a tackle; body commands need 0.
+    pub tackle_cycles: u32,
+    /// Cycles until the goalie may try to catch again.
+    pub catch_ban: u32,
+    /// What happened in the last cycle.
+    pub flags: CycleFlags,
+}
+
+impl PlayerState {
+    /// A type-0 player at rest, fully rested, facing its side's default direction.
+    pub fn new(
+        id: PlayerId,
+        goalie: bool,
+        pos: Vec2,
+        stamina: &crate::sim::config::StaminaParams,
+    ) -> PlayerState {
+        PlayerState {
+            id,
+            goalie,
+            player_type: 0,
+            pos,
+            vel: Vec2::ZERO,
+            body: match id.side {
+                Side::Left => 0.0,
+                Side::Right => std::f64::consts::PI,
+            },
+            neck: 0.0,
+            stamina: stamina.stamina_max,
+            effort: stamina.effort_init,
+            recovery: stamina.recover_init,
+            capacity: stamina.stamina_capacity,
+            tackle_cycles: 0,
+            catch_ban: 0,
+            flags: CycleFlags::default(),
+        }
+    }
+
+    /// rcssserver's `PlayerState` bit set as the game log prints it
+    /// (0x1 STAND, 0x2 KICK, 0x8 GOALIE, 0x10 CATCH, 0x40 BALL_TO_PLAYER, 0x400 BALL_COLLIDE,
+    /// 0x800 PLAYER_COLLIDE, 0x1000 TACKLE, 0x10000 POST_COLLIDE).
+    pub fn rcg_state_bits(&self) -> u32 {
+        let f = &self.flags;
+        let mut s = 0x1;
+        if f.kicked {
+            s |= 0x2;
+        }
+        if self.goalie {
+            s |= 0x8;
+        }
+        if f.caught {
+            s |= 0x10;
+        }
+        if f.ball_collision {
+            s |= 0x40 | 0x400;
+        }
+        if f.player_collision {
+            s |= 0x800;
+        }
+        if f.tackled {
+            s |= 0x1000;
+        }
+        if f.post_collision {
+            s |= 0x10000;
+        }
+        s
+    }
+}
+
+/// The ball.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct BallState {
+    /// Position, m.
+    pub pos: Vec2,
+    /// Velocity after the last cycle's decay, m/cycle.
+    pub vel: Vec2,
+}
+
+/// Play mode. HFO passes through `BeforeKickOff` only instantaneously, so a running match is `PlayOn`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum PlayMode {
+    /// Before kick-off.
+    BeforeKickOff,
+    /// Play on: the only live mode in HFO.
+    PlayOn,
+}
+
+impl PlayMode {
+    /// A live mode: kicks and tackles take effect.
+    pub fn is_live(self) -> bool {
+        matches!(self, PlayMode::PlayOn)
+    }
+}
+
+/// Who last had the ball near them, as the HFO referee tracks it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Holder {
+    /// Nobody has been within the kickable area since the trial started (`U`, unum −1).
+    Nobody,
+    /// That player was the last within the kickable area.
+    Player(PlayerId),
+}
+
+/// The HFO referee's bookkeeping (`HFORef`). Part of the state: it decides the episode's future.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RefereeState {
+    /// Ball position at the end of the previous analysis.
+    pub prev_ball: Vec2,
+    /// Consecutive cycles a defender held the ball since the last offense possession.
+    pub take_time: u32,
+    /// Cycles without any player within the kickable area.
+    pub untouched: u32,
+    /// Last holder.
+    pub holder: Holder,
+    /// Cycle at which the current trial started.
+    pub trial_start: u64,
+    /// Cycle of the terminal event of the current trial, if it has ended.
+    pub over_time: Option<u64>,
+    /// Trials started so far (the first trial is 1).
+    pub trials: u64,
+    /// `true` once `max_trials`/`max_frames` was exceeded.
+    pub finished: bool,
+}
+
+impl Default for RefereeState {
+    fn default() -> Self {
+        RefereeState {
+            prev_ball: Vec2::ZERO,
+            take_time: 0,
+            untouched: 0,
+            holder: Holder::Nobody,
+            trial_start: 0,
+            over_time: None,
+            trials: 0,
+            finished: false,
+        }
+    }
+}
+
+/// Everything that evolves in a match.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct MatchState {
+    /// Server cycle (rcssserver's `time`).
+    pub time: u64,
+    /// Play mode.
+    pub play_mode: PlayMode,
+    /// The ball.
+    pub ball: BallState,
+    /// Players: the left team first, then the right team, each in increasing uniform number
+    /// (the server's scan order).
+    pub players: Vec<PlayerState>,
+    /// The HFO referee's bookkeeping.
+    pub referee: RefereeState,
+}
+
+impl MatchState {
+    /// Index of a player in [`MatchState::players`].
+    pub fn index_of(&self, id: PlayerId) -> Option<usize> {
+        self.players.iter().position(|p| p.id == id)
+    }
+
+    /// The player with this id.
+    pub fn player(&self, id: PlayerId) -> Option<&PlayerState> {
+        self.players.iter().find(|p| p.id == id)
+    }
+
+    /// Whether any value in the state is NaN or infinite (an invariant that must never hold).
+    pub fn has_non_finite(&self) -> bool {
+        !self.ball.pos.is_finite()
+            || !self.ball.vel.is_finite()
+            || self.players.iter().any(|p| {
+                !p.pos.is_finite()
+                    || !p.vel.is_finite()
+                    || !p.body.is_finite()
+                    || !p.stamina.is_finite()
+                    || !p.effort.is_finite()
+                    || !p.recovery.is_finite()
+            })
+    }
+}
