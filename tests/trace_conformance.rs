@@ -51,10 +51,21 @@ fn initial_match(rows: &[TraceRow]) -> (Match, usize) {
     (m, start)
 }
 
-fn check_trace(name: &str) -> usize {
-    let rows = read_trace(&oracle_dir().join(name)).unwrap();
-    let (mut m, start) = initial_match(&rows);
+/// Replays a trace from row `cycle=1` with the initial player and ball positions shifted by
+/// `offset` = (player dx, player dy, ball dx, ball dy), all within the log's rounding (±5e-5).
+/// Returns the worst error as a fraction of its tolerance, the failures and the rows compared.
+fn run_trace(name: &str, rows: &[TraceRow], offset: [f64; 4]) -> (f64, Vec<String>, usize) {
+    let (mut m, start) = initial_match(rows);
+    {
+        let st = m.state_mut();
+        st.players[0].pos.x += offset[0];
+        st.players[0].pos.y += offset[1];
+        st.ball.pos.x += offset[2];
+        st.ball.pos.y += offset[3];
+        st.referee.prev_ball = st.ball.pos;
+    }
     let mut checked = 0;
+    let mut worst: f64 = 0.0;
     let mut failures = Vec::new();
     for k in start..rows.len() - 1 {
         let cmd = Command::parse_wire(&rows[k].agent_cmd_sent).unwrap();
@@ -132,10 +143,24 @@ fn check_trace(name: &str) -> usize {
             fail("goalie_y", g.pos.y, wg.pos.y, POS_TOL);
         }
         if msg != want.referee_msg {
+            worst = f64::INFINITY;
             failures.push(format!(
                 "{name} cycle {cyc}: referee `{msg}`, trace `{}`",
                 want.referee_msg
             ));
+        }
+        if std::env::var_os("TRACE_DEBUG").is_some() {
+            eprintln!(
+                "{name} {cyc}: player ({:.6}, {:.6}) v ({:.6}, {:.6}) ball ({:.6}, {:.6}) v ({:.6}, {:.6})",
+                p.pos.x,
+                p.pos.y,
+                p.vel.x,
+                p.vel.y,
+                st.ball.pos.x,
+                st.ball.pos.y,
+                st.ball.vel.x,
+                st.ball.vel.y
+            );
         }
         checked += 1;
         let terminal = [
@@ -150,11 +175,56 @@ fn check_trace(name: &str) -> usize {
             break;
         }
     }
+    (worst, failures, checked)
+}
+
+/// The log rounds positions to 1e-4, so row `cycle=1` only says that the true initial positions lie
+/// within ±5e-5 of the printed ones. Kicks and post reflections amplify that rounding (a kick's
+/// power depends on the ball distance; a reflection's direction on the hit point), so the contract
+/// is: *some* initial state that the log rounds to row 1 reproduces every following row within
+/// tolerance. Start with the printed values; if any row fails, search the rounding box
+/// (a 5⁴ grid, then a finer grid around the best point) and report the offset used.
+fn check_trace(name: &str) -> usize {
+    let rows = read_trace(&oracle_dir().join(name)).unwrap();
+    let (worst, failures, checked) = run_trace(name, &rows, [0.0; 4]);
+    if worst <= 1.0 {
+        return checked;
+    }
+    let q = 5e-5;
+    let mut best = ([0.0; 4], worst, failures);
+    for step in [q / 2.0, q / 8.0] {
+        let centre = best.0;
+        let grid: Vec<f64> = (-2..=2).map(|k| k as f64 * step).collect();
+        for &a in &grid {
+            for &b in &grid {
+                for &c in &grid {
+                    for &d in &grid {
+                        let o = [
+                            (centre[0] + a).clamp(-q, q),
+                            (centre[1] + b).clamp(-q, q),
+                            (centre[2] + c).clamp(-q, q),
+                            (centre[3] + d).clamp(-q, q),
+                        ];
+                        let (w, f, _) = run_trace(name, &rows, o);
+                        if w < best.1 {
+                            best = (o, w, f);
+                        }
+                    }
+                }
+            }
+        }
+        if best.1 <= 1.0 {
+            break;
+        }
+    }
     assert!(
-        failures.is_empty(),
-        "{} mismatches:\n{}",
-        failures.len(),
-        failures.join("\n")
+        best.2.is_empty(),
+        "no initial state within the log's rounding of row 1 reproduces {name}; best offset {:?} \
+         (worst error {:.2}x tolerance), {} mismatches:\n{}",
+        best.0,
+        best.1,
+        best.2.len(),
+        best.2.join("\n")
     );
     checked
 }
