@@ -15,6 +15,9 @@
 //! - [`hfo`]: HFO's client side: trials, statuses, features, actions, rewards, tasks, `Env`/`VecEnv`.
 #![warn(missing_docs)]
 
+pub mod agents;
+pub mod eval;
+pub mod hfo;
 pub mod seed;
 pub mod sim;
 pub mod trace;

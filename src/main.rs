@@ -1,1 +1,375 @@
-fn main() {}
+//! The `halffield` command line: evaluate, benchmark, list tasks, replay HFO traces.
+//!
+//! With no arguments it runs the main job on built-in defaults: an evaluation of the `chase`
+//! baseline on `empty-goal` (1,000 episodes), printing the HFO-style statistics.
+
+use std::io::Write;
+use std::path::PathBuf;
+use std::time::Instant;
+
+use anyhow::{Context, Result, bail};
+use clap::{Parser, Subcommand};
+use indicatif::{ProgressBar, ProgressStyle};
+
+use halffield::agents::{self, PolicyInput};
+use halffield::eval::{EvalReport, evaluate};
+use halffield::hfo::features::feature_names;
+use halffield::hfo::tasks::PRESETS;
+use halffield::hfo::{Action, Env, StepMode, TaskConfig, VecEnv};
+use halffield::seed::{Seed, Stream};
+
+#[derive(Parser)]
+#[command(
+    name = "halffield",
+    version,
+    about = "RoboCup 2D Half Field Offense, in process: evaluate, benchmark, replay HFO traces"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Cmd>,
+}
+
+#[derive(Subcommand)]
+enum Cmd {
+    /// Evaluate a policy: success rate (Wilson 95 %), steps to goal, status counts.
+    Eval {
+        /// Task preset (see `halffield tasks`) or a TOML file.
+        #[arg(long, default_value = "empty-goal")]
+        task: String,
+        /// Built-in policy: random, noop, chase, shoot-move, dribble-shoot, dribbleto-kickto.
+        #[arg(long, default_value = "chase")]
+        policy: String,
+        /// Episodes.
+        #[arg(long, default_value_t = 1000)]
+        episodes: u64,
+        /// Root seed.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Step semantics: hfo or clean.
+        #[arg(long)]
+        step_mode: Option<String>,
+        /// Print the report as JSON.
+        #[arg(long)]
+        json: bool,
+    },
+    /// List the task presets and their settings.
+    Tasks {
+        /// Print one task as TOML (a starting point for `--task FILE.toml`).
+        #[arg(long)]
+        toml: Option<String>,
+        /// Print the feature table (index → name → range) of a task.
+        #[arg(long)]
+        features: Option<String>,
+        /// JSON output.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Env-only throughput (features included) with a policy, over K envs on J threads.
+    Bench {
+        /// Task.
+        #[arg(long, default_value = "empty-goal")]
+        task: String,
+        /// Policy (random, noop, chase, …).
+        #[arg(long, default_value = "random")]
+        policy: String,
+        /// Total agent steps over all envs.
+        #[arg(long, default_value_t = 2_000_000)]
+        steps: u64,
+        /// Number of envs.
+        #[arg(long, default_value_t = 1)]
+        envs: usize,
+        /// Worker threads (needs the `parallel` feature for more than 1).
+        #[arg(long, default_value_t = 1)]
+        threads: usize,
+        /// Root seed.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// JSON output.
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+fn load_task(name: &str) -> Result<TaskConfig> {
+    if let Some(t) = TaskConfig::preset(name) {
+        return Ok(t);
+    }
+    let path = PathBuf::from(name);
+    if path.exists() {
+        let text = std::fs::read_to_string(&path)
+            .with_context(|| format!("reading {}", path.display()))?;
+        return TaskConfig::from_toml_str(&text)
+            .map_err(|e| anyhow::anyhow!("invalid task file {}: {e}", path.display()));
+    }
+    bail!(
+        "unknown task `{name}`: use one of {} or NvM (e.g. 2v1), or a TOML file",
+        PRESETS.join(", ")
+    )
+}
+
+fn policy(name: &str) -> Result<Box<dyn agents::Policy>> {
+    agents::builtin(name).ok_or_else(|| {
+        anyhow::anyhow!(
+            "unknown policy `{name}`: built-in policies are {}",
+            agents::BUILTIN.join(", ")
+        )
+    })
+}
+
+fn bar(len: u64, what: &str) -> ProgressBar {
+    let pb = ProgressBar::new(len);
+    pb.set_style(
+        ProgressStyle::with_template(&format!(
+            "{{spinner}} {what} [{{bar:40}}] {{pos}}/{{len}} ({{per_sec}}, eta {{eta}})"
+        ))
+        .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    pb
+}
+
+fn print_eval(r: &EvalReport) {
+    println!("task {}  policy {}  seed {}", r.task, r.policy, r.seed);
+    println!(
+        "episodes {}  goals {}  success rate {:.4}  wilson95 [{:.4}, {:.4}]",
+        r.episodes, r.goals, r.success_rate, r.wilson95[0], r.wilson95[1]
+    );
+    println!(
+        "avg steps to goal {:.1}  avg episode steps {:.1}",
+        r.avg_steps_to_goal, r.avg_episode_steps
+    );
+    let counts: Vec<String> = r
+        .status_counts
+        .iter()
+        .map(|(k, v)| format!("{k} {v}"))
+        .collect();
+    println!("statuses: {}", counts.join(", "));
+    println!("{:.0} steps/s", r.steps_per_second);
+}
+
+fn cmd_eval(
+    task: &str,
+    policy_name: &str,
+    episodes: u64,
+    seed: u64,
+    step_mode: Option<String>,
+    json: bool,
+) -> Result<()> {
+    if episodes == 0 {
+        bail!("--episodes must be at least 1");
+    }
+    let mut t = load_task(task)?;
+    if let Some(m) = step_mode {
+        t.step_mode = match m.as_str() {
+            "hfo" => StepMode::Hfo,
+            "clean" => StepMode::Clean,
+            other => bail!("unknown step mode `{other}` (hfo or clean)"),
+        };
+    }
+    let mut p = policy(policy_name)?;
+    let mut env = Env::new(t)?;
+    let pb = if json {
+        ProgressBar::hidden()
+    } else {
+        bar(episodes, "episodes")
+    };
+    let r = evaluate(&mut env, p.as_mut(), policy_name, episodes, seed, |n| {
+        pb.set_position(n)
+    })?;
+    pb.finish_and_clear();
+    if json {
+        println!("{}", serde_json::to_string_pretty(&r)?);
+    } else {
+        print_eval(&r);
+    }
+    Ok(())
+}
+
+fn cmd_tasks(toml: Option<String>, features: Option<String>, json: bool) -> Result<()> {
+    if let Some(name) = toml {
+        print!("{}", load_task(&name)?.to_toml());
+        return Ok(());
+    }
+    if let Some(name) = features {
+        let t = load_task(&name)?;
+        let env = Env::new(t.clone())?;
+        let spec = env.observation_spec();
+        let names = feature_names(spec.set, spec.teammates, spec.opponents);
+        if json {
+            println!("{}", serde_json::to_string_pretty(&names)?);
+        } else {
+            println!(
+                "{} features ({:?}, {} teammates, {} opponents)",
+                names.len(),
+                spec.set,
+                spec.teammates,
+                spec.opponents
+            );
+            for f in names {
+                println!("{:>3}  {:<32} [{}, {}]", f.index, f.name, f.min, f.max);
+            }
+        }
+        return Ok(());
+    }
+    let names: Vec<String> = PRESETS
+        .iter()
+        .map(|s| s.to_string())
+        .chain(["1v1", "2v1", "2v2", "3v3", "4v4"].map(String::from))
+        .collect();
+    let tasks: Vec<TaskConfig> = names.iter().filter_map(|n| TaskConfig::preset(n)).collect();
+    if json {
+        println!("{}", serde_json::to_string_pretty(&tasks)?);
+        return Ok(());
+    }
+    println!(
+        "{:<20} {:>5} {:>5} {:>7} {:>9} {:>11} {:<16} description",
+        "task", "off", "def", "frames", "untouched", "ball x", "reward"
+    );
+    for t in &tasks {
+        let h = &t.sim.hfo;
+        println!(
+            "{:<20} {:>5} {:>5} {:>7} {:>9} {:>5.2}–{:<5.2} {:<16} {}",
+            t.name,
+            t.offense_agents + t.offense_npcs,
+            t.defense_agents + t.defense_npcs,
+            h.max_trial_time,
+            h.max_untouched_time,
+            h.ball_x_min,
+            h.ball_x_max,
+            format!("{:?}", t.reward),
+            t.description
+        );
+    }
+    println!(
+        "\nAny NvM (N = 1–10 offense, M = 0–11 defense) is a preset too. `halffield tasks --toml NAME` prints one as TOML."
+    );
+    Ok(())
+}
+
+/// FNV-1a over the bit patterns of every env's state: equal for any thread count.
+fn checksum(v: &VecEnv) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    let mut eat = |x: u64| {
+        for b in x.to_le_bytes() {
+            h ^= b as u64;
+            h = h.wrapping_mul(0x0000_0100_0000_01b3);
+        }
+    };
+    for env in v.envs() {
+        if let Some(s) = env.state() {
+            eat(s.time);
+            eat(s.ball.pos.x.to_bits());
+            eat(s.ball.pos.y.to_bits());
+            for p in &s.players {
+                eat(p.pos.x.to_bits());
+                eat(p.pos.y.to_bits());
+                eat(p.body.to_bits());
+                eat(p.stamina.to_bits());
+            }
+        }
+    }
+    h
+}
+
+#[allow(clippy::too_many_arguments, reason = "one argument per CLI flag")]
+fn cmd_bench(
+    task: &str,
+    policy_name: &str,
+    steps: u64,
+    envs: usize,
+    threads: usize,
+    seed: u64,
+    json: bool,
+) -> Result<()> {
+    if steps == 0 || envs == 0 {
+        bail!("--steps and --envs must be at least 1");
+    }
+    if threads > 1 && !cfg!(feature = "parallel") {
+        bail!(
+            "--threads {threads} needs the `parallel` feature: cargo run --release --features parallel -- bench …"
+        );
+    }
+    let t = load_task(task)?;
+    let mut v = VecEnv::new(&t, envs, threads)?;
+    let mut policies: Vec<Box<dyn agents::Policy>> = (0..envs)
+        .map(|_| policy(policy_name))
+        .collect::<Result<_>>()?;
+    let mut rngs: Vec<_> = (0..envs)
+        .map(|i| Seed(seed).stream(Stream::Policy, i as u64))
+        .collect();
+    v.reset(seed)?;
+    let agents_per_env = v.envs()[0].agent_ids().len();
+    let dim = v.envs()[0].obs_dim();
+    let mut actions = vec![Action::NoOp; envs * agents_per_env];
+    let rounds = steps.div_ceil(envs as u64);
+    let t0 = Instant::now();
+    for _ in 0..rounds {
+        for (e, env) in v.envs().iter().enumerate() {
+            let m = env.sim().expect("reset");
+            let me = m.state().index_of(env.agent_ids()[0]).unwrap_or(0);
+            let obs = &v.obs()[e * v.obs_per_env()..e * v.obs_per_env() + dim];
+            let input = PolicyInput {
+                obs,
+                state: m.state(),
+                config: m.config(),
+                me,
+            };
+            actions[e * agents_per_env] = policies[e].act(&input, &mut rngs[e]);
+        }
+        v.step(&actions)?;
+    }
+    let secs = t0.elapsed().as_secs_f64();
+    let total = rounds * envs as u64;
+    let sps = total as f64 / secs;
+    let sum = checksum(&v);
+    if json {
+        let out = serde_json::json!({
+            "task": t.name, "policy": policy_name, "envs": envs, "threads": threads, "steps": total,
+            "seconds": secs, "steps_per_second": sps, "ns_per_step": 1e9 / sps, "checksum": format!("{sum:016x}"),
+        });
+        println!("{}", serde_json::to_string_pretty(&out)?);
+    } else {
+        println!(
+            "{} / {}: {total} steps over {envs} envs on {threads} thread(s) in {secs:.2} s: {sps:.0} steps/s ({:.0} ns/step), checksum {sum:016x}",
+            t.name,
+            policy_name,
+            1e9 / sps
+        );
+    }
+    Ok(())
+}
+
+fn main() -> Result<()> {
+    let cli = Cli::parse();
+    let r = match cli.command {
+        None => {
+            println!(
+                "halffield: evaluating the `chase` baseline on `empty-goal` (1,000 episodes). See `halffield --help`."
+            );
+            cmd_eval("empty-goal", "chase", 1000, 0, None, false)
+        }
+        Some(Cmd::Eval {
+            task,
+            policy,
+            episodes,
+            seed,
+            step_mode,
+            json,
+        }) => cmd_eval(&task, &policy, episodes, seed, step_mode, json),
+        Some(Cmd::Tasks {
+            toml,
+            features,
+            json,
+        }) => cmd_tasks(toml, features, json),
+        Some(Cmd::Bench {
+            task,
+            policy,
+            steps,
+            envs,
+            threads,
+            seed,
+            json,
+        }) => cmd_bench(&task, &policy, steps, envs, threads, seed, json),
+    };
+    std::io::stdout().flush().ok();
+    r
+}

@@ -88,7 +88,13 @@ fn run_trace(name: &str, rows: &[TraceRow], offset: [f64; 4]) -> (f64, Vec<Strin
             })
             .unwrap()];
         let mut fail = |what: &str, got: f64, exp: f64, tol: f64| {
-            if !((got - exp).abs() <= tol) {
+            let ratio = (got - exp).abs() / tol;
+            worst = if ratio.is_nan() {
+                f64::INFINITY
+            } else {
+                worst.max(ratio)
+            };
+            if ratio.is_nan() || ratio > 1.0 {
                 failures.push(format!(
                     "{name} cycle {cyc}: {what} = {got:.6}, trace {exp:.6}"
                 ));
@@ -122,6 +128,11 @@ fn run_trace(name: &str, rows: &[TraceRow], offset: [f64; 4]) -> (f64, Vec<Strin
         fail("ball_y", st.ball.pos.y, bp.y, POS_TOL);
         fail("ball_vx", st.ball.vel.x, bv.x, POS_TOL);
         fail("ball_vy", st.ball.vel.y, bv.y, POS_TOL);
+        if let Some(wg) = &want.goalie {
+            let g = st.players.iter().find(|p| p.goalie).unwrap();
+            fail("goalie_x", g.pos.x, wg.pos.x, POS_TOL);
+            fail("goalie_y", g.pos.y, wg.pos.y, POS_TOL);
+        }
         if let Some(wf) = wp.flags {
             let got = p.rcg_state_bits();
             if got != wf {
@@ -129,18 +140,6 @@ fn run_trace(name: &str, rows: &[TraceRow], offset: [f64; 4]) -> (f64, Vec<Strin
                     "{name} cycle {cyc}: state bits {got:#x}, trace {wf:#x}"
                 ));
             }
-        }
-        if let Some(wg) = &want.goalie {
-            let g = st.players.iter().find(|p| p.goalie).unwrap();
-            let mut fail = |what: &str, got: f64, exp: f64, tol: f64| {
-                if !((got - exp).abs() <= tol) {
-                    failures.push(format!(
-                        "{name} cycle {cyc}: {what} = {got:.6}, trace {exp:.6}"
-                    ));
-                }
-            };
-            fail("goalie_x", g.pos.x, wg.pos.x, POS_TOL);
-            fail("goalie_y", g.pos.y, wg.pos.y, POS_TOL);
         }
         if msg != want.referee_msg {
             worst = f64::INFINITY;
@@ -175,6 +174,10 @@ fn run_trace(name: &str, rows: &[TraceRow], offset: [f64; 4]) -> (f64, Vec<Strin
             break;
         }
     }
+    if !failures.is_empty() {
+        // Bit and message mismatches have no tolerance: they fail whatever the numbers say.
+        worst = worst.max(if worst > 1.0 { worst } else { f64::INFINITY });
+    }
     (worst, failures, checked)
 }
 
@@ -187,7 +190,8 @@ fn run_trace(name: &str, rows: &[TraceRow], offset: [f64; 4]) -> (f64, Vec<Strin
 fn check_trace(name: &str) -> usize {
     let rows = read_trace(&oracle_dir().join(name)).unwrap();
     let (worst, failures, checked) = run_trace(name, &rows, [0.0; 4]);
-    if worst <= 1.0 {
+    if failures.is_empty() {
+        assert!(worst <= 1.0);
         return checked;
     }
     let q = 5e-5;
@@ -215,6 +219,29 @@ fn check_trace(name: &str) -> usize {
         }
         if best.1 <= 1.0 {
             break;
+        }
+    }
+    // Post reflections amplify the initial rounding by several times per bounce, so a run of
+    // bounces (trace J) needs the initial state to far better than the grid's resolution: refine
+    // with a seeded local search whose radius shrinks down to 1e-10 m.
+    if best.1 > 1.0 {
+        let mut rng = halffield::seed::Seed(7).stream(halffield::seed::Stream::Env, 0);
+        let mut radius = q / 8.0;
+        while radius > 1e-10 && best.1 > 1.0 {
+            let mut improved = false;
+            for _ in 0..60 {
+                let o: [f64; 4] = std::array::from_fn(|i| {
+                    (best.0[i] + rng.uniform(-radius, radius)).clamp(-q, q)
+                });
+                let (w, f, _) = run_trace(name, &rows, o);
+                if w < best.1 {
+                    best = (o, w, f);
+                    improved = true;
+                }
+            }
+            if !improved {
+                radius *= 0.5;
+            }
         }
     }
     assert!(

@@ -539,7 +539,7 @@ impl SimConfig {
             ));
         }
         for (i, t) in self.player_types.iter().enumerate() {
-            if !(t.player_size > 0.0) {
+            if t.player_size.is_nan() || t.player_size <= 0.0 {
                 return Err(bad(
                     &format!("player_types[{i}].player_size"),
                     t.player_size,
@@ -551,9 +551,9 @@ impl SimConfig {
                     t.player_decay,
                 ));
             }
-            if !(t.player_speed_max > 0.0)
-                || !(t.inertia_moment >= 0.0)
-                || !(t.kickable_margin >= 0.0)
+            if (t.player_speed_max.is_nan() || t.player_speed_max <= 0.0)
+                || (t.inertia_moment.is_nan() || t.inertia_moment < 0.0)
+                || (t.kickable_margin.is_nan() || t.kickable_margin < 0.0)
             {
                 return Err(SimError::InvalidConfig(format!(
                     "player_types[{i}] has a negative or NaN size/speed/inertia"
@@ -572,7 +572,7 @@ impl SimConfig {
                 "a min power exceeds its max".into(),
             ));
         }
-        if !(self.stamina.stamina_max > 0.0) {
+        if self.stamina.stamina_max.is_nan() || self.stamina.stamina_max <= 0.0 {
             return Err(bad("stamina.stamina_max", self.stamina.stamina_max));
         }
         if self.collision.max_passes == 0 {

@@ -10,6 +10,7 @@
 //!    - `Pairwise`: parry2d `intersection_test` between ball shapes over all pairs;
 //!    - `RapierPipeline`: rapier2d's collision pipeline (BVH broad phase + narrow phase) over
 //!      parent-less sensor colliders whose positions are set every pass.
+//!
 //!    Either way, every candidate is confirmed with the exact strict distance test, so the backend
 //!    changes speed only. `benches/sim_step.rs` measures both; `Pairwise` is the default because it
 //!    is faster at 2–23 bodies (figures in the README).
@@ -142,12 +143,10 @@ impl CollisionWorld {
         self.pairs.clear();
         match self.backend {
             CollisionBackend::Pairwise => {
-                let n = centres.len();
-                for i in 0..n {
-                    let ci = to_vector(centres[i]);
-                    for j in (i + 1)..n {
-                        let c12 = to_vector(centres[j]) - ci;
-                        if intersection_test_ball_ball(c12, &self.shapes[i], &self.shapes[j]) {
+                for (i, (&ca, sa)) in centres.iter().zip(&self.shapes).enumerate() {
+                    let ci = to_vector(ca);
+                    for (j, (&cb, sb)) in centres.iter().zip(&self.shapes).enumerate().skip(i + 1) {
+                        if intersection_test_ball_ball(to_vector(cb) - ci, sa, sb) {
                             self.pairs.push((i, j));
                         }
                     }

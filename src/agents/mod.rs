@@ -1,0 +1,172 @@
+//! `agents`: policies that act in an [`crate::hfo::Env`] — built-in baselines and scripted players.
+//!
+//! # How it works
+//! A [`Policy`] gets the agent's observation and, for scripted baselines that HFO's example agents
+//! compute from full-state features, read-only access to the match state; it returns an HFO
+//! [`Action`]. Randomness comes from the `&mut Rng` it is handed (the `Policy` stream), never from a
+//! global generator. [`builtin`] makes the policies `halffield eval` knows by name.
+
+use crate::hfo::Action;
+use crate::hfo::skills;
+use crate::seed::Rng;
+use crate::sim::config::SimConfig;
+use crate::sim::state::{MatchState, Side, Vec2, normalize_angle};
+
+/// What a policy sees each step.
+pub struct PolicyInput<'a> {
+    /// The agent's observation.
+    pub obs: &'a [f32],
+    /// The full match state (read-only).
+    pub state: &'a MatchState,
+    /// The server parameters.
+    pub config: &'a SimConfig,
+    /// The agent's index in `state.players`.
+    pub me: usize,
+}
+
+/// A policy.
+pub trait Policy: Send {
+    /// The action for this step.
+    fn act(&mut self, input: &PolicyInput<'_>, rng: &mut Rng) -> Action;
+}
+
+/// Names of the built-in policies.
+pub const BUILTIN: [&str; 6] = [
+    "random",
+    "noop",
+    "chase",
+    "shoot-move",
+    "dribble-shoot",
+    "dribbleto-kickto",
+];
+
+/// A built-in policy by name, or `None`.
+pub fn builtin(name: &str) -> Option<Box<dyn Policy>> {
+    Some(match name {
+        "random" => Box::new(RandomLowLevel),
+        "noop" => Box::new(NoOp),
+        "chase" => Box::new(Chase),
+        "shoot-move" => Box::new(ShootMove),
+        "dribble-shoot" => Box::new(DribbleShoot),
+        "dribbleto-kickto" => Box::new(DribbleToKickTo),
+        _ => return None,
+    })
+}
+
+/// Uniformly random low-level actions (DASH/TURN/KICK with uniform parameters).
+pub struct RandomLowLevel;
+
+impl Policy for RandomLowLevel {
+    fn act(&mut self, _input: &PolicyInput<'_>, rng: &mut Rng) -> Action {
+        match rng.below(3) {
+            0 => Action::Dash {
+                power: rng.uniform(0.0, 100.0),
+                direction: rng.uniform(-180.0, 180.0),
+            },
+            1 => Action::Turn {
+                direction: rng.uniform(-180.0, 180.0),
+            },
+            _ => Action::Kick {
+                power: rng.uniform(0.0, 100.0),
+                direction: rng.uniform(-180.0, 180.0),
+            },
+        }
+    }
+}
+
+/// Always NOOP.
+pub struct NoOp;
+
+impl Policy for NoOp {
+    fn act(&mut self, _input: &PolicyInput<'_>, _rng: &mut Rng) -> Action {
+        Action::NoOp
+    }
+}
+
+fn bearing_deg(state: &MatchState, me: usize, target: Vec2) -> f64 {
+    let p = &state.players[me];
+    normalize_angle((target - p.pos).angle() - p.body).to_degrees()
+}
+
+fn attack_goal(state: &MatchState, me: usize) -> Vec2 {
+    match state.players[me].id.side {
+        Side::Left => Vec2::new(52.5, 0.0),
+        Side::Right => Vec2::new(-52.5, 0.0),
+    }
+}
+
+/// Dash toward the ball at full power; once kickable, kick at full power toward the goal centre.
+pub struct Chase;
+
+impl Policy for Chase {
+    fn act(&mut self, i: &PolicyInput<'_>, _rng: &mut Rng) -> Action {
+        if skills::is_kickable(i.state, i.config, i.me) {
+            Action::Kick {
+                power: 100.0,
+                direction: bearing_deg(i.state, i.me, attack_goal(i.state, i.me)),
+            }
+        } else {
+            Action::Dash {
+                power: 100.0,
+                direction: bearing_deg(i.state, i.me, i.state.ball.pos),
+            }
+        }
+    }
+}
+
+/// High level: SHOOT when kickable, else MOVE.
+pub struct ShootMove;
+
+impl Policy for ShootMove {
+    fn act(&mut self, i: &PolicyInput<'_>, _rng: &mut Rng) -> Action {
+        if skills::is_kickable(i.state, i.config, i.me) {
+            Action::Shoot
+        } else {
+            Action::Move
+        }
+    }
+}
+
+/// High level: when kickable, DRIBBLE while farther than 20 m from the goal centre, else SHOOT;
+/// otherwise MOVE.
+pub struct DribbleShoot;
+
+impl Policy for DribbleShoot {
+    fn act(&mut self, i: &PolicyInput<'_>, _rng: &mut Rng) -> Action {
+        if !skills::is_kickable(i.state, i.config, i.me) {
+            return Action::Move;
+        }
+        if i.state.players[i.me].pos.dist(attack_goal(i.state, i.me)) > 20.0 {
+            Action::Dribble
+        } else {
+            Action::Shoot
+        }
+    }
+}
+
+/// Mid level: when kickable, DRIBBLE_TO (45, 0) until within 8 m of it, then KICK_TO the goal corner
+/// (52.5, ±6) away from the goalie at speed 3.0; otherwise INTERCEPT.
+pub struct DribbleToKickTo;
+
+impl Policy for DribbleToKickTo {
+    fn act(&mut self, i: &PolicyInput<'_>, _rng: &mut Rng) -> Action {
+        if !skills::is_kickable(i.state, i.config, i.me) {
+            return Action::Intercept;
+        }
+        let norm = |x: f64, y: f64| ((x + 5.25) / 63.0 * 2.0 - 1.0, (y + 37.4) / 74.8 * 2.0 - 1.0);
+        let me = &i.state.players[i.me];
+        if me.pos.dist(Vec2::new(45.0, 0.0)) > 8.0 {
+            let (x, y) = norm(45.0, 0.0);
+            return Action::DribbleTo { x, y };
+        }
+        let goalie_y = i
+            .state
+            .players
+            .iter()
+            .find(|p| p.goalie && p.id.side != me.id.side)
+            .map(|g| g.pos.y)
+            .unwrap_or(0.0);
+        let (x, y) = norm(52.5, if goalie_y > 0.0 { -6.0 } else { 6.0 });
+        Action::KickTo { x, y, speed: 3.0 }
+    }
+}

@@ -1,0 +1,170 @@
+//! The evaluation protocol of the papers: N episodes, success rate with a Wilson 95 % interval,
+//! average steps to goal over the goal episodes, status counts.
+//!
+//! # How it works
+//! [`evaluate`] resets the env with the seed, then steps the policy until N episodes have ended
+//! (an episode ends when `terminated` or `truncated` is set, in either step mode), counting each
+//! episode's agent steps and final status. "Steps to goal" is the mean length, in agent steps, of
+//! the successful episodes, as seed 000 reports it.
+
+use std::collections::BTreeMap;
+use std::time::Instant;
+
+use serde::{Deserialize, Serialize};
+
+use crate::agents::{Policy, PolicyInput};
+use crate::hfo::{Env, EnvError, Status};
+use crate::seed::{Seed, Stream};
+
+/// Wilson score interval for `k` successes in `n` trials at z = 1.96.
+pub fn wilson95(k: u64, n: u64) -> [f64; 2] {
+    if n == 0 {
+        return [0.0, 1.0];
+    }
+    let z = 1.959_963_984_540_054_f64;
+    let (n, p) = (n as f64, k as f64 / n as f64);
+    let denom = 1.0 + z * z / n;
+    let centre = (p + z * z / (2.0 * n)) / denom;
+    let half = z * ((p * (1.0 - p) + z * z / (4.0 * n)) / n).sqrt() / denom;
+    [(centre - half).max(0.0), (centre + half).min(1.0)]
+}
+
+/// Results of an evaluation (the fields `halffield eval --json` prints).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct EvalReport {
+    /// Task name.
+    pub task: String,
+    /// Policy name.
+    pub policy: String,
+    /// Root seed.
+    pub seed: u64,
+    /// Episodes run.
+    pub episodes: u64,
+    /// Successful episodes (goals, or the task's success rule).
+    pub goals: u64,
+    /// goals / episodes.
+    pub success_rate: f64,
+    /// Wilson 95 % interval of the success rate.
+    pub wilson95: [f64; 2],
+    /// Mean length of the successful episodes, agent steps (0 if none).
+    pub avg_steps_to_goal: f64,
+    /// Mean length of all episodes, agent steps.
+    pub avg_episode_steps: f64,
+    /// Episodes by final status (HFO names).
+    pub status_counts: BTreeMap<String, u64>,
+    /// Agent steps per second of wall time (policy + env).
+    pub steps_per_second: f64,
+}
+
+/// Runs `episodes` episodes of `policy` (controlling agent 0; other agents, if any, NOOP).
+pub fn evaluate(
+    env: &mut Env,
+    policy: &mut dyn Policy,
+    policy_name: &str,
+    episodes: u64,
+    seed: u64,
+    mut progress: impl FnMut(u64),
+) -> Result<EvalReport, EnvError> {
+    let mut rng = Seed(seed).stream(Stream::Policy, 0);
+    let n_agents = env.agent_ids().len();
+    let dim = env.obs_dim();
+    let mut actions = vec![crate::hfo::Action::NoOp; n_agents];
+    let mut obs: Vec<f32> = vec![0.0; dim * n_agents];
+    obs.copy_from_slice(env.reset(Some(seed))?.0);
+    let (mut done, mut goals, mut steps_total, mut goal_steps, mut total_steps) =
+        (0u64, 0u64, 0u64, 0u64, 0u64);
+    let mut counts: BTreeMap<String, u64> = Status::ALL
+        .iter()
+        .filter(|s| s.is_terminal())
+        .map(|s| (s.hfo_name().to_string(), 0))
+        .collect();
+    counts.insert("TASK_SUCCESS".into(), 0);
+    let mut ep_steps = 0u64;
+    let t0 = Instant::now();
+    while done < episodes {
+        {
+            let m = env.sim().ok_or(EnvError::NeedsReset)?;
+            let me = m.state().index_of(env.agent_ids()[0]).unwrap_or(0);
+            let input = PolicyInput {
+                obs: &obs[..dim],
+                state: m.state(),
+                config: m.config(),
+                me,
+            };
+            actions[0] = policy.act(&input, &mut rng);
+        }
+        let (term, trunc, status, success) = {
+            let s = env.step(&actions)?;
+            obs.copy_from_slice(s.obs);
+            (s.terminated, s.truncated, s.info.status, s.info.success)
+        };
+        ep_steps += 1;
+        total_steps += 1;
+        if term || trunc {
+            done += 1;
+            steps_total += ep_steps;
+            if success {
+                goals += 1;
+                goal_steps += ep_steps;
+            }
+            let key = if status.is_terminal() {
+                status.hfo_name()
+            } else {
+                "TASK_SUCCESS"
+            };
+            *counts.entry(key.to_string()).or_insert(0) += 1;
+            ep_steps = 0;
+            progress(done);
+            if status == Status::ServerDown {
+                break;
+            }
+            if env.task().step_mode == crate::hfo::StepMode::Clean {
+                obs.copy_from_slice(env.reset(None)?.0);
+            }
+        }
+    }
+    counts.retain(|k, v| *v > 0 || k != "TASK_SUCCESS");
+    let secs = t0.elapsed().as_secs_f64().max(1e-9);
+    Ok(EvalReport {
+        task: env.task().name.clone(),
+        policy: policy_name.to_string(),
+        seed,
+        episodes: done,
+        goals,
+        success_rate: if done > 0 {
+            goals as f64 / done as f64
+        } else {
+            0.0
+        },
+        wilson95: wilson95(goals, done),
+        avg_steps_to_goal: if goals > 0 {
+            goal_steps as f64 / goals as f64
+        } else {
+            0.0
+        },
+        avg_episode_steps: if done > 0 {
+            steps_total as f64 / done as f64
+        } else {
+            0.0
+        },
+        status_counts: counts,
+        steps_per_second: total_steps as f64 / secs,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn wilson_matches_reference_values() {
+        // 997/1000: [0.99123, 0.99898] (standard Wilson score interval)
+        let [lo, hi] = wilson95(997, 1000);
+        assert!(
+            (lo - 0.99123).abs() < 2e-4 && (hi - 0.99898).abs() < 2e-4,
+            "{lo} {hi}"
+        );
+        let [lo, hi] = wilson95(0, 10);
+        assert!(lo == 0.0 && (hi - 0.2775).abs() < 1e-3);
+    }
+}

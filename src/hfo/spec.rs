@@ -1,0 +1,227 @@
+//! Observation and action specs, queryable before the first reset (envpool style).
+//!
+//! # How it works
+//! [`ObservationSpec`] gives the shape and bounds of one agent's observation; [`ActionSpec`] the
+//! parameterized action space: a discrete choice plus, per choice, a parameter vector with bounds
+//! (and a mask telling learners which parameter slots belong to which choice). [`ActionSpec::decode`]
+//! maps a (choice, flat parameter vector) pair back to an [`Action`]; [`ActionSpec::decode_unit`]
+//! does the same from parameters in [−1, 1] (`value = low + (x + 1)/2·(high − low)`, the MP-DQN /
+//! gym-soccer scaling of hfo.md §7).
+
+use serde::{Deserialize, Serialize};
+
+use crate::hfo::actions::Action;
+use crate::hfo::features::{self, FeatureSet};
+
+/// Shape and bounds of one agent's observation.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ObservationSpec {
+    /// Feature set.
+    pub set: FeatureSet,
+    /// Number of values.
+    pub dim: usize,
+    /// Lower bound of every value (−1 for low level; −2 marks invalid high-level values).
+    pub low: f32,
+    /// Upper bound.
+    pub high: f32,
+    /// Teammates in the vector.
+    pub teammates: usize,
+    /// Opponents in the vector.
+    pub opponents: usize,
+}
+
+impl ObservationSpec {
+    /// The spec of a feature set for T teammates and O opponents.
+    pub fn new(set: FeatureSet, teammates: usize, opponents: usize) -> ObservationSpec {
+        let (low, high) = match set {
+            FeatureSet::Low => (-1.0, 1.0),
+            // Invalid values are −2; unums are raw integers up to 11.
+            FeatureSet::High => (-2.0, 11.0),
+        };
+        ObservationSpec {
+            set,
+            dim: features::feature_count(set, teammates, opponents),
+            low,
+            high,
+            teammates,
+            opponents,
+        }
+    }
+
+    /// Whether every value of `obs` lies within the bounds.
+    pub fn contains(&self, obs: &[f32]) -> bool {
+        obs.len() == self.dim
+            && obs
+                .iter()
+                .all(|v| v.is_finite() && *v >= self.low - 1e-6 && *v <= self.high + 1e-6)
+    }
+}
+
+/// One parameter of an action.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ParamSpec {
+    /// Name.
+    pub name: String,
+    /// Lower bound.
+    pub low: f64,
+    /// Upper bound.
+    pub high: f64,
+}
+
+/// One discrete choice with its parameters.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ActionChoice {
+    /// HFO name (`DASH`, …).
+    pub name: String,
+    /// Parameters, in order.
+    pub params: Vec<ParamSpec>,
+}
+
+/// A parameterized action space.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ActionSpec {
+    /// The discrete choices.
+    pub choices: Vec<ActionChoice>,
+}
+
+fn p(name: &str, low: f64, high: f64) -> ParamSpec {
+    ParamSpec {
+        name: name.into(),
+        low,
+        high,
+    }
+}
+
+impl ActionSpec {
+    /// The low-level space of the HA-PPO paper and gym-soccer: DASH(power, direction), TURN(direction),
+    /// KICK(power, direction). Dash power is [0, 100] as gym-soccer restricts it.
+    pub fn hfo_low_level() -> ActionSpec {
+        ActionSpec {
+            choices: vec![
+                ActionChoice {
+                    name: "DASH".into(),
+                    params: vec![p("power", 0.0, 100.0), p("direction", -180.0, 180.0)],
+                },
+                ActionChoice {
+                    name: "TURN".into(),
+                    params: vec![p("direction", -180.0, 180.0)],
+                },
+                ActionChoice {
+                    name: "KICK".into(),
+                    params: vec![p("power", 0.0, 100.0), p("direction", -180.0, 180.0)],
+                },
+            ],
+        }
+    }
+
+    /// A mid-level space: KICK_TO(x, y, speed), MOVE_TO(x, y), DRIBBLE_TO(x, y), INTERCEPT.
+    pub fn hfo_mid_level() -> ActionSpec {
+        ActionSpec {
+            choices: vec![
+                ActionChoice {
+                    name: "KICK_TO".into(),
+                    params: vec![p("x", -1.0, 1.0), p("y", -1.0, 1.0), p("speed", 0.0, 3.0)],
+                },
+                ActionChoice {
+                    name: "MOVE_TO".into(),
+                    params: vec![p("x", -1.0, 1.0), p("y", -1.0, 1.0)],
+                },
+                ActionChoice {
+                    name: "DRIBBLE_TO".into(),
+                    params: vec![p("x", -1.0, 1.0), p("y", -1.0, 1.0)],
+                },
+                ActionChoice {
+                    name: "INTERCEPT".into(),
+                    params: vec![],
+                },
+            ],
+        }
+    }
+
+    /// Total number of parameter slots (the flat vector of gym-soccer / MP-DQN).
+    pub fn param_len(&self) -> usize {
+        self.choices.iter().map(|c| c.params.len()).sum()
+    }
+
+    /// Offset of choice `k`'s parameters in the flat vector.
+    pub fn param_offset(&self, k: usize) -> usize {
+        self.choices[..k].iter().map(|c| c.params.len()).sum()
+    }
+
+    /// Mask of the flat parameter slots that belong to choice `k`.
+    pub fn param_mask(&self, k: usize) -> Vec<bool> {
+        let mut m = vec![false; self.param_len()];
+        let o = self.param_offset(k);
+        for i in 0..self.choices[k].params.len() {
+            m[o + i] = true;
+        }
+        m
+    }
+
+    /// The action for choice `k` with the flat parameter vector `params` (only choice `k`'s slots
+    /// are read). Unknown `k` gives `None`.
+    pub fn decode(&self, k: usize, params: &[f64]) -> Option<Action> {
+        let c = self.choices.get(k)?;
+        let o = self.param_offset(k);
+        let v = |i: usize| params.get(o + i).copied().unwrap_or(0.0);
+        Some(match c.name.as_str() {
+            "DASH" => Action::Dash {
+                power: v(0),
+                direction: v(1),
+            },
+            "TURN" => Action::Turn { direction: v(0) },
+            "KICK" => Action::Kick {
+                power: v(0),
+                direction: v(1),
+            },
+            "KICK_TO" => Action::KickTo {
+                x: v(0),
+                y: v(1),
+                speed: v(2),
+            },
+            "MOVE_TO" => Action::MoveTo { x: v(0), y: v(1) },
+            "DRIBBLE_TO" => Action::DribbleTo { x: v(0), y: v(1) },
+            "INTERCEPT" => Action::Intercept,
+            _ => return None,
+        })
+    }
+
+    /// As [`ActionSpec::decode`] with parameters in [−1, 1] mapped linearly onto each range
+    /// (inputs outside [−1, 1] are clamped first).
+    pub fn decode_unit(&self, k: usize, unit: &[f64]) -> Option<Action> {
+        let mut flat = vec![0.0; self.param_len()];
+        let o = self.param_offset(k);
+        for (i, ps) in self.choices.get(k)?.params.iter().enumerate() {
+            let x = unit.get(o + i).copied().unwrap_or(0.0).clamp(-1.0, 1.0);
+            flat[o + i] = ps.low + (x + 1.0) / 2.0 * (ps.high - ps.low);
+        }
+        self.decode(k, &flat)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn gym_soccer_scaling() {
+        let s = ActionSpec::hfo_low_level();
+        assert_eq!(s.param_len(), 5);
+        assert_eq!(s.param_mask(2), vec![false, false, false, true, true]);
+        assert_eq!(
+            s.decode_unit(0, &[1.0, 0.0, 0.0, 0.0, 0.0]),
+            Some(Action::Dash {
+                power: 100.0,
+                direction: 0.0
+            })
+        );
+        assert_eq!(
+            s.decode_unit(2, &[0.0, 0.0, 0.0, -1.0, 0.5]),
+            Some(Action::Kick {
+                power: 0.0,
+                direction: 90.0
+            })
+        );
+        assert_eq!(s.decode(5, &[]), None);
+    }
+}
