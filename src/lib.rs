@@ -15,6 +15,7 @@
 //! - [`hfo`]: HFO's client side: trials, statuses, features, actions, rewards, tasks, `Env`/`VecEnv`.
 #![warn(missing_docs)]
 
+pub mod hfo;
 pub mod seed;
 pub mod sim;
 pub mod trace;
