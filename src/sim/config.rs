@@ -507,19 +507,106 @@ impl SimConfig {
     pub fn validate(&self) -> Result<(), SimError> {
         let bad =
             |what: &str, v: f64| SimError::InvalidConfig(format!("{what} = {v} is out of range"));
-        let finite_all = [
-            self.ball.size,
-            self.ball.decay,
-            self.ball.rand,
-            self.ball.speed_max,
-            self.ball.accel_max,
-            self.player.player_rand,
-            self.player.player_accel_max,
-            self.dash.dash_angle_step,
-            self.stamina.stamina_max,
+        // Every real parameter must be finite: a NaN or infinity would either make `f64::clamp`
+        // panic in the step (command ranges) or turn the state into NaN a few cycles later.
+        let (b, pl, d, k, t, c, s, w) = (
+            &self.ball,
+            &self.player,
+            &self.dash,
+            &self.kick,
+            &self.tackle,
+            &self.catch,
+            &self.stamina,
+            &self.wind,
+        );
+        let scalars = [
+            ("ball.size", b.size),
+            ("ball.decay", b.decay),
+            ("ball.rand", b.rand),
+            ("ball.weight", b.weight),
+            ("ball.speed_max", b.speed_max),
+            ("ball.accel_max", b.accel_max),
+            ("player.player_rand", pl.player_rand),
+            ("player.player_weight", pl.player_weight),
+            ("player.player_accel_max", pl.player_accel_max),
+            ("dash.min_dash_power", d.min_dash_power),
+            ("dash.max_dash_power", d.max_dash_power),
+            ("dash.min_dash_angle", d.min_dash_angle),
+            ("dash.max_dash_angle", d.max_dash_angle),
+            ("dash.dash_angle_step", d.dash_angle_step),
+            ("dash.side_dash_rate", d.side_dash_rate),
+            ("dash.back_dash_rate", d.back_dash_rate),
+            ("dash.min_moment", d.min_moment),
+            ("dash.max_moment", d.max_moment),
+            ("kick.min_power", k.min_power),
+            ("kick.max_power", k.max_power),
+            ("tackle.tackle_dist", t.tackle_dist),
+            ("tackle.tackle_back_dist", t.tackle_back_dist),
+            ("tackle.tackle_width", t.tackle_width),
+            ("tackle.tackle_exponent", t.tackle_exponent),
+            ("tackle.tackle_power_rate", t.tackle_power_rate),
+            ("tackle.max_tackle_power", t.max_tackle_power),
+            ("tackle.max_back_tackle_power", t.max_back_tackle_power),
+            ("tackle.tackle_rand_factor", t.tackle_rand_factor),
+            ("catch.catchable_area_l", c.catchable_area_l),
+            ("catch.catchable_area_w", c.catchable_area_w),
+            ("catch.catch_probability", c.catch_probability),
+            ("stamina.stamina_max", s.stamina_max),
+            ("stamina.stamina_capacity", s.stamina_capacity),
+            ("stamina.recover_dec_thr", s.recover_dec_thr),
+            ("stamina.recover_dec", s.recover_dec),
+            ("stamina.recover_min", s.recover_min),
+            ("stamina.recover_init", s.recover_init),
+            ("stamina.effort_dec_thr", s.effort_dec_thr),
+            ("stamina.effort_dec", s.effort_dec),
+            ("stamina.effort_inc_thr", s.effort_inc_thr),
+            ("stamina.effort_inc", s.effort_inc),
+            ("stamina.effort_init", s.effort_init),
+            ("wind.wind_force", w.wind_force),
+            ("wind.wind_dir", w.wind_dir),
+            ("wind.wind_rand", w.wind_rand),
+            ("wind.wind_weight", w.wind_weight),
+            ("hfo.ball_x_min", self.hfo.ball_x_min),
+            ("hfo.ball_x_max", self.hfo.ball_x_max),
+            ("hfo.ball_y_min", self.hfo.ball_y_min),
+            ("hfo.ball_y_max", self.hfo.ball_y_max),
         ];
-        if let Some(v) = finite_all.iter().find(|v| !v.is_finite()) {
-            return Err(bad("a parameter", *v));
+        if let Some((name, v)) = scalars.iter().find(|(_, v)| !v.is_finite()) {
+            return Err(bad(name, *v));
+        }
+        for (i, ty) in self.player_types.iter().enumerate() {
+            let fields = [
+                ("player_speed_max", ty.player_speed_max),
+                ("stamina_inc_max", ty.stamina_inc_max),
+                ("player_decay", ty.player_decay),
+                ("inertia_moment", ty.inertia_moment),
+                ("dash_power_rate", ty.dash_power_rate),
+                ("player_size", ty.player_size),
+                ("kickable_margin", ty.kickable_margin),
+                ("kick_rand", ty.kick_rand),
+                ("extra_stamina", ty.extra_stamina),
+                ("effort_max", ty.effort_max),
+                ("effort_min", ty.effort_min),
+                ("kick_power_rate", ty.kick_power_rate),
+                ("foul_detect_probability", ty.foul_detect_probability),
+                ("catchable_area_l_stretch", ty.catchable_area_l_stretch),
+            ];
+            if let Some((name, v)) = fields.iter().find(|(_, v)| !v.is_finite()) {
+                return Err(bad(&format!("player_types[{i}].{name}"), *v));
+            }
+        }
+        // `f64::clamp(min, max)` panics when min > max: every command range must be ordered.
+        for (name, lo, hi) in [
+            ("dash power", d.min_dash_power, d.max_dash_power),
+            ("dash angle", d.min_dash_angle, d.max_dash_angle),
+            ("moment", d.min_moment, d.max_moment),
+            ("kick power", k.min_power, k.max_power),
+        ] {
+            if lo > hi {
+                return Err(SimError::InvalidConfig(format!(
+                    "{name} range [{lo}, {hi}] is empty"
+                )));
+            }
         }
         if self.ball.size <= 0.0 {
             return Err(bad("ball.size", self.ball.size));
@@ -565,13 +652,6 @@ impl SimConfig {
                 )));
             }
         }
-        if self.dash.min_dash_power > self.dash.max_dash_power
-            || self.kick.min_power > self.kick.max_power
-        {
-            return Err(SimError::InvalidConfig(
-                "a min power exceeds its max".into(),
-            ));
-        }
         if !(self.stamina.stamina_max > 0.0) {
             return Err(bad("stamina.stamina_max", self.stamina.stamina_max));
         }
@@ -579,16 +659,6 @@ impl SimConfig {
             return Err(SimError::InvalidConfig(
                 "collision.max_passes must be at least 1".into(),
             ));
-        }
-        for (name, v) in [
-            ("hfo.ball_x_min", self.hfo.ball_x_min),
-            ("hfo.ball_x_max", self.hfo.ball_x_max),
-            ("hfo.ball_y_min", self.hfo.ball_y_min),
-            ("hfo.ball_y_max", self.hfo.ball_y_max),
-        ] {
-            if !v.is_finite() {
-                return Err(bad(name, v));
-            }
         }
         Ok(())
     }
