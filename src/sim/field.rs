@@ -98,12 +98,15 @@ mod tests {
 
     #[test]
     fn posts_sit_outside_the_goal_mouth() {
-        assert_eq!(nearest_post(Vec2::new(50.0, 3.0)), Vec2::new(52.44, 7.07));
-        assert_eq!(nearest_post(Vec2::new(50.0, -3.0)), Vec2::new(52.44, -7.07));
-        assert_eq!(
-            nearest_post(Vec2::new(-50.0, -3.0)),
-            Vec2::new(-52.44, -7.07)
+        // 7.01 + 0.06 is 7.069999999999999 in f64, as in the server's double arithmetic.
+        let (px, py) = (
+            HALF_LENGTH - GOAL_POST_RADIUS,
+            GOAL_HALF_WIDTH + GOAL_POST_RADIUS,
         );
+        assert!((px - 52.44).abs() < 1e-12 && (py - 7.07).abs() < 1e-12);
+        assert_eq!(nearest_post(Vec2::new(50.0, 3.0)), Vec2::new(px, py));
+        assert_eq!(nearest_post(Vec2::new(50.0, -3.0)), Vec2::new(px, -py));
+        assert_eq!(nearest_post(Vec2::new(-50.0, -3.0)), Vec2::new(-px, -py));
     }
 
     #[test]

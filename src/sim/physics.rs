@@ -255,7 +255,8 @@ mod tests {
     #[test]
     fn sweep_hits_the_near_post_first() {
         let (t, c) = sweep_posts(Vec2::new(52.44, 5.0), Vec2::new(52.44, 9.0), 0.085).unwrap();
-        assert_eq!(c, Vec2::new(52.44, 7.07));
+        assert_eq!(c, POSTS[1]);
+        assert!((c.x - 52.44).abs() < 1e-12 && (c.y - 7.07).abs() < 1e-12);
         assert!((5.0 + 4.0 * t - (7.07 - 0.145)).abs() < 1e-9);
         assert!(sweep_posts(Vec2::new(30.0, 0.0), Vec2::new(31.0, 0.0), 0.3).is_none());
         // moving away from a touching start is not a hit
