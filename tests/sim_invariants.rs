@@ -281,25 +281,25 @@ fn rollout(roster: &Roster, seed: u64, steps: usize, chase_share: u64) -> Tally 
 
 #[test]
 fn rollout_1v0_keeps_every_invariant() {
-    let t = rollout(&Roster::hfo(1, 0).unwrap(), 1, 20_000, 60);
+    let t = rollout(&Roster::hfo(1, 0).unwrap(), 1, 60_000, 60);
     assert!(t.kicks > 100 && t.rejected_non_finite > 100 && t.trials > 10);
 }
 
 #[test]
 fn rollout_1v1_with_goalie_keeps_every_invariant() {
-    let t = rollout(&Roster::hfo(1, 1).unwrap(), 2, 20_000, 60);
+    let t = rollout(&Roster::hfo(1, 1).unwrap(), 2, 60_000, 60);
     assert!(t.kicks > 100 && t.catches > 10 && t.tackles > 100);
 }
 
 #[test]
 fn rollout_4v4_keeps_every_invariant() {
-    let t = rollout(&Roster::hfo(4, 4).unwrap(), 3, 10_000, 70);
+    let t = rollout(&Roster::hfo(4, 4).unwrap(), 3, 30_000, 70);
     assert!(t.kicks > 100 && t.collisions > 100);
 }
 
 #[test]
 fn rollout_11v11_keeps_every_invariant() {
-    let t = rollout(&roster_11v11(), 4, 4_000, 70);
+    let t = rollout(&roster_11v11(), 4, 12_000, 70);
     assert!(t.kicks > 100 && t.collisions > 500, "{}", t.collisions);
 }
 

@@ -10,6 +10,7 @@
 //!    - `Pairwise`: parry2d `intersection_test` between ball shapes over all pairs;
 //!    - `RapierPipeline`: rapier2d's collision pipeline (BVH broad phase + narrow phase) over
 //!      parent-less sensor colliders whose positions are set every pass.
+//!
 //!    Either way, every candidate is confirmed with the exact strict distance test, so the backend
 //!    changes speed only. `benches/sim_step.rs` measures both; `Pairwise` is the default because it
 //!    is faster at 2–23 bodies (figures in the README).
@@ -142,11 +143,10 @@ impl CollisionWorld {
         self.pairs.clear();
         match self.backend {
             CollisionBackend::Pairwise => {
-                let n = centres.len();
-                for i in 0..n {
-                    let ci = to_vector(centres[i]);
-                    for j in (i + 1)..n {
-                        let c12 = to_vector(centres[j]) - ci;
+                for (i, &a) in centres.iter().enumerate() {
+                    let ci = to_vector(a);
+                    for (j, &b) in centres.iter().enumerate().skip(i + 1) {
+                        let c12 = to_vector(b) - ci;
                         if intersection_test_ball_ball(c12, &self.shapes[i], &self.shapes[j]) {
                             self.pairs.push((i, j));
                         }
@@ -176,6 +176,21 @@ impl CollisionWorld {
 /// and the one nearest to `q` are tested, as in rcssserver. A start exactly on a post circle that
 /// moves away from it is not a hit (the server ignores that tangent case).
 pub fn sweep_posts(p: Vec2, q: Vec2, radius: f64) -> Option<(f64, Vec2)> {
+    let reach = GOAL_POST_RADIUS + radius;
+    // Fastest rejection, no square root: |x| and |y| are convex along a segment, so they peak at
+    // an end. If both ends keep |x| (or |y|) short of the posts' line by more than `reach` plus a
+    // margin far above rounding, no point of the segment is within `reach` of a post, and the
+    // exact test below would also answer `None`. This covers almost every move on the pitch.
+    let (far_x, far_y) = (POSTS[0].x - reach - 1e-6, POSTS[1].y - reach - 1e-6);
+    if (p.x.abs() < far_x && q.x.abs() < far_x) || (p.y.abs() < far_y && q.y.abs() < far_y) {
+        return None;
+    }
+    sweep_posts_exact(p, q, radius)
+}
+
+/// [`sweep_posts`] without its convexity fast path (kept separate so that a test can check that
+/// the fast path never changes an answer).
+fn sweep_posts_exact(p: Vec2, q: Vec2, radius: f64) -> Option<(f64, Vec2)> {
     let reach = GOAL_POST_RADIUS + radius;
     // Cheap rejection: both ends far from every post.
     let near = |v: Vec2| {
@@ -250,6 +265,40 @@ mod tests {
             w.overlapping_pairs(&[Vec2::new(0.0, 0.0), Vec2::new(0.38, 0.0)]),
             &[(0, 1)]
         );
+    }
+
+    #[test]
+    fn sweep_fast_path_never_changes_the_answer() {
+        let mut r = crate::seed::Seed(17).stream(crate::seed::Stream::Env, 0);
+        let mut fast_exits = 0;
+        for k in 0..200_000 {
+            let radius = if r.below(2) == 0 { 0.085 } else { 0.3 };
+            let reach = GOAL_POST_RADIUS + radius;
+            // ends anywhere, near the posts, or right at the fast path's thresholds
+            let end = |r: &mut crate::seed::Rng| match k % 4 {
+                0 => Vec2::new(r.uniform(-60.0, 60.0), r.uniform(-40.0, 40.0)),
+                1 => Vec2::new(r.uniform(51.5, 53.5), r.uniform(-9.0, 9.0)),
+                2 => Vec2::new(r.uniform(-53.0, -52.0), r.uniform(6.5, 7.6)),
+                _ => Vec2::new(
+                    POSTS[0].x - reach + r.uniform(-3e-6, 3e-6),
+                    POSTS[1].y - reach + r.uniform(-3e-6, 3e-6),
+                ),
+            };
+            let p = end(&mut r);
+            let q = if r.below(2) == 0 {
+                p + Vec2::polar(r.uniform(0.0, 3.2), r.uniform(-3.2, 3.2))
+            } else {
+                end(&mut r)
+            };
+            let exact = sweep_posts_exact(p, q, radius);
+            assert_eq!(
+                sweep_posts(p, q, radius),
+                exact,
+                "{p:?} -> {q:?}, r = {radius}"
+            );
+            fast_exits += usize::from(exact.is_none());
+        }
+        assert!(fast_exits > 1000);
     }
 
     #[test]
