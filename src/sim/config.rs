@@ -626,7 +626,7 @@ impl SimConfig {
             ));
         }
         for (i, t) in self.player_types.iter().enumerate() {
-            if !(t.player_size > 0.0) {
+            if t.player_size <= 0.0 {
                 return Err(bad(
                     &format!("player_types[{i}].player_size"),
                     t.player_size,
@@ -638,10 +638,8 @@ impl SimConfig {
                     t.player_decay,
                 ));
             }
-            if !(t.player_speed_max > 0.0)
-                || !(t.inertia_moment >= 0.0)
-                || !(t.kickable_margin >= 0.0)
-            {
+            // (every value is known to be finite here, so plain comparisons suffice)
+            if t.player_speed_max <= 0.0 || t.inertia_moment < 0.0 || t.kickable_margin < 0.0 {
                 return Err(SimError::InvalidConfig(format!(
                     "player_types[{i}] has a negative or NaN size/speed/inertia"
                 )));
@@ -652,7 +650,7 @@ impl SimConfig {
                 )));
             }
         }
-        if !(self.stamina.stamina_max > 0.0) {
+        if self.stamina.stamina_max <= 0.0 {
             return Err(bad("stamina.stamina_max", self.stamina.stamina_max));
         }
         if self.collision.max_passes == 0 {

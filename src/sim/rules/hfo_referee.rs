@@ -66,7 +66,7 @@ pub fn analyse(state: &mut MatchState, cfg: &SimConfig) -> Decision {
         };
     }
     if let Some(t) = r.over_time {
-        if now >= t + 1 {
+        if now > t {
             return Decision {
                 message: Some(RefereeMessage::InGame(Holder::Nobody)),
                 reset: true,
