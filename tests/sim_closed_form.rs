@@ -899,3 +899,191 @@ fn ball_player_overlap_moves_both_equally_to_contact_0_385() {
     close(st.ball.vel.x, 0.1 * 0.94 * -0.1, 1e-15, "ball v × −0.1");
     assert!(st.players[0].flags.ball_collision);
 }
+
+// ---------------------------------------------------------------------------------------------
+// Ball speed cap, noise bounds, goal line
+// ---------------------------------------------------------------------------------------------
+
+#[test]
+fn ball_speed_cap_3_0_is_reached_only_by_kicking_a_moving_ball() {
+    let mut m = kick_setup(0.0, 0.385);
+    m.place_ball(Vec2::new(0.385, 20.0), Vec2::new(2.0, 0.0))
+        .unwrap();
+    step1(
+        &mut m,
+        Command::Kick {
+            power: 100.0,
+            dir: 0.0,
+        },
+    );
+    close(m.state().ball.pos.x - 0.385, 3.0, 1e-12, "2.0 + 2.7 capped");
+    close(m.state().ball.vel.x, 3.0 * 0.94, 1e-12, "stored");
+}
+
+/// `quiet()` with noise on, except the sources named false.
+fn noisy(kick: bool, ball: bool, player: bool) -> SimConfig {
+    let mut cfg = quiet();
+    cfg.deterministic = false;
+    if !kick {
+        cfg.player_types[0].kick_rand = 0.0;
+    }
+    if !ball {
+        cfg.ball.rand = 0.0;
+    }
+    if !player {
+        cfg.player.player_rand = 0.0;
+    }
+    cfg
+}
+
+/// Largest deviation of the ball's first displacement from `want` over `trials` kicks/tackles
+/// from the agent at (0, 20) facing `body`, the ball at `ball` with velocity `bvel`.
+fn max_deviation(
+    cfg: &SimConfig,
+    body: f64,
+    ball: Vec2,
+    bvel: Vec2,
+    cmd: Command,
+    want: Vec2,
+    trials: usize,
+) -> f64 {
+    let mut m = Match::new(cfg.clone(), &Roster::hfo(1, 0).unwrap(), Seed(77)).unwrap();
+    let mut worst: f64 = 0.0;
+    for _ in 0..trials {
+        m.place_player(AGENT, Vec2::new(0.0, 20.0), Vec2::ZERO, Some(body))
+            .unwrap();
+        m.state_mut().players[0].tackle_cycles = 0;
+        m.place_ball(ball, bvel).unwrap();
+        step1(&mut m, cmd);
+        worst = worst.max((m.state().ball.pos - ball).dist(want));
+    }
+    worst
+}
+
+#[test]
+fn kick_noise_from_rest_at_the_ideal_position_is_at_most_0_1() {
+    let kick = Command::Kick {
+        power: 100.0,
+        dir: 0.0,
+    };
+    let cfg = noisy(true, false, false);
+    let at = Vec2::new(0.385, 20.0);
+    let worst = max_deviation(&cfg, 0.0, at, Vec2::ZERO, kick, Vec2::new(2.7, 0.0), 3000);
+    assert!(worst <= 0.1 + 1e-12, "kick noise {worst} > 0.1");
+    assert!(
+        worst > 0.09,
+        "kick noise never came near its bound: {worst}"
+    );
+    // Worst case: ball at the kickable edge behind, moving at 3.0·0.94 → max_rand 0.2. The caps
+    // are non-expansive, so the deviation from the noise-free kick is at most 0.2.
+    let ka = cfg.kickable_area(&cfg.player_types[0]);
+    let (ball, bvel) = (Vec2::new(ka, 20.0), Vec2::new(2.82, 0.0));
+    let back = Command::Kick {
+        power: 100.0,
+        dir: 180.0,
+    };
+    let exact = {
+        let mut m = Match::new(quiet(), &Roster::hfo(1, 0).unwrap(), Seed(1)).unwrap();
+        m.place_player(AGENT, Vec2::new(0.0, 20.0), Vec2::ZERO, Some(PI))
+            .unwrap();
+        m.place_ball(ball, bvel).unwrap();
+        step1(&mut m, back);
+        m.state().ball.pos - ball
+    };
+    let worst = max_deviation(&cfg, PI, ball, bvel, back, exact, 3000);
+    assert!(worst <= 0.2 + 1e-12, "worst-case kick noise {worst} > 0.2");
+    assert!(
+        worst > 0.1,
+        "worst-case kick noise {worst} not above the ideal bound"
+    );
+}
+
+#[test]
+fn ball_movement_noise_at_speed_2_7_is_at_most_0_135() {
+    let kick = Command::Kick {
+        power: 100.0,
+        dir: 0.0,
+    };
+    let cfg = noisy(false, true, false);
+    let at = Vec2::new(0.385, 20.0);
+    let worst = max_deviation(&cfg, 0.0, at, Vec2::ZERO, kick, Vec2::new(2.7, 0.0), 3000);
+    assert!(worst <= 0.135 + 1e-12, "ball noise {worst} > 0.135");
+    assert!(
+        worst > 0.12,
+        "ball noise never came near its bound: {worst}"
+    );
+}
+
+#[test]
+fn tackle_noise_for_a_resting_ball_at_a_near_certain_tackle_is_about_0_3() {
+    let cfg = noisy(true, false, false);
+    let at = Vec2::new(0.6, 20.0);
+    // p(success) = 1 − 0.3⁶ ≈ 0.9993; the rare failures leave the ball in place (deviation 2.7),
+    // so run few enough trials that a failure is unlikely and check it did not happen.
+    let worst = max_deviation(
+        &cfg,
+        0.0,
+        at,
+        Vec2::ZERO,
+        Command::Tackle { dir: 0.0 },
+        Vec2::new(2.7, 0.0),
+        400,
+    );
+    let fail = 0.3f64.powi(6);
+    let bound = 0.1 * 2.0 * (0.5 + 0.5 * (1.0 - fail) + 0.5);
+    close(bound, 0.3, 1e-3, "tackle noise bound");
+    assert!(worst <= bound + 1e-12, "tackle noise {worst} > {bound}");
+    assert!(
+        worst > 0.27,
+        "tackle noise never came near its bound: {worst}"
+    );
+}
+
+#[test]
+fn turn_noise_is_plus_minus_10_percent() {
+    let cfg = noisy(false, false, true);
+    let mut m = Match::new(cfg, &Roster::hfo(1, 0).unwrap(), Seed(78)).unwrap();
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for _ in 0..2000 {
+        m.place_player(AGENT, Vec2::new(-20.0, 20.0), Vec2::ZERO, Some(0.0))
+            .unwrap();
+        step1(&mut m, Command::Turn { moment: 100.0 });
+        let b = m.state().players[0].body.to_degrees();
+        lo = lo.min(b);
+        hi = hi.max(b);
+    }
+    assert!(lo >= 90.0 - 1e-9 && hi <= 110.0 + 1e-9, "[{lo}, {hi}]");
+    assert!(
+        lo < 90.5 && hi > 109.5,
+        "noise range too narrow: [{lo}, {hi}]"
+    );
+}
+
+#[test]
+fn goal_needs_the_ball_past_x_52_585_within_7_07_and_out_of_bounds_lags_one_cycle() {
+    let msg = |m: &mut Match| m.step(&[]).unwrap().referee_message();
+    // Straight along +x at y = 3: 51.0 → 52.0 (in play) → 52.94 (GOAL).
+    let mut m = solo(Vec2::new(10.0, -20.0), 0.0, FAR_BALL);
+    m.place_ball(Vec2::new(51.0, 3.0), Vec2::new(1.0, 0.0))
+        .unwrap();
+    assert!(matches!(msg(&mut m), Some(RefereeMessage::InGame(_))));
+    assert_eq!(msg(&mut m), Some(RefereeMessage::Goal { unum: -1 }));
+    // Resting between 52.5 and 52.585 (in the goal mouth, not entirely past the line): no goal,
+    // out of bounds.
+    let mut m = solo(Vec2::new(10.0, -20.0), 0.0, FAR_BALL);
+    m.place_ball(Vec2::new(52.55, 0.0), Vec2::ZERO).unwrap();
+    assert_eq!(msg(&mut m), Some(RefereeMessage::OutOfBounds));
+    // Leaving over the touch line: out of bounds is declared one cycle after the ball left.
+    let mut m = solo(Vec2::new(10.0, -20.0), 0.0, FAR_BALL);
+    m.place_ball(Vec2::new(30.0, 33.5), Vec2::new(0.0, 1.0))
+        .unwrap();
+    assert!(matches!(msg(&mut m), Some(RefereeMessage::InGame(_))));
+    assert!(m.state().ball.pos.y > 34.0);
+    assert_eq!(msg(&mut m), Some(RefereeMessage::OutOfBounds));
+    // Beside the post (|y| > 7.07 + 0.145, so no post contact): no goal, out a cycle later.
+    let mut m = solo(Vec2::new(10.0, -20.0), 0.0, FAR_BALL);
+    m.place_ball(Vec2::new(52.0, 7.3), Vec2::new(1.0, 0.0))
+        .unwrap();
+    assert!(matches!(msg(&mut m), Some(RefereeMessage::InGame(_))));
+    assert_eq!(msg(&mut m), Some(RefereeMessage::OutOfBounds));
+}
