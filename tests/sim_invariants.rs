@@ -625,3 +625,20 @@ fn bad_states_and_calls_are_typed_errors() {
         Err(SimError::InvalidConfig(_))
     ));
 }
+
+#[test]
+fn state_edits_that_change_the_roster_shape_are_typed_errors() {
+    let cfg = SimConfig::default();
+    let mut m = Match::new(cfg.clone(), &Roster::hfo(1, 1).unwrap(), Seed(1)).unwrap();
+    // a player type the config does not have
+    m.state_mut().players[0].player_type = 3;
+    assert!(matches!(m.step(&[]), Err(SimError::InvalidState(_))));
+    m.state_mut().players[0].player_type = 0;
+    m.step(&[]).unwrap();
+    // a player added or removed behind the match's back
+    let extra = m.state().players[0].clone();
+    m.state_mut().players.push(extra);
+    assert!(matches!(m.step(&[]), Err(SimError::InvalidState(_))));
+    m.state_mut().players.truncate(1);
+    assert!(matches!(m.step(&[]), Err(SimError::InvalidState(_))));
+}

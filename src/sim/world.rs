@@ -363,6 +363,21 @@ impl Match {
                 "the state holds NaN or infinite values".into(),
             ));
         }
+        // `state_mut` may have changed the roster's shape; the scratch memory and the collision
+        // world were sized for the players the match was built with (indexing would panic).
+        if n != self.scratch.player_accel.len() {
+            return Err(SimError::InvalidState(format!(
+                "the state has {n} players but the match was built for {}; use Match::from_state",
+                self.scratch.player_accel.len()
+            )));
+        }
+        let types = self.config.player_types.len();
+        if let Some(p) = self.state.players.iter().find(|p| p.player_type >= types) {
+            return Err(SimError::InvalidState(format!(
+                "player {:?} has type {} but the config has {types} types",
+                p.id, p.player_type
+            )));
+        }
         self.scratch.events.clear();
         for p in &mut self.state.players {
             p.flags = Default::default();
