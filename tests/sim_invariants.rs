@@ -281,25 +281,25 @@ fn rollout(roster: &Roster, seed: u64, steps: usize, chase_share: u64) -> Tally 
 
 #[test]
 fn rollout_1v0_keeps_every_invariant() {
-    let t = rollout(&Roster::hfo(1, 0).unwrap(), 1, 20_000, 60);
+    let t = rollout(&Roster::hfo(1, 0).unwrap(), 1, 60_000, 60);
     assert!(t.kicks > 100 && t.rejected_non_finite > 100 && t.trials > 10);
 }
 
 #[test]
 fn rollout_1v1_with_goalie_keeps_every_invariant() {
-    let t = rollout(&Roster::hfo(1, 1).unwrap(), 2, 20_000, 60);
+    let t = rollout(&Roster::hfo(1, 1).unwrap(), 2, 60_000, 60);
     assert!(t.kicks > 100 && t.catches > 10 && t.tackles > 100);
 }
 
 #[test]
 fn rollout_4v4_keeps_every_invariant() {
-    let t = rollout(&Roster::hfo(4, 4).unwrap(), 3, 10_000, 70);
+    let t = rollout(&Roster::hfo(4, 4).unwrap(), 3, 30_000, 70);
     assert!(t.kicks > 100 && t.collisions > 100);
 }
 
 #[test]
 fn rollout_11v11_keeps_every_invariant() {
-    let t = rollout(&roster_11v11(), 4, 4_000, 70);
+    let t = rollout(&roster_11v11(), 4, 12_000, 70);
     assert!(t.kicks > 100 && t.collisions > 500, "{}", t.collisions);
 }
 
@@ -624,4 +624,21 @@ fn bad_states_and_calls_are_typed_errors() {
         Match::from_snapshot(bad_cfg, snap),
         Err(SimError::InvalidConfig(_))
     ));
+}
+
+#[test]
+fn state_edits_that_change_the_roster_shape_are_typed_errors() {
+    let cfg = SimConfig::default();
+    let mut m = Match::new(cfg.clone(), &Roster::hfo(1, 1).unwrap(), Seed(1)).unwrap();
+    // a player type the config does not have
+    m.state_mut().players[0].player_type = 3;
+    assert!(matches!(m.step(&[]), Err(SimError::InvalidState(_))));
+    m.state_mut().players[0].player_type = 0;
+    m.step(&[]).unwrap();
+    // a player added or removed behind the match's back
+    let extra = m.state().players[0].clone();
+    m.state_mut().players.push(extra);
+    assert!(matches!(m.step(&[]), Err(SimError::InvalidState(_))));
+    m.state_mut().players.truncate(1);
+    assert!(matches!(m.step(&[]), Err(SimError::InvalidState(_))));
 }
