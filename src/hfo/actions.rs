@@ -160,18 +160,20 @@ impl Action {
         }
     }
 
-    fn params(&self) -> Vec<(&'static str, f64)> {
+    /// The parameters as (name, value), at most 3, padded with `("", 0.0)`.
+    fn params(&self) -> [(&'static str, f64); 3] {
+        const NONE: (&str, f64) = ("", 0.0);
         match *self {
             Action::Dash { power, direction } | Action::Kick { power, direction } => {
-                vec![("power", power), ("direction", direction)]
+                [("power", power), ("direction", direction), NONE]
             }
             Action::Turn { direction } | Action::Tackle { direction } => {
-                vec![("direction", direction)]
+                [("direction", direction), NONE, NONE]
             }
-            Action::KickTo { x, y, speed } => vec![("x", x), ("y", y), ("speed", speed)],
-            Action::MoveTo { x, y } | Action::DribbleTo { x, y } => vec![("x", x), ("y", y)],
-            Action::Pass { unum } | Action::MarkPlayer { unum } => vec![("unum", unum)],
-            _ => vec![],
+            Action::KickTo { x, y, speed } => [("x", x), ("y", y), ("speed", speed)],
+            Action::MoveTo { x, y } | Action::DribbleTo { x, y } => [("x", x), ("y", y), NONE],
+            Action::Pass { unum } | Action::MarkPlayer { unum } => [("unum", unum), NONE, NONE],
+            _ => [NONE; 3],
         }
     }
 

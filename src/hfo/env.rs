@@ -65,7 +65,7 @@ pub enum EnvError {
 }
 
 /// What `step` tells besides observation and reward.
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Debug, Default, PartialEq)]
 pub struct StepInfo {
     /// HFO status of the step (the terminal status on a terminal step).
     pub status: Status,
@@ -89,6 +89,29 @@ pub struct StepInfo {
     pub referee: Option<RefereeMessage>,
     /// The commands sent by the agents in the step's first cycle.
     pub commands: Vec<Command>,
+}
+
+impl Clone for StepInfo {
+    fn clone(&self) -> Self {
+        let mut c = StepInfo::default();
+        c.clone_from(self);
+        c
+    }
+
+    /// Reuses the vectors' storage (a `VecEnv` copies every env's info every step).
+    fn clone_from(&mut self, s: &Self) {
+        self.status = s.status;
+        self.success = s.success;
+        self.cycle = s.cycle;
+        self.episode = s.episode;
+        self.episode_steps = s.episode_steps;
+        self.reward_terms.clone_from(&s.reward_terms);
+        self.last_action_ok.clone_from(&s.last_action_ok);
+        self.final_obs.clone_from(&s.final_obs);
+        self.hidden_steps = s.hidden_steps;
+        self.referee = s.referee;
+        self.commands.clone_from(&s.commands);
+    }
 }
 
 /// One step's result (borrowed from the env).

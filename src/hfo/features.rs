@@ -580,20 +580,45 @@ fn push_angle(out: &mut Vec<f32>, a: f64) {
     out.push(c as f32);
 }
 
-/// Bearing of `p` relative to the body (sin, cos) and its proximity.
+/// (sin, cos) of a vector's direction; the zero vector has direction 0 (HFO, §3.4).
 #[inline]
-fn push_landmark(out: &mut Vec<f32>, p: Vec2, self_pos: Vec2, body: f64) {
+fn dir_sin_cos(v: Vec2) -> (f64, f64) {
+    let r = v.norm();
+    if r > 0.0 {
+        (v.y / r, v.x / r)
+    } else {
+        (0.0, 1.0)
+    }
+}
+
+/// (sin, cos) of `a − b` from the (sin, cos) of each: no trigonometric call.
+#[inline]
+fn sub_angle((sa, ca): (f64, f64), (sb, cb): (f64, f64)) -> (f64, f64) {
+    (sa * cb - ca * sb, ca * cb + sa * sb)
+}
+
+#[inline]
+fn push_sc(out: &mut Vec<f32>, (s, c): (f64, f64)) {
+    out.push(s as f32);
+    out.push(c as f32);
+}
+
+/// Bearing of `p` relative to the body (sin, cos) and its proximity. `body_sc` is the (sin, cos) of
+/// the body angle; the bearing is the direction of `p − self` rotated by −body, computed from the
+/// vector itself rather than through atan2 and sin/cos (same values to rounding, far cheaper).
+#[inline]
+fn push_landmark(out: &mut Vec<f32>, p: Vec2, self_pos: Vec2, body_sc: (f64, f64)) {
     let d = p - self_pos;
-    push_angle(out, d.angle() - body);
+    push_sc(out, sub_angle(dir_sin_cos(d), body_sc));
     push(out, prox(d.norm(), MAX_HFO_DIST));
 }
 
 /// The 8-value low-level block of another player.
-fn push_player(out: &mut Vec<f32>, q: &Seen, me: &Seen) {
-    push_landmark(out, q.pos, me.pos, me.body);
+fn push_player(out: &mut Vec<f32>, q: &Seen, me: &Seen, body_sc: (f64, f64)) {
+    push_landmark(out, q.pos, me.pos, body_sc);
     push_angle(out, q.body);
     push(out, norm(q.vel.norm(), 0.0, PLAYER_SPEED_MAX));
-    push_angle(out, q.vel.angle());
+    push_sc(out, dir_sin_cos(q.vel));
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -606,9 +631,10 @@ fn fill_low(view: &View, t: usize, o: usize, last_ok: bool, out: &mut Vec<f32>) 
     // Self (0–12). Full state: position and velocity are always valid.
     out.push(1.0);
     out.push(1.0);
-    push_angle(out, me.body - me.vel.angle());
+    let body_sc = me.body.sin_cos();
+    push_sc(out, sub_angle(body_sc, dir_sin_cos(me.vel)));
     push(out, norm(me.vel.norm(), 0.0, SELF_SPEED_MAX));
-    push_angle(out, me.body);
+    push_sc(out, body_sc);
     push(out, norm(view.stamina, 0.0, STAMINA_MAX));
     out.push(flag(view.frozen));
     out.push(flag(view.collides_ball));
@@ -617,7 +643,7 @@ fn fill_low(view: &View, t: usize, o: usize, last_ok: bool, out: &mut Vec<f32>) 
     out.push(flag(view.kickable));
     // Landmarks (13–45).
     for (_, lm) in LANDMARKS {
-        push_landmark(out, lm, me.pos, me.body);
+        push_landmark(out, lm, me.pos, body_sc);
     }
     // Out-of-bounds proximities (46–49): normalisers 1.1 × 52.5 and 1.05 × 68.
     let (x, y) = (me.pos.x, me.pos.y);
@@ -629,16 +655,16 @@ fn fill_low(view: &View, t: usize, o: usize, last_ok: bool, out: &mut Vec<f32>) 
     push(out, prox(HALF_WIDTH - y, ly));
     // Ball (50–57).
     out.push(1.0);
-    push_landmark(out, view.ball_pos, me.pos, me.body);
+    push_landmark(out, view.ball_pos, me.pos, body_sc);
     out.push(1.0);
     push(out, norm(view.ball_vel.norm(), 0.0, BALL_SPEED_MAX));
-    push_angle(out, view.ball_vel.angle());
+    push_sc(out, dir_sin_cos(view.ball_vel));
     // Player blocks: x > 0 in the own frame and a known unum (the defense quirk, module doc).
     let listed = |q: &&Seen| q.pos.x > 0.0 && q.unum > 0;
     for (list, slots) in [(view.mates(), t), (view.opps(), o)] {
         let mut n = 0;
         for q in list.iter().filter(listed).take(slots) {
-            push_player(out, q, me);
+            push_player(out, q, me, body_sc);
             n += 1;
         }
         for _ in n..slots {

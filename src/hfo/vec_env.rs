@@ -108,51 +108,43 @@ impl VecEnv {
         #[cfg(feature = "parallel")]
         if let Some(pool) = &self.pool {
             use rayon::prelude::*;
-            let mut outs: Vec<Lane<'_>> = self
-                .envs
-                .iter_mut()
-                .zip(self.obs.chunks_mut(ope))
-                .zip(self.rewards.chunks_mut(a))
-                .zip(self.infos.iter_mut())
-                .map(|(((env, obs), rewards), info)| Lane {
-                    env,
-                    obs,
-                    rewards,
-                    info,
-                    flags: (false, false),
-                })
-                .collect();
-            let results: Vec<Result<(), EnvError>> = pool.install(|| {
-                outs.par_iter_mut()
-                    .zip(actions.par_chunks(a))
-                    .map(|(lane, acts)| lane.step(acts))
-                    .collect()
+            // One task per contiguous block of envs: a few rayon tasks per step, not one per env.
+            let c = self.envs.len().div_ceil(pool.current_num_threads().max(1));
+            return pool.install(|| {
+                self.envs
+                    .par_chunks_mut(c)
+                    .zip(actions.par_chunks(c * a))
+                    .zip(self.obs.par_chunks_mut(c * ope))
+                    .zip(self.rewards.par_chunks_mut(c * a))
+                    .zip(self.infos.par_chunks_mut(c))
+                    .zip(self.terminated.par_chunks_mut(c))
+                    .zip(self.truncated.par_chunks_mut(c))
+                    .try_for_each(|((((((envs, acts), obs), rewards), infos), term), trunc)| {
+                        step_block(
+                            Block {
+                                envs,
+                                obs,
+                                rewards,
+                                infos,
+                                term,
+                                trunc,
+                            },
+                            acts,
+                            a,
+                            ope,
+                        )
+                    })
             });
-            for (k, lane) in outs.iter().enumerate() {
-                self.terminated[k] = lane.flags.0;
-                self.truncated[k] = lane.flags.1;
-            }
-            return results.into_iter().collect();
         }
-        let lanes = self
-            .envs
-            .iter_mut()
-            .zip(self.obs.chunks_mut(ope))
-            .zip(self.rewards.chunks_mut(a))
-            .zip(self.infos.iter_mut());
-        for (k, ((((env, obs), rewards), info), acts)) in lanes.zip(actions.chunks(a)).enumerate() {
-            let mut lane = Lane {
-                env,
-                obs,
-                rewards,
-                info,
-                flags: (false, false),
-            };
-            lane.step(acts)?;
-            self.terminated[k] = lane.flags.0;
-            self.truncated[k] = lane.flags.1;
-        }
-        Ok(())
+        let block = Block {
+            envs: &mut self.envs,
+            obs: &mut self.obs,
+            rewards: &mut self.rewards,
+            infos: &mut self.infos,
+            term: &mut self.terminated,
+            trunc: &mut self.truncated,
+        };
+        step_block(block, actions, a, ope)
     }
 
     /// Observations `[env][agent][feature]`.
@@ -181,30 +173,36 @@ impl VecEnv {
     }
 }
 
-/// One env with its slices of the output buffers.
-struct Lane<'a> {
-    env: &'a mut Env,
+/// A contiguous block of envs with their slices of the output buffers.
+struct Block<'a> {
+    envs: &'a mut [Env],
     obs: &'a mut [f32],
     rewards: &'a mut [f32],
-    info: &'a mut StepInfo,
-    flags: (bool, bool),
+    infos: &'a mut [StepInfo],
+    term: &'a mut [bool],
+    trunc: &'a mut [bool],
 }
 
-impl Lane<'_> {
-    fn step(&mut self, actions: &[Action]) -> Result<(), EnvError> {
+/// Steps every env of a block in order; `a` agents per env, `ope` observation values per env.
+fn step_block(b: Block<'_>, actions: &[Action], a: usize, ope: usize) -> Result<(), EnvError> {
+    for (k, env) in b.envs.iter_mut().enumerate() {
+        let obs = &mut b.obs[k * ope..(k + 1) * ope];
+        let rewards = &mut b.rewards[k * a..(k + 1) * a];
+        let info = &mut b.infos[k];
         let (term, trunc) = {
-            let s = self.env.step(actions)?;
-            self.obs.copy_from_slice(s.obs);
-            self.rewards.copy_from_slice(s.rewards);
-            self.info.clone_from(s.info);
+            let s = env.step(&actions[k * a..(k + 1) * a])?;
+            obs.copy_from_slice(s.obs);
+            rewards.copy_from_slice(s.rewards);
+            info.clone_from(s.info);
             (s.terminated, s.truncated)
         };
-        if (term || trunc) && self.env.task().step_mode == StepMode::Clean {
-            self.info.final_obs = Some(self.obs.to_vec());
-            let (o, _) = self.env.reset(None)?;
-            self.obs.copy_from_slice(o);
+        if (term || trunc) && env.task().step_mode == StepMode::Clean {
+            info.final_obs = Some(obs.to_vec());
+            let (o, _) = env.reset(None)?;
+            obs.copy_from_slice(o);
         }
-        self.flags = (term, trunc);
-        Ok(())
+        b.term[k] = term;
+        b.trunc[k] = trunc;
     }
+    Ok(())
 }

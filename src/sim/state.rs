@@ -39,10 +39,10 @@ impl Vec2 {
         Vec2::new(r * c, r * s)
     }
 
-    /// Euclidean length.
+    /// Euclidean length, `sqrt(x² + y²)` as rcssserver's `PVector::r()` computes it.
     #[inline]
     pub fn norm(self) -> f64 {
-        self.x.hypot(self.y)
+        (self.x * self.x + self.y * self.y).sqrt()
     }
 
     /// Squared length.
