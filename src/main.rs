@@ -64,6 +64,31 @@ enum Cmd {
         #[arg(long)]
         json: bool,
     },
+    /// Replay HFO API calls (one per line, e.g. `Dash(100,142.881)`) from recorded episode starts and
+    /// write a per-cycle CSV with the oracle traces' columns, hidden steps included.
+    Trace {
+        /// Task (one offense agent).
+        #[arg(long, default_value = "empty-goal")]
+        task: String,
+        /// File of HFO calls, one per line (`#` comments; `HiddenNoop` lines are skipped).
+        #[arg(long)]
+        actions: PathBuf,
+        /// A recorded trace (ours or HFO's CSV): each episode starts from its first recorded state.
+        #[arg(long)]
+        init_from: Option<PathBuf>,
+        /// Zero every noise source (HFO's --deterministic).
+        #[arg(long)]
+        deterministic: bool,
+        /// Root seed.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Also write the agent's features per row (`low` or `high`) as columns f0, f1, ….
+        #[arg(long)]
+        features: Option<String>,
+        /// Output CSV.
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// Env-only throughput (features included) with a policy, over K envs on J threads.
     Bench {
         /// Task.
@@ -366,6 +391,75 @@ fn cmd_bench(
     Ok(())
 }
 
+/// Writes `text` to `path` through a temporary file in the same directory, so that a failed run
+/// never leaves a partial file that looks complete.
+fn write_atomic(path: &std::path::Path, text: &str) -> Result<()> {
+    let dir = path
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(std::path::Path::new("."));
+    let name = path
+        .file_name()
+        .ok_or_else(|| anyhow::anyhow!("{} is not a file path", path.display()))?;
+    let tmp = dir.join(format!(".{}.partial", name.to_string_lossy()));
+    std::fs::write(&tmp, text).with_context(|| format!("cannot write {}", tmp.display()))?;
+    std::fs::rename(&tmp, path)
+        .with_context(|| format!("cannot move the output to {}", path.display()))?;
+    Ok(())
+}
+
+fn cmd_trace(
+    task: &str,
+    actions: &std::path::Path,
+    init_from: Option<&std::path::Path>,
+    deterministic: bool,
+    seed: u64,
+    features: Option<&str>,
+    out: &std::path::Path,
+) -> Result<()> {
+    let mut t = load_task(task)?;
+    if deterministic {
+        t.sim.deterministic = true;
+    }
+    let text = std::fs::read_to_string(actions)
+        .with_context(|| format!("cannot read {}", actions.display()))?;
+    let mut acts = Vec::new();
+    let mut texts = Vec::new();
+    for (i, line) in text.lines().enumerate() {
+        let l = line.trim();
+        if l.is_empty() || l.starts_with('#') || l == "HiddenNoop" {
+            continue;
+        }
+        let a = Action::parse(l)
+            .map_err(|e| anyhow::anyhow!("{}:{}: {e}", actions.display(), i + 1))?;
+        acts.push(a);
+        texts.push(l.to_string());
+    }
+    if acts.is_empty() {
+        bail!("{} holds no actions", actions.display());
+    }
+    let init = match init_from {
+        Some(p) => halffield::trace::read_trace(p)?,
+        None => Vec::new(),
+    };
+    let set = match features {
+        None => None,
+        Some("low") => Some(halffield::hfo::FeatureSet::Low),
+        Some("high") => Some(halffield::hfo::FeatureSet::High),
+        Some(other) => bail!("--features takes `low` or `high`, not `{other}`"),
+    };
+    let unum = Env::new(t.clone())?.agent_ids()[0].unum;
+    let rows = halffield::trace::replay(t, seed, &acts, &texts, &init, set, [0.0; 4])?;
+    write_atomic(out, &halffield::trace::write_csv(&rows, unum))?;
+    println!(
+        "{} rows ({} actions) written to {}",
+        rows.len(),
+        acts.len(),
+        out.display()
+    );
+    Ok(())
+}
+
 fn main() -> Result<()> {
     let cli = Cli::parse();
     let r = match cli.command {
@@ -388,6 +482,23 @@ fn main() -> Result<()> {
             features,
             json,
         }) => cmd_tasks(toml, features, json),
+        Some(Cmd::Trace {
+            task,
+            actions,
+            init_from,
+            deterministic,
+            seed,
+            features,
+            out,
+        }) => cmd_trace(
+            &task,
+            &actions,
+            init_from.as_deref(),
+            deterministic,
+            seed,
+            features.as_deref(),
+            &out,
+        ),
         Some(Cmd::Bench {
             task,
             policy,

@@ -8,6 +8,8 @@
 //! message — up to the first terminal referee message. A failing row is a model bug, not a
 //! tolerance problem: the tolerances are the log's own quantisation.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 
 use halffield::seed::Seed;
@@ -20,11 +22,6 @@ const STAMINA_TOL: f64 = 1e-2;
 
 fn oracle_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/oracle/hfo-traces")
-}
-
-fn angle_diff_deg(a: f64, b: f64) -> f64 {
-    let d = (a - b).rem_euclid(360.0);
-    d.min(360.0 - d)
 }
 
 /// Builds the match at row `cycle=1` of a trace: agent l11 (and goalie r1 if recorded).
@@ -107,7 +104,7 @@ fn run_trace(name: &str, rows: &[TraceRow], offset: [f64; 4]) -> (f64, Vec<Strin
         fail(
             "player_body",
             0.0,
-            angle_diff_deg(p.body.to_degrees(), wp.body_deg),
+            common::angle_diff_deg(p.body.to_degrees(), wp.body_deg),
             ANGLE_TOL_DEG,
         );
         fail(
@@ -181,79 +178,22 @@ fn run_trace(name: &str, rows: &[TraceRow], offset: [f64; 4]) -> (f64, Vec<Strin
     (worst, failures, checked)
 }
 
-/// The log rounds positions to 1e-4, so row `cycle=1` only says that the true initial positions lie
-/// within ±5e-5 of the printed ones. Kicks and post reflections amplify that rounding (a kick's
-/// power depends on the ball distance; a reflection's direction on the hit point), so the contract
-/// is: *some* initial state that the log rounds to row 1 reproduces every following row within
-/// tolerance. Start with the printed values; if any row fails, search the rounding box
-/// (a 5⁴ grid, then a finer grid around the best point) and report the offset used.
+/// Replays `name` from row 1 inside the log's rounding box (see `common`).
 fn check_trace(name: &str) -> usize {
     let rows = read_trace(&oracle_dir().join(name)).unwrap();
-    let (worst, failures, checked) = run_trace(name, &rows, [0.0; 4]);
-    if failures.is_empty() {
-        assert!(worst <= 1.0);
-        return checked;
+    let found = common::search_rounding_box(|o| {
+        let (w, f, _) = run_trace(name, &rows, o);
+        (w, f)
+    });
+    match found {
+        Ok(o) => run_trace(name, &rows, o).2,
+        Err((o, w, f)) => panic!(
+            "no initial state within the log's rounding of row 1 reproduces {name}; best offset {o:?} \
+             (worst error {w:.2}x tolerance), {} mismatches:\n{}",
+            f.len(),
+            f.join("\n")
+        ),
     }
-    let q = 5e-5;
-    let mut best = ([0.0; 4], worst, failures);
-    for step in [q / 2.0, q / 8.0] {
-        let centre = best.0;
-        let grid: Vec<f64> = (-2..=2).map(|k| k as f64 * step).collect();
-        for &a in &grid {
-            for &b in &grid {
-                for &c in &grid {
-                    for &d in &grid {
-                        let o = [
-                            (centre[0] + a).clamp(-q, q),
-                            (centre[1] + b).clamp(-q, q),
-                            (centre[2] + c).clamp(-q, q),
-                            (centre[3] + d).clamp(-q, q),
-                        ];
-                        let (w, f, _) = run_trace(name, &rows, o);
-                        if w < best.1 {
-                            best = (o, w, f);
-                        }
-                    }
-                }
-            }
-        }
-        if best.1 <= 1.0 {
-            break;
-        }
-    }
-    // Post reflections amplify the initial rounding by several times per bounce, so a run of
-    // bounces (trace J) needs the initial state to far better than the grid's resolution: refine
-    // with a seeded local search whose radius shrinks down to 1e-10 m.
-    if best.1 > 1.0 {
-        let mut rng = halffield::seed::Seed(7).stream(halffield::seed::Stream::Env, 0);
-        let mut radius = q / 8.0;
-        while radius > 1e-10 && best.1 > 1.0 {
-            let mut improved = false;
-            for _ in 0..60 {
-                let o: [f64; 4] = std::array::from_fn(|i| {
-                    (best.0[i] + rng.uniform(-radius, radius)).clamp(-q, q)
-                });
-                let (w, f, _) = run_trace(name, &rows, o);
-                if w < best.1 {
-                    best = (o, w, f);
-                    improved = true;
-                }
-            }
-            if !improved {
-                radius *= 0.5;
-            }
-        }
-    }
-    assert!(
-        best.2.is_empty(),
-        "no initial state within the log's rounding of row 1 reproduces {name}; best offset {:?} \
-         (worst error {:.2}x tolerance), {} mismatches:\n{}",
-        best.0,
-        best.1,
-        best.2.len(),
-        best.2.join("\n")
-    );
-    checked
 }
 
 macro_rules! trace_test {

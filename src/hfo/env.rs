@@ -114,6 +114,19 @@ impl Clone for StepInfo {
     }
 }
 
+/// One server cycle as the env ran it (recorded when [`Env::set_recording`] is on).
+#[derive(Clone, Debug, PartialEq)]
+pub struct CycleRecord {
+    /// The state at the cycle, when the commands were received.
+    pub state_before: MatchState,
+    /// Every player's command of the cycle (index as in `MatchState::players`).
+    pub commands: Vec<Command>,
+    /// A hidden NOOP cycle of HFO's terminal-step protocol.
+    pub hidden: bool,
+    /// The referee message broadcast after the cycle (at `state_before.time + 1`).
+    pub referee: Option<RefereeMessage>,
+}
+
 /// One step's result (borrowed from the env).
 pub struct Step<'a> {
     /// Observations of all agents, flat: agent `i` is `obs[i*dim..(i+1)*dim]`.
@@ -153,6 +166,8 @@ pub struct Env {
     episode_steps: u64,
     needs_reset: bool,
     seed: Seed,
+    recording: Option<Vec<CycleRecord>>,
+    in_hidden: bool,
 }
 
 impl Env {
@@ -251,6 +266,8 @@ impl Env {
             episode_steps: 0,
             needs_reset: true,
             seed: Seed(0),
+            recording: None,
+            in_hidden: false,
             task,
         })
     }
@@ -421,6 +438,7 @@ impl Env {
         for (k, (i, npc)) in self.npcs.iter_mut().enumerate() {
             self.commands[*i] = npc.act(m.state(), m.config(), *i, &mut self.npc_rngs[k]);
         }
+        let before = self.recording.as_ref().map(|_| m.state().clone());
         let report = m.step(&self.commands)?;
         let mut msg = None;
         for e in report.events {
@@ -434,7 +452,38 @@ impl Env {
                 _ => {}
             }
         }
+        if let (Some(log), Some(state_before)) = (self.recording.as_mut(), before) {
+            log.push(CycleRecord {
+                state_before,
+                commands: self.commands.clone(),
+                hidden: self.in_hidden,
+                referee: msg,
+            });
+        }
         Ok(msg)
+    }
+
+    /// Records every server cycle (state, commands, referee message) until turned off; read the
+    /// records with [`Env::take_cycle_log`]. Off by default (it clones the state every cycle).
+    pub fn set_recording(&mut self, on: bool) {
+        self.recording = if on {
+            Some(self.recording.take().unwrap_or_default())
+        } else {
+            None
+        };
+    }
+
+    /// The cycles recorded since the last call.
+    pub fn take_cycle_log(&mut self) -> Vec<CycleRecord> {
+        self.recording
+            .as_mut()
+            .map(std::mem::take)
+            .unwrap_or_default()
+    }
+
+    /// Agent `k`'s index in `MatchState::players`.
+    pub fn agent_index(&self, k: usize) -> Option<usize> {
+        self.agent_idx.get(k).copied()
     }
 
     /// One agent step. `actions[k]` is agent `k`'s action ([`Env::agent_ids`] order).
@@ -539,14 +588,20 @@ impl Env {
                         for k in 0..self.agents.len() {
                             self.last_ok[k] = false;
                         }
+                        self.in_hidden = true;
                         for _ in 0..3 {
                             self.commands.iter_mut().for_each(|c| *c = Command::NoOp);
                             for &i in &self.agent_idx {
                                 self.commands[i] = Command::Turn { moment: 0.0 };
                             }
-                            self.cycle()?;
+                            let r = self.cycle();
+                            if r.is_err() {
+                                self.in_hidden = false;
+                            }
+                            r?;
                             self.info.hidden_steps += 1;
                         }
+                        self.in_hidden = false;
                     }
                     self.episode += 1;
                     self.episode_steps = 0;

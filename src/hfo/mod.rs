@@ -20,7 +20,7 @@ pub mod tasks;
 pub mod vec_env;
 
 pub use actions::Action;
-pub use env::{Env, EnvError, Step, StepInfo};
+pub use env::{CycleRecord, Env, EnvError, Step, StepInfo};
 pub use features::FeatureSet;
 pub use tasks::{StepMode, TaskConfig};
 pub use vec_env::VecEnv;

@@ -1,0 +1,72 @@
+//! Shared by the trace tests: the search of the log's rounding box for the initial state.
+//!
+//! The oracle logs round positions to 1e-4, so row `cycle=1` only says the true initial positions
+//! lie within ±5e-5 of the printed ones. Kicks and post reflections amplify that rounding, so the
+//! contract the trace tests assert is: *some* initial state that the log rounds to row 1 reproduces
+//! every following row within tolerance. [`search_rounding_box`] looks for it: the printed values
+//! first, then a 5⁴ grid at two resolutions, then a seeded local search whose radius shrinks to
+//! 1e-10 m (a run of post bounces needs that precision).
+
+#![allow(dead_code, reason = "each test binary uses part of this module")]
+
+/// Half the log's rounding step, m.
+pub const HALF_ROUNDING: f64 = 5e-5;
+
+/// The outcome of one replay: worst error as a fraction of its tolerance (∞ for an exact-match
+/// failure such as a referee message), and the failure descriptions.
+pub type Outcome = (f64, Vec<String>);
+
+/// Runs `run(offset)` (offset = player dx, dy, ball dx, dy) until an offset gives no failures.
+/// Returns that offset, or the best one found with its worst error and failures.
+pub fn search_rounding_box(
+    mut run: impl FnMut([f64; 4]) -> Outcome,
+) -> Result<[f64; 4], ([f64; 4], f64, Vec<String>)> {
+    let (w, f) = run([0.0; 4]);
+    if f.is_empty() {
+        return Ok([0.0; 4]);
+    }
+    let q = HALF_ROUNDING;
+    let mut best = ([0.0; 4], w, f);
+    for step in [q / 2.0, q / 8.0] {
+        let centre = best.0;
+        for k in 0..625usize {
+            let d = [k % 5, (k / 5) % 5, (k / 25) % 5, k / 125];
+            let o: [f64; 4] =
+                std::array::from_fn(|i| (centre[i] + (d[i] as f64 - 2.0) * step).clamp(-q, q));
+            let (w, f) = run(o);
+            if f.is_empty() {
+                return Ok(o);
+            }
+            if w < best.1 {
+                best = (o, w, f);
+            }
+        }
+    }
+    let mut rng = halffield::seed::Seed(7).stream(halffield::seed::Stream::Env, 0);
+    let mut radius = q / 8.0;
+    while radius > 1e-10 {
+        let mut improved = false;
+        for _ in 0..60 {
+            let o: [f64; 4] =
+                std::array::from_fn(|i| (best.0[i] + rng.uniform(-radius, radius)).clamp(-q, q));
+            let (w, f) = run(o);
+            if f.is_empty() {
+                return Ok(o);
+            }
+            if w < best.1 {
+                best = (o, w, f);
+                improved = true;
+            }
+        }
+        if !improved {
+            radius *= 0.5;
+        }
+    }
+    Err(best)
+}
+
+/// Angle difference in degrees, wrapped to [0, 180].
+pub fn angle_diff_deg(a: f64, b: f64) -> f64 {
+    let d = (a - b).rem_euclid(360.0);
+    d.min(360.0 - d)
+}
