@@ -20,7 +20,7 @@
 //! | observation returned with a terminal status | the next episode's first observation (as HFO); the terminal state's features are in `info.final_obs` | the terminal state's |
 //! | next call after a terminal step | continues the next episode (autoreset, as HFO) | `reset()` required (`EnvError::NeedsReset`) |
 //! | first observation of a run | HFO's pre-placement world (self at (−33, −37), ball at the centre, others invalid) | the placed state at cycle 0 |
-//! | `reset(None)` mid-episode | places a new trial at once (a trainer reset) | the same |
+//! | `reset(None)` | right after a terminal step: the episode HFO already began; otherwise places a new trial at once (a trainer reset) | places a new trial at once |
 //! | commands | librcsc's shaping | librcsc's shaping |
 
 use crate::hfo::Status;
@@ -168,6 +168,8 @@ pub struct Env {
     seed: Seed,
     recording: Option<Vec<CycleRecord>>,
     in_hidden: bool,
+    /// An `hfo` terminal step already began the next episode and nothing has happened since.
+    autoreset_pending: bool,
 }
 
 impl Env {
@@ -268,6 +270,7 @@ impl Env {
             seed: Seed(0),
             recording: None,
             in_hidden: false,
+            autoreset_pending: false,
             task,
         })
     }
@@ -354,7 +357,7 @@ impl Env {
                 .collect();
             self.m = Some(m);
             self.episode = 0;
-        } else if self.episode_steps > 0 || self.needs_reset {
+        } else if !self.autoreset_pending {
             // A trainer reset: place the next trial now.
             if let Some(m) = self.m.as_mut() {
                 if m.state().referee.finished {
@@ -364,6 +367,7 @@ impl Env {
             }
             self.episode += 1;
         }
+        self.autoreset_pending = false;
         for (_, npc) in &mut self.npcs {
             npc.reset();
         }
@@ -500,6 +504,7 @@ impl Env {
         if self.m.as_ref().is_some_and(|m| m.state().referee.finished) {
             return Err(EnvError::Finished);
         }
+        self.autoreset_pending = false;
         let n_players = self
             .m
             .as_ref()
@@ -605,6 +610,7 @@ impl Env {
                     }
                     self.episode += 1;
                     self.episode_steps = 0;
+                    self.autoreset_pending = true;
                     self.last_ok.iter_mut().for_each(|v| *v = false);
                     self.observe(false);
                     if self.task.terminal_quirk {

@@ -199,6 +199,114 @@ impl ActionSpec {
     }
 }
 
+impl ActionSpec {
+    /// gym-soccer's flat action vector `[a, dash_power, dash_dir, turn_dir, kick_power, kick_dir]`
+    /// (hfo.md §7; MP-DQN's `pad_action` adds a seventh, unused tackle slot, which is ignored):
+    /// `a` is rounded to the nearest of 0 (DASH), 1 (TURN), 2 (KICK). Values are taken as given and
+    /// clamped by [`Action::validate`]; a non-finite `a` gives `None`.
+    pub fn decode_gym_soccer(flat: &[f64]) -> Option<Action> {
+        let a = *flat.first()?;
+        if !a.is_finite() {
+            return None;
+        }
+        let v = |i: usize| flat.get(i).copied().unwrap_or(0.0);
+        Some(match a.round().clamp(0.0, 2.0) as u8 {
+            0 => Action::Dash {
+                power: v(1),
+                direction: v(2),
+            },
+            1 => Action::Turn { direction: v(3) },
+            _ => Action::Kick {
+                power: v(4),
+                direction: v(5),
+            },
+        })
+    }
+}
+
+/// The thesis' action parameterisations ψ (seed 004 §3.3.2, eq. 3.5): a network output
+/// `a = (t, x₁, …, xₙ)` in [−1, 1] becomes an HFO action. `t` picks the action type by splitting
+/// [−1, 1] into equal bins in the order listed; powers map as `100·x` ([−100, 100]), directions as
+/// `180·x`, mid-level targets pass through (HFO's normalised frame), speeds as `(x + 1)/2·3`.
+/// (The thesis' Fig. 3.4 example maps 0.64 to 120.4°, which no linear map of [−1, 1] onto
+/// [−180, 180] gives; we use the linear map its text defines.)
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Psi {
+    /// Go-to-ball: DASH at a constant power; `a = (direction)`.
+    DirectionalDash {
+        /// The constant power C^power.
+        power: f64,
+    },
+    /// Go-to-ball: DASH(power, direction); `a = (power, direction)`.
+    CompleteDash,
+    /// Ball-to-goal: D = {DASH, KICK, TURN}; `a = (t, power, direction)`.
+    LowLevel,
+    /// With opponent: D = {KICK_TO, DRIBBLE_TO, MOVE_TO}; `a = (t, x, y, speed)`.
+    MidLevel,
+    /// With opponent: D = {DRIBBLE_TO, MOVE_TO, SHOOT}; `a = (t, x, y, speed)` (speed unused).
+    MidHigh,
+}
+
+impl Psi {
+    /// The length of the network output this parameterisation reads.
+    pub fn dim(&self) -> usize {
+        match self {
+            Psi::DirectionalDash { .. } => 1,
+            Psi::CompleteDash => 2,
+            Psi::LowLevel => 3,
+            Psi::MidLevel | Psi::MidHigh => 4,
+        }
+    }
+
+    /// ψ(a). Inputs are clamped to [−1, 1]; a wrong length or a non-finite value gives `None`.
+    pub fn map(&self, a: &[f64]) -> Option<Action> {
+        if a.len() != self.dim() || a.iter().any(|v| !v.is_finite()) {
+            return None;
+        }
+        let x = |i: usize| a[i].clamp(-1.0, 1.0);
+        let pick = |m: usize| (((x(0) + 1.0) / 2.0 * m as f64) as usize).min(m - 1);
+        let speed = |v: f64| (v + 1.0) / 2.0 * 3.0;
+        Some(match *self {
+            Psi::DirectionalDash { power } => Action::Dash {
+                power,
+                direction: 180.0 * x(0),
+            },
+            Psi::CompleteDash => Action::Dash {
+                power: 100.0 * x(0),
+                direction: 180.0 * x(1),
+            },
+            Psi::LowLevel => match pick(3) {
+                0 => Action::Dash {
+                    power: 100.0 * x(1),
+                    direction: 180.0 * x(2),
+                },
+                1 => Action::Kick {
+                    power: 100.0 * x(1),
+                    direction: 180.0 * x(2),
+                },
+                _ => Action::Turn {
+                    direction: 180.0 * x(2),
+                },
+            },
+            Psi::MidLevel => match pick(3) {
+                0 => Action::KickTo {
+                    x: x(1),
+                    y: x(2),
+                    speed: speed(x(3)),
+                },
+                1 => Action::DribbleTo { x: x(1), y: x(2) },
+                _ => Action::MoveTo { x: x(1), y: x(2) },
+            },
+            Psi::MidHigh => match pick(3) {
+                0 => Action::DribbleTo { x: x(1), y: x(2) },
+                1 => Action::MoveTo { x: x(1), y: x(2) },
+                _ => Action::Shoot,
+            },
+        })
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -223,5 +331,59 @@ mod tests {
             })
         );
         assert_eq!(s.decode(5, &[]), None);
+    }
+
+    #[test]
+    fn gym_soccer_flat_vector() {
+        let flat = [2.0, 10.0, 20.0, 30.0, 40.0, 50.0, 0.0];
+        assert_eq!(
+            ActionSpec::decode_gym_soccer(&flat),
+            Some(Action::Kick {
+                power: 40.0,
+                direction: 50.0
+            })
+        );
+        assert_eq!(
+            ActionSpec::decode_gym_soccer(&[0.4, 10.0, 20.0]),
+            Some(Action::Dash {
+                power: 10.0,
+                direction: 20.0
+            })
+        );
+        assert_eq!(ActionSpec::decode_gym_soccer(&[f64::NAN]), None);
+    }
+
+    #[test]
+    fn thesis_psi_maps() {
+        // Fig. 3.4's tuple: t = −0.03 → DASH among {DASH, KICK, TURN}, power 82.
+        let a = Psi::LowLevel.map(&[-0.5, 0.82, 0.64]).unwrap();
+        assert!(
+            matches!(a, Action::Dash { power, direction } if (power - 82.0).abs() < 1e-9 && (direction - 115.2).abs() < 1e-9)
+        );
+        assert!(matches!(
+            Psi::LowLevel.map(&[0.0, 0.5, 0.0]),
+            Some(Action::Kick { .. })
+        ));
+        assert!(
+            matches!(Psi::LowLevel.map(&[1.0, 0.5, 0.5]), Some(Action::Turn { direction }) if direction == 90.0)
+        );
+        assert_eq!(
+            Psi::DirectionalDash { power: 100.0 }.map(&[-0.5]),
+            Some(Action::Dash {
+                power: 100.0,
+                direction: -90.0
+            })
+        );
+        assert_eq!(
+            Psi::MidLevel.map(&[-1.0, 0.2, -0.3, 1.0]),
+            Some(Action::KickTo {
+                x: 0.2,
+                y: -0.3,
+                speed: 3.0
+            })
+        );
+        assert_eq!(Psi::MidHigh.map(&[0.9, 0.0, 0.0, 0.0]), Some(Action::Shoot));
+        assert_eq!(Psi::MidHigh.map(&[0.0, 0.0]), None);
+        assert_eq!(Psi::CompleteDash.map(&[f64::INFINITY, 0.0]), None);
     }
 }
