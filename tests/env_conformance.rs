@@ -206,3 +206,37 @@ fn vec_env_is_bit_identical_and_autoresets() {
     #[cfg(feature = "parallel")]
     assert_eq!(a, run(2).0);
 }
+
+#[test]
+fn offense_and_defense_agents_get_their_own_frames_and_rows() {
+    let mut t = TaskConfig::preset("1v1").unwrap();
+    t.defense_agents = 1; // a defense field player next to the goalie NPC
+    let mut env = Env::new(t).unwrap();
+    let ids = env.agent_ids().to_vec();
+    assert_eq!(ids.len(), 2);
+    assert_eq!((ids[0].side, ids[0].unum), (halffield::sim::Side::Left, 11));
+    assert_eq!(ids[1].side, halffield::sim::Side::Right);
+    assert_ne!(ids[1].unum, 1, "the goalie slot stays with the NPC");
+    let dim = env.obs_dim();
+    let (obs, _) = env.reset(Some(8)).unwrap();
+    assert_eq!(obs.len(), 2 * dim);
+    let mut r = Seed(2).stream(Stream::Policy, 0);
+    for _ in 0..2000 {
+        let a = [random_action(&mut r), random_action(&mut r)];
+        let s = env.step(&a).unwrap();
+        assert_eq!(s.rewards.len(), 2);
+        assert!(
+            s.obs
+                .iter()
+                .all(|v| v.is_finite() && (-1.0..=1.0).contains(v))
+        );
+    }
+}
+
+#[test]
+fn mixed_side_high_level_tasks_are_rejected_clearly() {
+    let mut t = TaskConfig::preset("2v1").unwrap();
+    t.defense_agents = 1;
+    t.features = halffield::hfo::FeatureSet::High;
+    assert!(matches!(Env::new(t), Err(EnvError::InvalidTask(m)) if m.contains("different sizes")));
+}

@@ -245,6 +245,18 @@ impl Env {
         };
         let n_agents = agents.len();
         let obs_dim = Env::obs_dim_for(&task, &agents, &roster);
+        // One observation row per agent of one width: offense and defense agents have the same
+        // low-level width (58 + 9T + 9O + 1 counts all players either way) but not high-level.
+        if let Some(other) = agents
+            .iter()
+            .find(|a| Env::obs_dim_for(&task, std::slice::from_ref(a), &roster) != obs_dim)
+        {
+            return Err(EnvError::InvalidTask(format!(
+                "agents on both sides see observations of different sizes with {:?} features (agent {other:?}); \
+                 use low-level features or agents on one side",
+                task.features
+            )));
+        }
         Ok(Env {
             roster,
             factory,
