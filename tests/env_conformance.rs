@@ -235,7 +235,8 @@ fn offense_and_defense_agents_get_their_own_frames_and_rows() {
 
 #[test]
 fn mixed_side_high_level_tasks_are_rejected_clearly() {
-    let mut t = TaskConfig::preset("2v1").unwrap();
+    // 2 offense vs goalie + 2 (one an agent): offense sees T=1, O=3; defense T=2, O=2.
+    let mut t = TaskConfig::preset("2v2").unwrap();
     t.defense_agents = 1;
     t.features = halffield::hfo::FeatureSet::High;
     assert!(matches!(Env::new(t), Err(EnvError::InvalidTask(m)) if m.contains("different sizes")));
