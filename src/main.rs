@@ -191,7 +191,7 @@ fn cmd_eval(
         };
     }
     let mut p = policy(policy_name)?;
-    let mut env = Env::new(t)?;
+    let mut env = agents::make_env(t)?;
     let pb = if json {
         ProgressBar::hidden()
     } else {

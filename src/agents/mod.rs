@@ -7,6 +7,8 @@
 //! global generator. [`builtin`] makes the policies `halffield eval` knows by name.
 
 use crate::hfo::Action;
+pub mod goalie;
+
 use crate::hfo::skills;
 use crate::seed::Rng;
 use crate::sim::config::SimConfig;
@@ -28,6 +30,34 @@ pub struct PolicyInput<'a> {
 pub trait Policy: Send {
     /// The action for this step.
     fn act(&mut self, input: &PolicyInput<'_>, rng: &mut Rng) -> Action;
+}
+
+/// The scripted players of HFO's "base" team for an [`crate::hfo::Env`]: the Agent2D-like
+/// [`goalie::Goalie`] (with the task's no-op probability); field defenders and offense teammates
+/// are still the simple players of [`crate::hfo::npc::BasicNpcs`].
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Agent2dNpcs;
+
+impl crate::hfo::npc::NpcFactory for Agent2dNpcs {
+    fn make(
+        &self,
+        role: crate::hfo::npc::NpcRole,
+        goalie_noop_prob: f64,
+    ) -> Box<dyn crate::hfo::npc::Npc> {
+        use crate::hfo::npc::{BasicNpcs, NpcRole};
+        match role {
+            NpcRole::Goalie => Box::new(goalie::Goalie::new(goalie::GoalieConfig {
+                noop: goalie::NoopRule::Probability(goalie_noop_prob),
+                ..goalie::GoalieConfig::default()
+            })),
+            other => BasicNpcs.make(other, goalie_noop_prob),
+        }
+    }
+}
+
+/// An env of `task` with the Agent2D-like scripted players: what the CLI and the evaluation use.
+pub fn make_env(task: crate::hfo::TaskConfig) -> Result<crate::hfo::Env, crate::hfo::EnvError> {
+    crate::hfo::Env::with_npcs(task, Box::new(Agent2dNpcs))
 }
 
 /// Names of the built-in policies.

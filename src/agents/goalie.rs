@@ -1,0 +1,762 @@
+//! The Agent2D-like goalie (helios-base `RoleGoalie`, as HFO's built-in defense runs it).
+//!
+//! # How it works
+//! Every cycle [`Goalie::act`] walks Agent2D's decision tree (`shared/spec/npc.md` §2), in the
+//! goalie's own frame (own goal at x = −52.5; the right-side goalie sees the server frame rotated
+//! by 180°, as librcsc shows it). Every command it returns is body-relative, so no command needs
+//! converting back.
+//! 0. **No-op weakening** (HA-PPO "easy 1v1", npc.md §3): drawn first, from the goalie's own stream;
+//!    on a no-op cycle it sends `Dash(0)` (and would look at the ball).
+//! 1. **Catch** when the catch ban is over, the ball is within 1.25 m and inside the penalty box
+//!    shrunk by 1 m; aimed 22.62° past the ball.
+//! 2. **Clear** when the ball is kickable: a 3.0 m/cycle kick 30 m toward the touchline on the ball's
+//!    side, through the widest gap between opponents (`Body_ClearBall2009`, simplified search).
+//! 3. **Chase** when the chase situation holds (danger zone in front of goal, a shot on its way, or an
+//!    intercept point inside the box that no opponent reaches first): intercept, or run to the
+//!    point where the ball's line crosses the goalie's x.
+//! 4. **Basic move** otherwise: the positioning target (near post for sharp angles, beside the post
+//!    for balls near the line, else on the line from a point 7 m behind the goal through the predicted
+//!    ball, 2.7 m off the line), reached through Agent2D's ladder (tackle, stop at point, dangerous
+//!    state, correct x, correct body to ±90°, sideways y-move, turn 0) with the dash-power table.
+//!
+//! Intercept times (self, opponents) use the reach estimate of npc.md §2.11 (turns then full
+//! dashes over a 30-cycle horizon; catch radius 1.30 inside the box). Perception is the full state
+//! by default: HFO's NPC runs on a noisy world model, so this goalie is slightly *stronger* than
+//! Agent2D's; [`GoalieConfig::ball_noise`] adds Gaussian-like noise to the ball it sees to
+//! approximate the original (npc.md §7). Approximations are listed on each function.
+
+use std::f64::consts::PI;
+
+use serde::{Deserialize, Serialize};
+
+use crate::hfo::npc::Npc;
+use crate::hfo::skills;
+use crate::seed::Rng;
+use crate::sim::Command;
+use crate::sim::config::SimConfig;
+use crate::sim::state::{MatchState, Side, Vec2, normalize_angle};
+
+/// How the no-op weakening is drawn.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum NoopRule {
+    /// No-op with probability `p` each cycle (the HA-PPO paper's stated 30 %: `p = 0.3`).
+    Probability(f64),
+    /// The seed code's `rand() % 10 / 10 <= 0.3`, which fires for α ∈ {0, 0.1, 0.2, 0.3}: probability 0.4.
+    SeedCode,
+}
+
+impl NoopRule {
+    /// The per-cycle no-op probability.
+    pub fn probability(self) -> f64 {
+        match self {
+            NoopRule::Probability(p) => p.clamp(0.0, 1.0),
+            NoopRule::SeedCode => 0.4,
+        }
+    }
+}
+
+/// Goalie settings.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct GoalieConfig {
+    /// The no-op weakening (probability 0 = the stock Agent2D goalie).
+    pub noop: NoopRule,
+    /// Standard deviation of a per-cycle error on the ball position the goalie sees, m (0 = full
+    /// state, the default; HFO's NPC sees a noisy ball, see the module doc).
+    pub ball_noise: f64,
+}
+
+impl Default for GoalieConfig {
+    fn default() -> Self {
+        GoalieConfig {
+            noop: NoopRule::Probability(0.0),
+            ball_noise: 0.0,
+        }
+    }
+}
+
+/// What the goalie decided this cycle (exposed for tests and the viewer).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum GoalieDecision {
+    /// A no-op cycle of the weakening.
+    NoOp,
+    /// Catch.
+    Catch,
+    /// Clear the ball.
+    Clear,
+    /// Chase: intercept the ball.
+    ChaseIntercept,
+    /// Chase: run to the catch point on the ball's line.
+    ChaseCatchPoint(Vec2),
+    /// Basic move toward this target (goalie frame).
+    BasicMove(Vec2),
+    /// Tackle.
+    Tackle,
+}
+
+/// The Agent2D-like goalie.
+#[derive(Clone, Debug)]
+pub struct Goalie {
+    /// Settings.
+    pub config: GoalieConfig,
+    /// The decision of the last cycle.
+    pub last: Option<GoalieDecision>,
+    /// No-op cycles and decisions counted since construction (for the measured no-op frequency).
+    pub noop_count: u64,
+    /// Cycles played since construction.
+    pub cycles: u64,
+}
+
+const CATCHABLE: f64 = 1.30;
+const PENALTY_X: f64 = -36.0;
+const PENALTY_Y: f64 = 20.16;
+const GOAL_Y: f64 = 7.01;
+
+/// The world as the goalie sees it: own goal at x = −52.5.
+struct View {
+    pos: Vec2,
+    vel: Vec2,
+    body: f64,
+    ball: Vec2,
+    ball_vel: Vec2,
+    ball_dist: f64,
+    opps: [(Vec2, Vec2, f64); 11],
+    n_opps: usize,
+    mates_kickable: bool,
+    opp_kickable: bool,
+    self_min: u32,
+    opp_min: u32,
+    mate_min: u32,
+}
+
+impl Goalie {
+    /// A goalie with these settings.
+    pub fn new(config: GoalieConfig) -> Goalie {
+        Goalie {
+            config,
+            last: None,
+            noop_count: 0,
+            cycles: 0,
+        }
+    }
+
+    /// The decision and command for this cycle.
+    pub fn decide(
+        &mut self,
+        state: &MatchState,
+        cfg: &SimConfig,
+        me: usize,
+        rng: &mut Rng,
+    ) -> (GoalieDecision, Command) {
+        self.cycles += 1;
+        // 0. No-op weakening, checked first with the goalie's own stream.
+        let p = self.config.noop.probability();
+        if p > 0.0 && rng.next_f64() < p {
+            self.noop_count += 1;
+            return (
+                GoalieDecision::NoOp,
+                Command::Dash {
+                    power: 0.0,
+                    dir: 0.0,
+                },
+            );
+        }
+        let v = self.view(state, cfg, me, rng);
+        let gp = &state.players[me];
+        // 1. Catch.
+        let in_catch_rect =
+            v.ball.x >= -52.5 && v.ball.x <= PENALTY_X - 1.0 && v.ball.y.abs() <= PENALTY_Y - 1.0;
+        if gp.catch_ban == 0 && v.ball_dist < CATCHABLE - 0.05 && in_catch_rect {
+            let bearing = normalize_angle((v.ball - v.pos).angle() - v.body).to_degrees();
+            let dir = normalize_angle((bearing + 0.5f64.atan2(1.2).to_degrees()).to_radians())
+                .to_degrees();
+            return (GoalieDecision::Catch, Command::Catch { dir });
+        }
+        // 2. Clear.
+        if skills::is_kickable(state, cfg, me) {
+            return (GoalieDecision::Clear, self.clear(state, cfg, me, &v));
+        }
+        // 3. Chase.
+        if self.chase_situation(&v) {
+            return self.chase(state, cfg, me, &v);
+        }
+        // 4. Basic move.
+        self.basic_move(state, cfg, me, &v)
+    }
+
+    fn to_world(state: &MatchState, me: usize, p: Vec2) -> Vec2 {
+        if state.players[me].id.side == Side::Right {
+            -p
+        } else {
+            p
+        }
+    }
+
+    fn view(&self, state: &MatchState, cfg: &SimConfig, me: usize, rng: &mut Rng) -> View {
+        let p = &state.players[me];
+        let flip = p.id.side == Side::Right;
+        let f = |v: Vec2| if flip { -v } else { v };
+        let mut ball = f(state.ball.pos);
+        if self.config.ball_noise > 0.0 {
+            // Sum of uniforms ≈ Gaussian with the configured standard deviation.
+            let s = self.config.ball_noise * (3.0f64).sqrt();
+            ball += Vec2::new(rng.uniform(-s, s), rng.uniform(-s, s)) * (1.0 / 2f64.sqrt());
+        }
+        let ball_vel = f(state.ball.vel);
+        let pos = f(p.pos);
+        let body = normalize_angle(p.body + if flip { PI } else { 0.0 });
+        let ka = cfg.kickable_area(&cfg.player_types[p.player_type]);
+        let mut opps = [(Vec2::ZERO, Vec2::ZERO, 0.0); 11];
+        let mut n_opps = 0;
+        let mut mates_kickable = false;
+        let mut opp_kickable = false;
+        let (mut opp_min, mut mate_min) = (1000u32, 1000u32);
+        for (i, o) in state.players.iter().enumerate() {
+            if i == me {
+                continue;
+            }
+            let op = f(o.pos);
+            let kick = op.dist(ball) <= ka;
+            let reach = reach_ball(
+                op,
+                f(o.vel),
+                normalize_angle(o.body + if flip { PI } else { 0.0 }),
+                ball,
+                ball_vel,
+                ka,
+                cfg,
+            );
+            if o.id.side == p.id.side {
+                mates_kickable |= kick;
+                mate_min = mate_min.min(reach);
+            } else {
+                opp_kickable |= kick;
+                opp_min = opp_min.min(reach);
+                if n_opps < 11 {
+                    opps[n_opps] = (
+                        op,
+                        f(o.vel),
+                        normalize_angle(o.body + if flip { PI } else { 0.0 }),
+                    );
+                    n_opps += 1;
+                }
+            }
+        }
+        let r_self = if in_own_box(ball) {
+            CATCHABLE - 0.15
+        } else {
+            ka - 0.055
+        };
+        let self_min = reach_ball(pos, f(p.vel), body, ball, ball_vel, r_self, cfg);
+        View {
+            pos,
+            vel: f(p.vel),
+            body,
+            ball,
+            ball_vel,
+            ball_dist: pos.dist(ball),
+            opps,
+            n_opps,
+            mates_kickable,
+            opp_kickable,
+            self_min,
+            opp_min,
+            mate_min,
+        }
+    }
+
+    /// `Body_ClearBall2009`, simplified: aim 30 m toward the ball-side touchline, upfield, at the
+    /// direction (30°–75° then −30°…30°) with the widest angular clearance from opponents.
+    fn clear(&self, state: &MatchState, cfg: &SimConfig, me: usize, v: &View) -> Command {
+        let s = if v.ball.y >= 0.0 { 1.0 } else { -1.0 };
+        let free = |dir: f64| -> f64 {
+            let mut m = PI;
+            for &(op, _, _) in &v.opps[..v.n_opps] {
+                m = m.min(normalize_angle((op - v.ball).angle() - dir).abs());
+            }
+            m
+        };
+        let mut best = (f64::NEG_INFINITY, 0.0);
+        for d in (30..=75).chain((-30..30).rev()) {
+            let dir = (s * d as f64).to_radians();
+            let c = free(dir);
+            if c > best.0 {
+                best = (c, dir);
+            }
+        }
+        let target = Goalie::to_world(state, me, v.ball + Vec2::polar(30.0, best.1));
+        skills::smart_kick(state, cfg, me, target, 3.0)
+            .map(|(c, _)| c)
+            .unwrap_or_default()
+    }
+
+    /// `is_ball_chase_situation` (npc.md §2.3).
+    fn chase_situation(&self, v: &View) -> bool {
+        let next = v.ball + v.ball_vel;
+        if next.x < -44.5 && next.y.abs() < 10.01 {
+            if v.mates_kickable {
+                return false;
+            }
+            if v.ball_dist < 3.0 && v.self_min <= 3 {
+                return true;
+            }
+            if v.self_min > v.opp_min + 3 && v.opp_min < 7 {
+                return false;
+            }
+            return true;
+        }
+        if self.shot_moving(v) && v.self_min < v.opp_min {
+            return true;
+        }
+        let p = ball_at(v.ball, v.ball_vel, v.self_min.min(30));
+        let thr = 1.0 + 0.1 * v.ball_dist;
+        if p.y.abs() > PENALTY_Y - thr || p.x > PENALTY_X - thr {
+            return false;
+        }
+        if v.mates_kickable && !v.opp_kickable {
+            return false;
+        }
+        if v.opp_min + 2 <= v.self_min {
+            return false;
+        }
+        let my_d = v.pos.dist(p);
+        let opp_d = v.opps[..v.n_opps]
+            .iter()
+            .map(|o| o.0.dist(p))
+            .fold(f64::INFINITY, f64::min);
+        opp_d >= my_d - 2.0
+    }
+
+    /// A shot on its way into the goal (npc.md §2.3 `shot_moving`).
+    fn shot_moving(&self, v: &View) -> bool {
+        if v.ball_dist > 30.0 || v.ball.x > -34.5 || v.opp_kickable || v.mates_kickable {
+            return false;
+        }
+        if v.ball_vel.x.abs() < 0.1 {
+            return v.ball.x < -46.0 && v.ball.y.abs() < 9.01;
+        }
+        let t = (-52.5 - v.ball.x) / v.ball_vel.x;
+        if t < 0.0 {
+            return false;
+        }
+        let y0 = v.ball.y + v.ball_vel.y * t;
+        let fin = v.ball + v.ball_vel * (1.0 / (1.0 - 0.94));
+        y0.abs() < 9.01
+            && v.ball.x < -40.0
+            && v.ball.y.abs() < 15.0
+            && v.ball_vel.norm() > 0.5
+            && fin.x < -50.5
+    }
+
+    fn chase(
+        &self,
+        state: &MatchState,
+        cfg: &SimConfig,
+        me: usize,
+        v: &View,
+    ) -> (GoalieDecision, Command) {
+        if let Some(c) = self.tackle(state, cfg, me, v) {
+            return (GoalieDecision::Tackle, c);
+        }
+        let p = ball_at(v.ball, v.ball_vel, v.self_min.min(30));
+        let thr = 1.0 + 0.1 * v.ball_dist;
+        let intercept =
+            || skills::intercept(state, cfg, me).unwrap_or(Command::Turn { moment: 0.0 });
+        if p.x > -53.5 && p.x < PENALTY_X - thr && p.y.abs() < PENALTY_Y - thr {
+            return (GoalieDecision::ChaseIntercept, intercept());
+        }
+        // Where the ball's line crosses the goalie's x.
+        let cross = if v.ball_vel.x.abs() > 1e-6 {
+            let t = (v.pos.x - v.ball.x) / v.ball_vel.x;
+            (t >= 0.0).then(|| Vec2::new(v.pos.x, v.ball.y + v.ball_vel.y * t))
+        } else {
+            None
+        };
+        match cross {
+            Some(x) if x.y.abs() <= 10.01 => {
+                let fin = v.pos + v.vel * (1.0 / (1.0 - 0.4));
+                let tol = (0.2 + 0.1 * v.ball_dist).max(0.5);
+                if fin.dist(x) < tol {
+                    return (
+                        GoalieDecision::ChaseCatchPoint(x),
+                        Command::Turn { moment: 0.0 },
+                    );
+                }
+                (
+                    GoalieDecision::ChaseCatchPoint(x),
+                    self.go_to_catch_point(state, cfg, me, v, x),
+                )
+            }
+            _ => (GoalieDecision::ChaseIntercept, intercept()),
+        }
+    }
+
+    /// `GO_TO_CATCH_POINT`: dash forward or backward if the point is (nearly) straight ahead or behind,
+    /// else turn to line up.
+    fn go_to_catch_point(
+        &self,
+        state: &MatchState,
+        cfg: &SimConfig,
+        me: usize,
+        v: &View,
+        t: Vec2,
+    ) -> Command {
+        let p = &state.players[me];
+        let ty = &cfg.player_types[p.player_type];
+        let rel = t - v.pos;
+        let a = normalize_angle(rel.angle() - v.body).to_degrees();
+        let buf = (0.9 * CATCHABLE).atan2(rel.norm()).to_degrees().abs();
+        if a.abs() < buf {
+            Command::Dash {
+                power: (p.stamina + ty.extra_stamina).min(100.0),
+                dir: 0.0,
+            }
+        } else if a.abs() > 180.0 - buf {
+            let avail = p.stamina + ty.extra_stamina;
+            Command::Dash {
+                power: if avail < 200.0 {
+                    -(avail / 2.0)
+                } else {
+                    -100.0
+                },
+                dir: 0.0,
+            }
+        } else if a.abs() < 90.0 {
+            Command::Turn {
+                moment: skills::turn_moment_for(p, ty, a),
+            }
+        } else {
+            let b = normalize_angle((a - 180.0).to_radians()).to_degrees();
+            Command::Turn {
+                moment: skills::turn_moment_for(p, ty, b),
+            }
+        }
+    }
+
+    /// `Bhv_BasicTackle(0.8, 90)`, simplified: tackle when the success probability is ≥ 0.8 and an
+    /// opponent can kick or the ball heads into the goal; direction away from the own goal toward
+    /// the nearer touchline.
+    fn tackle(&self, state: &MatchState, cfg: &SimConfig, me: usize, v: &View) -> Option<Command> {
+        let t = &cfg.tackle;
+        let r = (v.ball - v.pos).rotate(-v.body);
+        if r.x <= 0.0 {
+            return None;
+        }
+        let fail = (r.x / t.tackle_dist).powf(t.tackle_exponent)
+            + (r.y.abs() / t.tackle_width).powf(t.tackle_exponent);
+        if 1.0 - fail < 0.8 {
+            return None;
+        }
+        let into_goal = v.ball_vel.x < 0.0 && {
+            let tt = (-52.5 - v.ball.x) / v.ball_vel.x;
+            (v.ball.y + v.ball_vel.y * tt).abs() < 8.01
+        };
+        if !(v.opp_kickable || into_goal) {
+            return None;
+        }
+        let _ = (state, me);
+        let side = if v.ball.y >= 0.0 { 1.0 } else { -1.0 };
+        let want = Vec2::new(1.0, side).angle(); // upfield and out
+        let dir = normalize_angle(want - v.body).to_degrees();
+        Some(Command::Tackle { dir })
+    }
+
+    /// `getTargetPoint` (npc.md §2.5), goalie frame.
+    pub fn target_point(
+        ball: Vec2,
+        ball_vel: Vec2,
+        step: u32,
+        opp_min: u32,
+        opp_kickable: bool,
+    ) -> Vec2 {
+        const BASE_X: f64 = -49.8;
+        let b = ball_at(ball, ball_vel, step);
+        let post_p = Vec2::new(-52.5, GOAL_Y);
+        let post_m = Vec2::new(-52.5, -GOAL_Y);
+        let ang = |v: Vec2| v.angle().to_degrees();
+        if b.y > 10.01 && (-140.0..-90.0).contains(&ang(post_p - b)) {
+            return Vec2::new(-51.5, 7.011);
+        }
+        if b.y < -10.01 && (90.0..140.0).contains(&ang(post_m - b)) {
+            return Vec2::new(-51.5, -7.011);
+        }
+        if b.x < -44.5 && b.y.abs() > 9.01 {
+            return Vec2::new(BASE_X, b.y.signum() * 6.91);
+        }
+        let vp = Vec2::new(-59.5, 0.0);
+        let mut q = if opp_kickable {
+            b
+        } else {
+            ball_at(b, ball_vel, opp_min.min(5))
+        };
+        q.x = q.x.max(vp.x + 0.1);
+        let y = vp.y + (q.y - vp.y) * (BASE_X - vp.x) / (q.x - vp.x);
+        Vec2::new(BASE_X, y.clamp(-(GOAL_Y - 0.5), GOAL_Y - 0.5))
+    }
+
+    /// `getBasicDashPower` (npc.md §2.7).
+    fn basic_power(
+        &self,
+        state: &MatchState,
+        cfg: &SimConfig,
+        me: usize,
+        v: &View,
+        m: Vec2,
+    ) -> f64 {
+        let p = &state.players[me];
+        let inc = cfg.player_types[p.player_type].stamina_inc_max * p.recovery;
+        if (v.pos.x - m.x).abs() > 3.0 {
+            return 100.0;
+        }
+        if v.ball.x > -30.0 {
+            return if p.stamina < 7200.0 { inc * 0.5 } else { inc };
+        }
+        if v.ball.x > PENALTY_X {
+            if v.ball.y.abs() > 20.0 {
+                return inc;
+            }
+            if v.ball_vel.x > 1.0 {
+                return inc * 0.5;
+            }
+            if v.opp_min <= 3 {
+                return 100.0;
+            }
+            return if p.stamina < 5600.0 { inc * 0.7 } else { 60.0 };
+        }
+        if v.ball.y.abs() < 15.0 || v.ball.y * v.pos.y < 0.0 {
+            100.0
+        } else {
+            inc
+        }
+    }
+
+    fn basic_move(
+        &self,
+        state: &MatchState,
+        cfg: &SimConfig,
+        me: usize,
+        v: &View,
+    ) -> (GoalieDecision, Command) {
+        let step = if v.opp_kickable || v.mates_kickable {
+            0
+        } else {
+            v.mate_min.min(v.opp_min).min(30)
+        };
+        let m = Goalie::target_point(v.ball, v.ball_vel, step, v.opp_min, v.opp_kickable);
+        let decision = GoalieDecision::BasicMove(m);
+        // 1. Tackle.
+        if let Some(c) = self.tackle(state, cfg, me, v) {
+            return (GoalieDecision::Tackle, c);
+        }
+        let p = &state.players[me];
+        let ty = &cfg.player_types[p.player_type];
+        let fin = v.pos + v.vel * (1.0 / (1.0 - ty.player_decay));
+        let tol = (0.1 * v.ball_dist).max(0.5);
+        let world = |x: Vec2| Goalie::to_world(state, me, x);
+        // 3. Stop at the point.
+        if v.pos.dist(m) < tol && fin.dist(m) >= tol {
+            if let Some(c) = stop_dash(p.vel, p.body, p.effort, ty.dash_power_rate, &cfg.dash) {
+                return (decision, c);
+            }
+        }
+        // 4. Dangerous state: an opponent with the ball close in front of goal: step out to it.
+        let next = v.ball + v.ball_vel;
+        if (m.x - v.pos.x).abs() > 0.5 && next.x < -41.5 && next.y.abs() < 8.01 {
+            if let Some(opp) = v.opps[..v.n_opps]
+                .iter()
+                .map(|o| o.0)
+                .find(|o| o.dist(v.ball) < 2.0)
+            {
+                let k = Vec2::new((opp.x - 2.5).min(v.pos.x.max(opp.x - 2.5)), m.y);
+                if let Some(c) = skills::go_to_point(state, cfg, me, world(k), tol, 100.0) {
+                    return (decision, c);
+                }
+            }
+        }
+        // 5. Correct x.
+        if (m.x - v.pos.x).abs() >= 0.5
+            && ((!v.opp_kickable && v.opp_min >= 4) || v.ball_dist > 18.0)
+        {
+            let pw = self.basic_power(state, cfg, me, v, m);
+            if let Some(c) = skills::go_to_point(state, cfg, me, world(m), 0.5, pw) {
+                return (decision, c);
+            }
+        }
+        // 6. Correct the body to ±90° (across the goal mouth), unless the ball is wide.
+        let want = if next.y < 0.0 { -90f64 } else { 90.0 };
+        let body_deg = v.body.to_degrees();
+        // Only while the ball is within 60° of the goal's axis (seen from the goal centre).
+        let central = (v.ball - Vec2::new(-52.5, 0.0)).angle().to_degrees().abs() < 60.0;
+        let nearest_opp = v.opps[..v.n_opps]
+            .iter()
+            .map(|o| o.0.dist(v.ball))
+            .fold(f64::INFINITY, f64::min);
+        let body_off = normalize_angle((want - body_deg).to_radians()).to_degrees();
+        if body_off.abs() >= 5.0
+            && central
+            && (nearest_opp > 7.0
+                || v.ball_dist > 20.0
+                || ((m.y - v.pos.y).abs() < 1.0 && !v.opp_kickable))
+        {
+            return (
+                decision,
+                Command::Turn {
+                    moment: skills::turn_moment_for(p, ty, body_off),
+                },
+            );
+        }
+        // 7. Y-move: sideways dash along the body when it is already across the goal.
+        let ytol = (0.08 * v.ball_dist).max(0.5);
+        let dy = m.y - v.pos.y;
+        if dy.abs() >= ytol {
+            let pw = self.basic_power(state, cfg, me, v, m);
+            if (body_deg.abs() - 90.0).abs() < 7.0 {
+                let pw = pw
+                    .min(dy.abs() / (ty.dash_power_rate * p.effort))
+                    .min(100.0);
+                let toward = (v.body.sin() > 0.0) == (dy > 0.0);
+                return (
+                    decision,
+                    Command::Dash {
+                        power: if toward { pw } else { -pw },
+                        dir: 0.0,
+                    },
+                );
+            }
+            if let Some(c) = skills::go_to_point(state, cfg, me, world(m), ytol, pw) {
+                return (decision, c);
+            }
+        }
+        // 8. Correct the body without the opponent condition.
+        if body_off.abs() >= 5.0 && central {
+            return (
+                decision,
+                Command::Turn {
+                    moment: skills::turn_moment_for(p, ty, body_off),
+                },
+            );
+        }
+        // 9. Nothing to do.
+        (decision, Command::Turn { moment: 0.0 })
+    }
+}
+
+impl Npc for Goalie {
+    fn act(&mut self, state: &MatchState, cfg: &SimConfig, me: usize, rng: &mut Rng) -> Command {
+        let (d, c) = self.decide(state, cfg, me, rng);
+        self.last = Some(d);
+        c
+    }
+}
+
+fn in_own_box(p: Vec2) -> bool {
+    p.x <= PENALTY_X && p.x >= -52.5 && p.y.abs() <= PENALTY_Y
+}
+
+/// The ball after `n` cycles of free motion (decay 0.94).
+pub fn ball_at(pos: Vec2, vel: Vec2, n: u32) -> Vec2 {
+    skills::inertia_point(pos, vel, 0.94, n)
+}
+
+/// First cycle (≤ 30) at which a player can have the ball within `r`, turning (each turn at most
+/// 180/(1 + 5·speed) degrees) then dashing at full speed from its current motion; 1000 if never.
+pub fn reach_ball(
+    pos: Vec2,
+    vel: Vec2,
+    body: f64,
+    ball: Vec2,
+    ball_vel: Vec2,
+    r: f64,
+    cfg: &SimConfig,
+) -> u32 {
+    let ty = &cfg.player_types[0];
+    let accel = 100.0 * ty.dash_power_rate;
+    for n in 0..=30u32 {
+        let b = ball_at(ball, ball_vel, n);
+        let me = skills::inertia_point(pos, vel, ty.player_decay, n);
+        let d = me.dist(b);
+        if d <= r {
+            return n;
+        }
+        let need = normalize_angle((b - pos).angle() - body).abs().to_degrees();
+        let thr = 15f64.max((r / d).min(1.0).asin().to_degrees());
+        let mut turns = 0;
+        let mut left = need;
+        let mut speed = vel.norm();
+        while left > thr && turns < 3 {
+            left -= 180.0 / (1.0 + ty.inertia_moment * speed);
+            speed *= ty.player_decay;
+            turns += 1;
+        }
+        if turns > n {
+            continue;
+        }
+        // Distance covered by (n − turns) full dashes from rest.
+        let k = (n - turns) as i32;
+        let u_inf = accel / (1.0 - ty.player_decay);
+        let covered = u_inf
+            * (k as f64
+                - ty.player_decay * (1.0 - ty.player_decay.powi(k)) / (1.0 - ty.player_decay));
+        if covered >= d - r {
+            return n;
+        }
+    }
+    1000
+}
+
+/// `Body_StopDash`: the dash (over the 45° dash directions) that best cancels the velocity;
+/// `None` when the power would be below 1.
+fn stop_dash(
+    vel: Vec2,
+    body: f64,
+    effort: f64,
+    rate: f64,
+    d: &crate::sim::config::DashParams,
+) -> Option<Command> {
+    let speed = vel.norm();
+    if speed < 1e-3 {
+        return None;
+    }
+    let rel = normalize_angle(vel.angle() + PI - body).to_degrees();
+    let dir = 45.0 * (rel / 45.0).round_ties_even();
+    let a = dir.abs();
+    let dir_rate = if a > 90.0 {
+        d.back_dash_rate - (d.back_dash_rate - d.side_dash_rate) * (1.0 - (a - 90.0) / 90.0)
+    } else {
+        d.side_dash_rate + (1.0 - d.side_dash_rate) * (1.0 - a / 90.0)
+    };
+    let power = (speed / (effort * rate * dir_rate)).min(100.0);
+    (power >= 1.0).then_some(Command::Dash { power, dir })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn target_point_cases() {
+        // Normal: on the line from (-59.5, 0) through the ball, 2.7 m off the line.
+        let t = Goalie::target_point(Vec2::new(-30.0, 10.0), Vec2::ZERO, 0, 1000, false);
+        assert!((t.x + 49.8).abs() < 1e-9);
+        assert!((t.y - 10.0 * 9.7 / 29.5).abs() < 1e-9);
+        // Clamped to ±6.51.
+        let t = Goalie::target_point(Vec2::new(-45.0, 30.0), Vec2::ZERO, 0, 1000, false);
+        assert!(t.y <= 6.51 + 1e-9);
+        // Ball near the goal line outside the posts.
+        assert_eq!(
+            Goalie::target_point(Vec2::new(-46.0, -12.0), Vec2::ZERO, 0, 1000, true),
+            Vec2::new(-49.8, -6.91)
+        );
+        // Sharp angle: near post.
+        assert_eq!(
+            Goalie::target_point(Vec2::new(-52.0, 15.0), Vec2::ZERO, 0, 1000, true),
+            Vec2::new(-51.5, 7.011)
+        );
+    }
+
+    #[test]
+    fn noop_rules() {
+        assert_eq!(NoopRule::SeedCode.probability(), 0.4);
+        assert_eq!(NoopRule::Probability(0.3).probability(), 0.3);
+    }
+}
