@@ -740,8 +740,9 @@ mod tests {
         assert!((t.x + 49.8).abs() < 1e-9);
         assert!((t.y - 10.0 * 9.7 / 29.5).abs() < 1e-9);
         // Clamped to ±6.51.
-        let t = Goalie::target_point(Vec2::new(-45.0, 30.0), Vec2::ZERO, 0, 1000, false);
-        assert!(t.y <= 6.51 + 1e-9);
+        // (the line through (−40, 14) meets x = −49.8 at y = 6.96)
+        let t = Goalie::target_point(Vec2::new(-40.0, 14.0), Vec2::ZERO, 0, 1000, false);
+        assert!((t.y - 6.51).abs() < 1e-9, "{t:?}");
         // Ball near the goal line outside the posts.
         assert_eq!(
             Goalie::target_point(Vec2::new(-46.0, -12.0), Vec2::ZERO, 0, 1000, true),
