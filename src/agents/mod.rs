@@ -7,6 +7,7 @@
 //! global generator. [`builtin`] makes the policies `halffield eval` knows by name.
 
 use crate::hfo::Action;
+pub mod defender;
 pub mod goalie;
 
 use crate::hfo::skills;
@@ -33,8 +34,8 @@ pub trait Policy: Send {
 }
 
 /// The scripted players of HFO's "base" team for an [`crate::hfo::Env`]: the Agent2D-like
-/// [`goalie::Goalie`] (with the task's no-op probability); field defenders and offense teammates
-/// are still the simple players of [`crate::hfo::npc::BasicNpcs`].
+/// [`goalie::Goalie`] (with the task's no-op probability) and [`defender::Defender`]s; offense
+/// teammates are still the simple attacker of [`crate::hfo::npc::BasicNpcs`].
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Agent2dNpcs;
 
@@ -50,6 +51,7 @@ impl crate::hfo::npc::NpcFactory for Agent2dNpcs {
                 noop: goalie::NoopRule::Probability(goalie_noop_prob),
                 ..goalie::GoalieConfig::default()
             })),
+            NpcRole::Defender => Box::new(defender::Defender),
             other => BasicNpcs.make(other, goalie_noop_prob),
         }
     }
