@@ -36,7 +36,7 @@ enum Cmd {
         /// Task preset (see `halffield tasks`) or a TOML file.
         #[arg(long, default_value = "empty-goal")]
         task: String,
-        /// Built-in policy: random, noop, chase, shoot-move, dribble-shoot, dribbleto-kickto.
+        /// Built-in policy: random, noop, chase, chase-corner, shoot-move, dribble-shoot, dribbleto-kickto, handcoded.
         #[arg(long, default_value = "chase")]
         policy: String,
         /// Episodes.

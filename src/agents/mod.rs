@@ -7,6 +7,7 @@
 //! global generator. [`builtin`] makes the policies `halffield eval` knows by name.
 
 use crate::hfo::Action;
+pub mod attacker;
 pub mod defender;
 pub mod goalie;
 
@@ -34,8 +35,8 @@ pub trait Policy: Send {
 }
 
 /// The scripted players of HFO's "base" team for an [`crate::hfo::Env`]: the Agent2D-like
-/// [`goalie::Goalie`] (with the task's no-op probability) and [`defender::Defender`]s; offense
-/// teammates are still the simple attacker of [`crate::hfo::npc::BasicNpcs`].
+/// [`goalie::Goalie`] (with the task's no-op probability), [`defender::Defender`]s and
+/// [`attacker::Attacker`] teammates.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Agent2dNpcs;
 
@@ -45,14 +46,14 @@ impl crate::hfo::npc::NpcFactory for Agent2dNpcs {
         role: crate::hfo::npc::NpcRole,
         goalie_noop_prob: f64,
     ) -> Box<dyn crate::hfo::npc::Npc> {
-        use crate::hfo::npc::{BasicNpcs, NpcRole};
+        use crate::hfo::npc::NpcRole;
         match role {
             NpcRole::Goalie => Box::new(goalie::Goalie::new(goalie::GoalieConfig {
                 noop: goalie::NoopRule::Probability(goalie_noop_prob),
                 ..goalie::GoalieConfig::default()
             })),
             NpcRole::Defender => Box::new(defender::Defender),
-            other => BasicNpcs.make(other, goalie_noop_prob),
+            NpcRole::Attacker => Box::new(attacker::Attacker::default()),
         }
     }
 }
@@ -78,6 +79,8 @@ pub fn builtin(name: &str) -> Option<Box<dyn Policy>> {
         "random" => Box::new(RandomLowLevel),
         "noop" => Box::new(NoOp),
         "chase" => Box::new(Chase),
+        "chase-corner" => Box::new(ChaseCorner),
+        "handcoded" => Box::new(attacker::Attacker::default()),
         "shoot-move" => Box::new(ShootMove),
         "dribble-shoot" => Box::new(DribbleShoot),
         "dribbleto-kickto" => Box::new(DribbleToKickTo),
@@ -142,6 +145,37 @@ impl Policy for Chase {
                 power: 100.0,
                 direction: bearing_deg(i.state, i.me, i.state.ball.pos),
             }
+        }
+    }
+}
+
+/// As [`Chase`], but the kick goes at full power to the inset goal corner (52.5, ±6.5) farther from
+/// the goalie (the upper corner when there is none).
+pub struct ChaseCorner;
+
+impl Policy for ChaseCorner {
+    fn act(&mut self, i: &PolicyInput<'_>, _rng: &mut Rng) -> Action {
+        if !skills::is_kickable(i.state, i.config, i.me) {
+            return Action::Dash {
+                power: 100.0,
+                direction: bearing_deg(i.state, i.me, i.state.ball.pos),
+            };
+        }
+        let me = &i.state.players[i.me];
+        let g = attack_goal(i.state, i.me);
+        let goalie_y = i
+            .state
+            .players
+            .iter()
+            .find(|p| p.goalie && p.id.side != me.id.side)
+            .map(|p| p.pos.y);
+        let y = match goalie_y {
+            Some(gy) if gy < 0.0 => 6.5,
+            _ => -6.5,
+        };
+        Action::Kick {
+            power: 100.0,
+            direction: bearing_deg(i.state, i.me, Vec2::new(g.x, y)),
         }
     }
 }

@@ -1,0 +1,262 @@
+//! The hand-coded attacker: HFO's `--offense-npcs` player (Agent2D base `CenterForward`) in the
+//! simplified form that `shared/spec/npc.md` §4.5 recommends.
+//!
+//! # How it works
+//! Each cycle:
+//! 1. **Not kickable**: intercept if this player reaches the ball within 3 cycles or before the
+//!    fastest opponent (+3) and before every teammate; otherwise move to where the ball will be (or,
+//!    with a teammate on the ball, to a support point ahead of it).
+//! 2. **Kickable, within `shoot_range` of the goal centre**: search shot courses: 25 targets
+//!    between the inset posts (inset min(1.5, 0.6 + 0.042·d)), ball speed 3.0; a course is open when
+//!    no defender can reach any point of the ball's path in time (goalie: catch radius 1.30 inside
+//!    the box, turn + full-dash reach, no noise allowance). Among open courses, take the one with the
+//!    largest angle from the goalie, preferring |y| ≤ 4 m from far out. Shoot it.
+//! 3. **Pass** when a teammate is at least 5 m closer to the goal, has an open lane (no opponent
+//!    within 2 m of the pass segment) and no shot exists.
+//! 4. **Dribble**: short dribbles (kick ahead, chase) toward the goal while far; near the goal
+//!    without an open course, diagonally toward the far-post side, away from the goalie.
+//!
+//! The same logic is both an [`Npc`] (the teammates of NvM tasks) and a [`crate::agents::Policy`]
+//! (`halffield eval --policy handcoded`), the latter through [`command_to_action`].
+
+use crate::agents::goalie::reach_ball;
+use crate::agents::{Policy, PolicyInput};
+use crate::hfo::Action;
+use crate::hfo::npc::Npc;
+use crate::hfo::skills;
+use crate::seed::Rng;
+use crate::sim::Command;
+use crate::sim::config::SimConfig;
+use crate::sim::state::{MatchState, Side, Vec2, normalize_angle};
+
+/// Attacker settings.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AttackerConfig {
+    /// Largest distance to the goal centre from which it shoots, m (Agent2D: 30).
+    pub shoot_range: f64,
+    /// Shot speed, m/cycle.
+    pub shot_speed: f64,
+}
+
+impl Default for AttackerConfig {
+    fn default() -> Self {
+        AttackerConfig {
+            shoot_range: 30.0,
+            shot_speed: 3.0,
+        }
+    }
+}
+
+/// The hand-coded attacker.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Attacker {
+    /// Settings.
+    pub config: AttackerConfig,
+}
+
+/// Cycles a player (at `pos` with `vel`, facing `body`) needs to get within `r` of `target`:
+/// turns (each at most 180/(1 + 5·speed)°) until facing it, then full dashes from rest.
+pub fn reach_point(pos: Vec2, vel: Vec2, body: f64, target: Vec2, r: f64, cfg: &SimConfig) -> u32 {
+    reach_ball(pos, vel, body, target, Vec2::ZERO, r, cfg)
+}
+
+/// Whether any defender can reach the path of a ball kicked from `from` toward `target` at
+/// `speed` before it crosses the goal line (the shot is "open" when this is false).
+pub fn course_blocked(
+    state: &MatchState,
+    cfg: &SimConfig,
+    side: Side,
+    from: Vec2,
+    target: Vec2,
+    speed: f64,
+) -> bool {
+    let dir = target - from;
+    let dist = dir.norm();
+    if dist < 1e-9 {
+        return true;
+    }
+    let u = dir * (1.0 / dist);
+    let decay = cfg.ball.decay;
+    let goal_sign = if side == Side::Left { 1.0 } else { -1.0 };
+    let mut travelled = 0.0;
+    let mut v = speed;
+    for c in 1..=60u32 {
+        travelled += v;
+        v *= decay;
+        let b = from + u * travelled.min(dist + 1.0);
+        for o in state.players.iter().filter(|o| o.id.side != side) {
+            let in_box = (b.x * goal_sign) >= 36.0 && b.y.abs() <= 20.16;
+            let r = if o.goalie && in_box {
+                1.30
+            } else {
+                cfg.kickable_area(&cfg.player_types[o.player_type])
+            };
+            if reach_point(o.pos, o.vel, o.body, b, r, cfg) <= c {
+                return true;
+            }
+        }
+        if travelled >= dist {
+            return false;
+        }
+        if v < 0.05 {
+            return true;
+        }
+    }
+    true
+}
+
+/// The best open shot from the ball's position, if any: (target, speed).
+pub fn best_open_shot(state: &MatchState, cfg: &SimConfig, side: Side, speed: f64) -> Option<Vec2> {
+    let from = state.ball.pos;
+    let gx = if side == Side::Left { 52.5 } else { -52.5 };
+    let inset = |py: f64| (0.6 + 0.042 * Vec2::new(gx, py).dist(from)).min(1.5);
+    let lo = -7.01 + inset(-7.01);
+    let hi = 7.01 - inset(7.01);
+    let goalie = state
+        .players
+        .iter()
+        .find(|p| p.goalie && p.id.side != side)
+        .map(|g| g.pos);
+    let mut best: Option<(f64, Vec2)> = None;
+    for k in 0..25 {
+        let t = Vec2::new(gx, lo + (hi - lo) * k as f64 / 24.0);
+        if course_blocked(state, cfg, side, from, t, speed) {
+            continue;
+        }
+        let dtheta = goalie.map_or(std::f64::consts::PI, |g| {
+            normalize_angle((t - from).angle() - (g - from).angle()).abs()
+        });
+        let mut score = dtheta;
+        if (t - from).norm() > 8.0 {
+            let e = (t.y.abs() - 4.0).max(0.0);
+            score *= (-(e * e) / (2.0 * 5.51 * 5.51)).exp();
+        }
+        if best.is_none_or(|(s, _)| score > s) {
+            best = Some((score, t));
+        }
+    }
+    best.map(|(_, t)| t)
+}
+
+impl Attacker {
+    /// The command for this cycle.
+    pub fn command(&self, state: &MatchState, cfg: &SimConfig, me: usize) -> Command {
+        let p = &state.players[me];
+        let side = p.id.side;
+        let goal = Vec2::new(if side == Side::Left { 52.5 } else { -52.5 }, 0.0);
+        let ka = cfg.kickable_area(&cfg.player_types[p.player_type]);
+        if !skills::is_kickable(state, cfg, me) {
+            let ball = state.ball.pos;
+            let bv = state.ball.vel;
+            let reach = |i: usize| {
+                let o = &state.players[i];
+                reach_ball(o.pos, o.vel, o.body, ball, bv, ka - 0.1, cfg)
+            };
+            let my = reach(me);
+            let mates =
+                (0..state.players.len()).filter(|&i| i != me && state.players[i].id.side == side);
+            let mate_min = mates.clone().map(reach).min().unwrap_or(1000);
+            let mate_has_ball = mates.clone().any(|i| state.players[i].pos.dist(ball) <= ka);
+            let opp_min = (0..state.players.len())
+                .filter(|&i| state.players[i].id.side != side)
+                .map(reach)
+                .min()
+                .unwrap_or(1000);
+            if !mate_has_ball && (my <= 3 || (my <= mate_min && my < opp_min + 3)) {
+                return skills::intercept(state, cfg, me).unwrap_or(Command::Turn { moment: 0.0 });
+            }
+            // Support: a point ahead of the ball toward the goal, offset to this player's side.
+            let off = if p.pos.y >= ball.y { 8.0 } else { -8.0 };
+            let target = ball
+                + (goal - ball) * (10.0 / (goal - ball).norm().max(10.0))
+                + Vec2::new(0.0, off);
+            return skills::go_to_point(state, cfg, me, target, 1.0, 70.0)
+                .unwrap_or(Command::Turn { moment: 0.0 });
+        }
+        // Kickable.
+        let ball = state.ball.pos;
+        if ball.dist(goal) <= self.config.shoot_range {
+            if let Some(t) = best_open_shot(state, cfg, side, self.config.shot_speed) {
+                if let Some((c, _)) = skills::smart_kick(state, cfg, me, t, self.config.shot_speed)
+                {
+                    return c;
+                }
+            }
+        }
+        // Pass to a teammate clearly closer to the goal with an open lane.
+        let my_d = ball.dist(goal);
+        let lane_open = |to: Vec2| {
+            state.players.iter().filter(|o| o.id.side != side).all(|o| {
+                let d = to - ball;
+                let t = ((o.pos - ball).dot(d) / d.norm2().max(1e-9)).clamp(0.0, 1.0);
+                (ball + d * t).dist(o.pos) > 2.0
+            })
+        };
+        if let Some(m) = state
+            .players
+            .iter()
+            .filter(|o| {
+                o.id.side == side
+                    && o.id != p.id
+                    && o.pos.dist(goal) + 5.0 < my_d
+                    && lane_open(o.pos)
+            })
+            .min_by(|a, b| a.pos.dist(goal).total_cmp(&b.pos.dist(goal)))
+        {
+            let d = m.pos.dist(ball);
+            let speed = ((d + 3.0) * (1.0 - cfg.ball.decay) + 0.5).clamp(1.0, 3.0);
+            if let Some((c, _)) = skills::smart_kick(state, cfg, me, m.pos, speed) {
+                return c;
+            }
+        }
+        // Dribble: toward the goal when far, diagonally to the far-post side when close.
+        let goalie_y = state
+            .players
+            .iter()
+            .find(|g| g.goalie && g.id.side != side)
+            .map_or(0.0, |g| g.pos.y);
+        let target = if my_d > 18.0 {
+            goal
+        } else {
+            Vec2::new(goal.x, if goalie_y > 0.0 { -4.0 } else { 4.0 })
+        };
+        skills::dribble_to(state, cfg, me, target).0
+    }
+}
+
+impl Npc for Attacker {
+    fn act(&mut self, state: &MatchState, cfg: &SimConfig, me: usize, _rng: &mut Rng) -> Command {
+        self.command(state, cfg, me)
+    }
+}
+
+/// The HFO action that makes `to_command` send `c` again (librcsc's shaping is idempotent on
+/// these: dash directions are already 45° multiples, turn moments are divided back by the inertia).
+pub fn command_to_action(c: Command, state: &MatchState, cfg: &SimConfig, me: usize) -> Action {
+    let p = &state.players[me];
+    let ty = &cfg.player_types[p.player_type];
+    match c {
+        Command::Dash { power, dir } => Action::Dash {
+            power,
+            direction: dir,
+        },
+        Command::Turn { moment } => Action::Turn {
+            direction: moment / (1.0 + ty.inertia_moment * p.vel.norm()),
+        },
+        Command::Kick { power, dir } => Action::Kick {
+            power,
+            direction: dir,
+        },
+        Command::Tackle { dir } => Action::Tackle { direction: dir },
+        Command::Catch { .. } => Action::Catch,
+        Command::NoOp | Command::Move { .. } => Action::NoOp,
+    }
+}
+
+/// `halffield eval --policy handcoded`.
+impl Policy for Attacker {
+    fn act(&mut self, i: &PolicyInput<'_>, _rng: &mut Rng) -> Action {
+        let c = self.command(i.state, i.config, i.me);
+        command_to_action(c, i.state, i.config, i.me)
+    }
+}
