@@ -44,13 +44,17 @@ impl crate::hfo::npc::NpcFactory for Agent2dNpcs {
     fn make(
         &self,
         role: crate::hfo::npc::NpcRole,
-        goalie_noop_prob: f64,
+        params: &crate::hfo::tasks::NpcParams,
     ) -> Box<dyn crate::hfo::npc::Npc> {
         use crate::hfo::npc::NpcRole;
         match role {
             NpcRole::Goalie => Box::new(goalie::Goalie::new(goalie::GoalieConfig {
-                noop: goalie::NoopRule::Probability(goalie_noop_prob),
-                ..goalie::GoalieConfig::default()
+                noop: if params.goalie_noop_seed_code {
+                    goalie::NoopRule::SeedCode
+                } else {
+                    goalie::NoopRule::Probability(params.goalie_noop_prob)
+                },
+                ball_noise: params.goalie_ball_noise,
             })),
             NpcRole::Defender => Box::new(defender::Defender),
             NpcRole::Attacker => Box::new(attacker::Attacker::default()),

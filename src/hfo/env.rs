@@ -360,7 +360,7 @@ impl Env {
                 .map(|(id, role)| {
                     (
                         st.index_of(*id).expect("roster npc"),
-                        self.factory.make(*role, self.task.npc.goalie_noop_prob),
+                        self.factory.make(*role, &self.task.npc),
                     )
                 })
                 .collect();

@@ -13,6 +13,7 @@
 //!    attacker; they are simple on purpose and documented as such.
 
 use crate::hfo::skills;
+use crate::hfo::tasks::NpcParams;
 use crate::seed::Rng;
 use crate::sim::Command;
 use crate::sim::config::SimConfig;
@@ -37,10 +38,10 @@ pub trait Npc: Send {
     fn reset(&mut self) {}
 }
 
-/// Builds the NPC of a slot. `goalie_noop_prob` comes from the task's NPC settings.
+/// Builds the NPC of a slot from the task's NPC settings.
 pub trait NpcFactory: Send + Sync {
     /// A new NPC for `role`.
-    fn make(&self, role: NpcRole, goalie_noop_prob: f64) -> Box<dyn Npc>;
+    fn make(&self, role: NpcRole, params: &NpcParams) -> Box<dyn Npc>;
 }
 
 /// The built-in placeholder NPCs (see the module doc).
@@ -48,10 +49,10 @@ pub trait NpcFactory: Send + Sync {
 pub struct BasicNpcs;
 
 impl NpcFactory for BasicNpcs {
-    fn make(&self, role: NpcRole, goalie_noop_prob: f64) -> Box<dyn Npc> {
+    fn make(&self, role: NpcRole, params: &NpcParams) -> Box<dyn Npc> {
         match role {
             NpcRole::Goalie => Box::new(LineGoalie {
-                noop_prob: goalie_noop_prob,
+                noop_prob: params.goalie_noop_prob,
             }),
             NpcRole::Attacker => Box::new(ChaseShooter),
             NpcRole::Defender => Box::new(BallChaser),

@@ -44,12 +44,19 @@ pub enum SuccessRule {
 pub struct NpcParams {
     /// Probability that the goalie does nothing (`Dash(0)`, look at the ball) in a cycle. 0 = stock.
     pub goalie_noop_prob: f64,
+    /// Use the seed code's draw instead (`rand() % 10 / 10 <= 0.3`: probability 0.4, whatever
+    /// `goalie_noop_prob` says).
+    pub goalie_noop_seed_code: bool,
+    /// Error of the ball position the goalie perceives, m (standard deviation). 0 = full state.
+    pub goalie_ball_noise: f64,
 }
 
 impl Default for NpcParams {
     fn default() -> Self {
         NpcParams {
             goalie_noop_prob: 0.0,
+            goalie_noop_seed_code: false,
+            goalie_ball_noise: 0.0,
         }
     }
 }
@@ -154,7 +161,7 @@ impl TaskConfig {
                         "1v1 vs the stock goalie, ball x 0.2–0.4 (HA-PPO difficult 1v1)".into()
                     },
                     defense_npcs: 1,
-                    npc: NpcParams { goalie_noop_prob: if easy { 0.3 } else { 0.0 } },
+                    npc: NpcParams { goalie_noop_prob: if easy { 0.3 } else { 0.0 }, ..NpcParams::default() },
                     sim: SimConfig { hfo: literature_hfo((0.2, 0.4)), ..SimConfig::default() },
                     ..base
                 }
@@ -246,6 +253,12 @@ impl TaskConfig {
             return Err(format!(
                 "npc.goalie_noop_prob must be in [0, 1], got {}",
                 self.npc.goalie_noop_prob
+            ));
+        }
+        if !(self.npc.goalie_ball_noise >= 0.0 && self.npc.goalie_ball_noise.is_finite()) {
+            return Err(format!(
+                "npc.goalie_ball_noise must be finite and ≥ 0, got {}",
+                self.npc.goalie_ball_noise
             ));
         }
         self.sim.validate().map_err(|e| e.to_string())
