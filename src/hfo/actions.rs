@@ -27,7 +27,6 @@ use serde::{Deserialize, Serialize};
 use crate::hfo::skills;
 use crate::sim::Command;
 use crate::sim::config::SimConfig;
-use crate::sim::field::HALF_LENGTH;
 use crate::sim::state::{MatchState, Side, Vec2, normalize_angle};
 
 /// One HFO action with its parameters.
@@ -368,11 +367,6 @@ pub fn to_command(
     let p = &state.players[me];
     let ty = &cfg.player_types[p.player_type];
     let side = p.id.side;
-    let own_goal = match side {
-        Side::Left => Vec2::new(-HALF_LENGTH, 0.0),
-        Side::Right => Vec2::new(HALF_LENGTH, 0.0),
-    };
-    let attack_goal = -own_goal;
     let move_to =
         |target: Vec2, thr: f64| match skills::go_to_point(state, cfg, me, target, thr, 100.0) {
             Some(c) => (c, true),
@@ -437,31 +431,19 @@ pub fn to_command(
         }
         Action::MoveTo { x, y } => move_to(denormalize_target(x, y, side), 0.25),
         Action::DribbleTo { x, y } => {
-            skills::dribble_to(state, cfg, me, denormalize_target(x, y, side))
+            let (c, ok) = skills::dribble_to(state, cfg, me, denormalize_target(x, y, side));
+            (c, ok || p.flags.post_collision)
         }
         Action::Intercept | Action::Move => match skills::intercept(state, cfg, me) {
             Some(c) => (c, true),
-            None => (Command::Turn { moment: 0.0 }, action == Action::Move),
+            None => (
+                Command::Turn { moment: 0.0 },
+                action == Action::Move || p.flags.post_collision,
+            ),
         },
         Action::GoToBall => move_to(state.ball.pos, 0.25),
-        Action::Shoot => {
-            if !skills::is_kickable(state, cfg, me) {
-                return (Command::NoOp, false);
-            }
-            let target = skills::best_shot_target(state, state.ball.pos, side == Side::Left);
-            match skills::smart_kick(state, cfg, me, target, cfg.ball.speed_max) {
-                Some((c, _)) => (c, true),
-                None => (Command::NoOp, false),
-            }
-        }
-        Action::Dribble => {
-            if !skills::is_kickable(state, cfg, me) {
-                return (Command::Turn { moment: 0.0 }, false);
-            }
-            let target =
-                p.pos + (attack_goal - p.pos) * (5.0 / (attack_goal - p.pos).norm().max(5.0));
-            skills::dribble_to(state, cfg, me, target)
-        }
+        Action::Shoot => skills::shoot(state, cfg, me),
+        Action::Dribble => skills::dribble(state, cfg, me),
         Action::Pass { unum } => {
             let u = unum.trunc() as i64;
             let mate = state

@@ -105,13 +105,19 @@ impl Npc for LineGoalie {
     }
 }
 
-/// Placeholder attacker: intercepts, then shoots at the best-clear target.
+/// Placeholder attacker: intercepts, then shoots along the shoot generator's best course (or at
+/// the best-clear target when there is none).
 #[derive(Clone, Copy, Debug)]
 pub struct ChaseShooter;
 
 impl Npc for ChaseShooter {
     fn act(&mut self, state: &MatchState, cfg: &SimConfig, me: usize, _rng: &mut Rng) -> Command {
         if skills::is_kickable(state, cfg, me) {
+            if let Some(c) = skills::best_shot_course(state, cfg, me, false) {
+                return skills::smart_kick(state, cfg, me, c.target, c.speed)
+                    .map(|(c, _)| c)
+                    .unwrap_or_default();
+            }
             let left = state.players[me].id.side == Side::Left;
             let target = skills::best_shot_target(state, state.ball.pos, left);
             return skills::smart_kick(state, cfg, me, target, 3.0)
