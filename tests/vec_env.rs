@@ -1,0 +1,277 @@
+//! `VecEnv` on worker threads: every output bit-identical for 1, 2 and 3 threads in both step
+//! modes (7 envs: blocks of 7, of 4+3, of 3+3+1), errors returned as `Err` with the same state for
+//! any thread count, and a clean shutdown when dropped mid-run (also from another thread).
+
+use std::sync::mpsc;
+use std::time::Duration;
+
+use halffield::hfo::actions::ActionError;
+use halffield::hfo::{Action, EnvError, StepInfo, StepMode, TaskConfig, VecEnv};
+use halffield::seed::{Rng, Seed, Stream};
+
+/// The thread counts compared: 1 (no workers) always, 2 and 3 with the `parallel` feature.
+fn thread_counts() -> Vec<usize> {
+    if cfg!(feature = "parallel") {
+        vec![1, 2, 3]
+    } else {
+        vec![1]
+    }
+}
+
+fn random_action(r: &mut Rng) -> Action {
+    match r.below(4) {
+        0 | 1 => Action::Dash {
+            power: r.uniform(-100.0, 100.0),
+            direction: r.uniform(-180.0, 180.0),
+        },
+        2 => Action::Turn {
+            direction: r.uniform(-180.0, 180.0),
+        },
+        _ => Action::Kick {
+            power: r.uniform(0.0, 100.0),
+            direction: r.uniform(-180.0, 180.0),
+        },
+    }
+}
+
+/// Everything one step call returns.
+#[derive(Debug, PartialEq)]
+struct Record {
+    result: String,
+    obs: Vec<u32>,
+    rewards: Vec<u32>,
+    terminated: Vec<bool>,
+    truncated: Vec<bool>,
+    infos: Vec<StepInfo>,
+}
+
+fn record(v: &VecEnv, result: &Result<(), EnvError>) -> Record {
+    Record {
+        result: format!("{result:?}"),
+        obs: v.obs().iter().map(|x| x.to_bits()).collect(),
+        rewards: v.rewards().iter().map(|x| x.to_bits()).collect(),
+        terminated: v.terminated().to_vec(),
+        truncated: v.truncated().to_vec(),
+        infos: v.infos().to_vec(),
+    }
+}
+
+/// The bits of every env's match state.
+fn state_bits(v: &VecEnv) -> Vec<u64> {
+    let mut out = Vec::new();
+    for env in v.envs() {
+        let s = env.state().expect("reset");
+        out.push(s.time);
+        out.push(s.ball.pos.x.to_bits());
+        out.push(s.ball.pos.y.to_bits());
+        out.push(s.ball.vel.x.to_bits());
+        for p in &s.players {
+            out.extend([
+                p.pos.x.to_bits(),
+                p.pos.y.to_bits(),
+                p.body.to_bits(),
+                p.stamina.to_bits(),
+            ]);
+        }
+    }
+    out
+}
+
+fn assert_same(what: &str, a: &[Record], b: &[Record]) {
+    assert_eq!(a.len(), b.len(), "{what}: step counts");
+    if let Some(k) = (0..a.len()).find(|&k| a[k] != b[k]) {
+        panic!(
+            "{what}: first difference at step {k}:\n{:?}\nvs\n{:?}",
+            a[k], b[k]
+        );
+    }
+}
+
+/// `steps` random steps of `n` envs of `task` on `threads` threads.
+fn run(task: &TaskConfig, n: usize, threads: usize, steps: usize) -> (Vec<Record>, Vec<u64>) {
+    let mut v = VecEnv::new(task, n, threads).unwrap();
+    assert_eq!(v.len(), n);
+    let a = v.env(0).agent_ids().len();
+    v.reset(17).unwrap();
+    let mut r = Seed(5).stream(Stream::Policy, 0);
+    let mut recs = Vec::with_capacity(steps);
+    for _ in 0..steps {
+        let acts: Vec<Action> = (0..n * a).map(|_| random_action(&mut r)).collect();
+        let res = v.step(&acts);
+        assert!(res.is_ok(), "{res:?}");
+        recs.push(record(&v, &res));
+    }
+    (recs, state_bits(&v))
+}
+
+#[test]
+fn bit_identical_for_1_2_3_threads_in_both_step_modes() {
+    for (task, steps) in [("empty-goal", 3000), ("against-keeper", 1500)] {
+        for mode in [StepMode::Hfo, StepMode::Clean] {
+            let mut t = TaskConfig::preset(task).unwrap();
+            t.step_mode = mode;
+            let (base, base_state) = run(&t, 7, 1, steps);
+            let ends: usize = base
+                .iter()
+                .map(|r| {
+                    r.terminated
+                        .iter()
+                        .chain(&r.truncated)
+                        .filter(|b| **b)
+                        .count()
+                })
+                .sum();
+            assert!(ends >= 7, "{task} {mode:?}: only {ends} episode ends");
+            // The autoreset table: every ending step carries the terminal observation.
+            for r in &base {
+                for (e, info) in r.infos.iter().enumerate() {
+                    let ended = r.terminated[e] || r.truncated[e];
+                    assert_eq!(info.final_obs.is_some(), ended, "{task} {mode:?}");
+                }
+            }
+            for threads in thread_counts().into_iter().skip(1) {
+                let (recs, state) = run(&t, 7, threads, steps);
+                assert_same(&format!("{task} {mode:?} {threads} threads"), &base, &recs);
+                assert_eq!(
+                    base_state, state,
+                    "{task} {mode:?} {threads} threads: state"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn a_failing_env_is_an_err_and_the_rest_is_thread_count_independent() {
+    let t = TaskConfig::preset("empty-goal").unwrap();
+    let n = 7;
+    let go = |threads: usize| {
+        let mut v = VecEnv::new(&t, n, threads).unwrap();
+        let mut r = Seed(8).stream(Stream::Policy, 0);
+        let mut recs = Vec::new();
+
+        // Before any reset, every env needs one.
+        let acts = vec![Action::NoOp; n];
+        assert!(matches!(v.step(&acts), Err(EnvError::NeedsReset)));
+        // A wrong action count is refused before any env is stepped.
+        for bad in [n - 1, n + 1, 0] {
+            let res = v.step(&vec![Action::NoOp; bad]);
+            assert!(
+                matches!(res, Err(EnvError::ActionCount { expected, got }) if expected == n && got == bad),
+                "{res:?}"
+            );
+        }
+
+        v.reset(4).unwrap();
+        for step in 0..400 {
+            let mut acts: Vec<Action> = (0..n).map(|_| random_action(&mut r)).collect();
+            if step % 50 == 10 {
+                // Env 5 (in a worker's block for 2 and 3 threads) and env 1 get non-finite
+                // parameters: env 1's error wins, both keep their previous outputs.
+                acts[5] = Action::Turn {
+                    direction: f64::NEG_INFINITY,
+                };
+                acts[1] = Action::Dash {
+                    power: f64::NAN,
+                    direction: 0.0,
+                };
+            }
+            if step % 50 == 30 {
+                // Only env 6, the last block's only env for 3 threads.
+                acts[6] = Action::Kick {
+                    power: 50.0,
+                    direction: f64::INFINITY,
+                };
+            }
+            let res = v.step(&acts);
+            match step % 50 {
+                10 => assert!(
+                    matches!(
+                        &res,
+                        Err(EnvError::Action(ActionError::NonFinite { param, .. })) if *param == "power"
+                    ),
+                    "{res:?}"
+                ),
+                30 => assert!(
+                    matches!(
+                        &res,
+                        Err(EnvError::Action(ActionError::NonFinite { param, .. })) if *param == "direction"
+                    ),
+                    "{res:?}"
+                ),
+                _ => assert!(res.is_ok(), "{res:?}"),
+            }
+            recs.push(record(&v, &res));
+        }
+        (recs, state_bits(&v))
+    };
+    let (base, base_state) = go(1);
+    for threads in thread_counts().into_iter().skip(1) {
+        let (recs, state) = go(threads);
+        assert_same(&format!("errors, {threads} threads"), &base, &recs);
+        assert_eq!(base_state, state, "errors, {threads} threads: state");
+    }
+}
+
+#[test]
+fn dropping_mid_run_shuts_down_cleanly_from_any_thread() {
+    let t = TaskConfig::preset("empty-goal").unwrap();
+    for threads in thread_counts() {
+        for idle_ms in [0u64, 30] {
+            let mut v = VecEnv::new(&t, 8, threads).unwrap();
+            assert_eq!(v.threads(), threads);
+            v.reset(1).unwrap();
+            let acts = vec![Action::NoOp; 8];
+            for _ in 0..20 {
+                v.step(&acts).unwrap();
+            }
+            // Moved to another thread mid-run: it steps there (the workers now answer that
+            // thread), goes idle (the workers park after their bounded spin), and is dropped.
+            let (tx, rx) = mpsc::channel();
+            std::thread::spawn(move || {
+                for _ in 0..20 {
+                    v.step(&acts).unwrap();
+                }
+                std::thread::sleep(Duration::from_millis(idle_ms));
+                drop(v);
+                tx.send(()).unwrap();
+            });
+            rx.recv_timeout(Duration::from_secs(60))
+                .expect("VecEnv drop hung");
+        }
+    }
+}
+
+#[test]
+fn handoffs_survive_tiny_steps_pauses_and_take_backs() {
+    // One env per thread, so each step is a few µs: the caller often finishes its block before a
+    // worker has picked its job up (and steps that job itself), and the pauses let the workers
+    // park, so every path of the handoff is taken many times. Must not hang, must not differ.
+    let go = |threads: usize| {
+        let (tx, rx) = mpsc::channel();
+        std::thread::spawn(move || {
+            let t = TaskConfig::preset("empty-goal").unwrap();
+            let mut v = VecEnv::new(&t, 3, threads).unwrap();
+            v.reset(9).unwrap();
+            let mut r = Seed(2).stream(Stream::Policy, 0);
+            let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+            for step in 0..20_000u32 {
+                let acts: Vec<Action> = (0..3).map(|_| random_action(&mut r)).collect();
+                v.step(&acts).unwrap();
+                for x in v.obs().iter().chain(v.rewards()) {
+                    h = (h ^ x.to_bits() as u64).wrapping_mul(0x0000_0100_0000_01b3);
+                }
+                if step % 997 == 0 {
+                    std::thread::sleep(Duration::from_micros(200 + (step % 5) as u64 * 300));
+                }
+            }
+            tx.send(h).unwrap();
+        });
+        rx.recv_timeout(Duration::from_secs(300))
+            .unwrap_or_else(|_| panic!("{threads} threads: a step hung"))
+    };
+    let base = go(1);
+    for threads in thread_counts().into_iter().skip(1) {
+        assert_eq!(go(threads), base, "{threads} threads");
+    }
+}
