@@ -13,11 +13,15 @@
 //! - [`seed`]: one root seed split into named random streams; no global RNG.
 //! - [`sim`]: the server model. Knows nothing of the layers above it.
 //! - [`hfo`]: HFO's client side: trials, statuses, features, actions, rewards, tasks, `Env`/`VecEnv`.
+//! - `render` (feature `render`, on by default): headless wgpu frames, video, heatmaps.
 #![warn(missing_docs)]
 
 pub mod agents;
 pub mod eval;
 pub mod hfo;
+pub mod recording;
+#[cfg(feature = "render")]
+pub mod render;
 pub mod seed;
 pub mod sim;
 pub mod trace;

@@ -18,11 +18,13 @@ use halffield::hfo::tasks::PRESETS;
 use halffield::hfo::{Action, Env, StepMode, TaskConfig, VecEnv};
 use halffield::seed::{Seed, Stream};
 
+mod media;
+
 #[derive(Parser)]
 #[command(
     name = "halffield",
     version,
-    about = "RoboCup 2D Half Field Offense, in process: evaluate, benchmark, replay HFO traces"
+    about = "RoboCup 2D Half Field Offense, in process: evaluate, benchmark, replay HFO traces, record, render, heatmaps, .rcg export"
 )]
 struct Cli {
     #[command(subcommand)]
@@ -112,6 +114,112 @@ enum Cmd {
         /// JSON output.
         #[arg(long)]
         json: bool,
+    },
+    /// Record episodes of a policy to a versioned JSON-lines file (replayable, reproducible).
+    Record {
+        /// Task preset or TOML file.
+        #[arg(long, default_value = "empty-goal")]
+        task: String,
+        /// Built-in policy.
+        #[arg(long, default_value = "chase")]
+        policy: String,
+        /// Episodes.
+        #[arg(long, default_value_t = 10)]
+        episodes: u64,
+        /// Root seed.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Output file (JSON lines).
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Render episodes (a recording, or live from task + policy + seed) to a PNG sequence
+    /// (`--out DIR`), an animated GIF (`.gif`) or an H.264 MP4 (`.mp4`).
+    Render {
+        /// Recording to replay (else the episodes are simulated live).
+        #[arg(long)]
+        recording: Option<PathBuf>,
+        /// Task (live mode).
+        #[arg(long, default_value = "empty-goal")]
+        task: String,
+        /// Policy (live mode).
+        #[arg(long, default_value = "chase")]
+        policy: String,
+        /// Episodes (live mode).
+        #[arg(long, default_value_t = 1)]
+        episodes: u64,
+        /// Root seed (live mode).
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Output: a directory (PNG sequence), FILE.gif or FILE.mp4.
+        #[arg(long)]
+        out: PathBuf,
+        /// Frames per second of the video (HFO runs 10 cycles/s).
+        #[arg(long, default_value_t = 10.0)]
+        fps: f64,
+        /// Frame width, px.
+        #[arg(long, default_value_t = 640)]
+        width: u32,
+        /// Frame height, px.
+        #[arg(long, default_value_t = 416)]
+        height: u32,
+        /// Trail length in cycles (0 = none).
+        #[arg(long, default_value_t = 0)]
+        trail: usize,
+        /// Show the whole pitch instead of the HFO half.
+        #[arg(long)]
+        full_field: bool,
+        /// H.264 bitrate, kbit/s.
+        #[arg(long, default_value_t = 2000)]
+        kbps: u32,
+    },
+    /// Position-distribution heatmap (PNG + CSV of the bins beside it).
+    Heatmap {
+        /// Recordings to pool (else episodes are simulated live).
+        #[arg(long)]
+        recording: Vec<PathBuf>,
+        /// Task (live mode).
+        #[arg(long, default_value = "empty-goal")]
+        task: String,
+        /// Policy (live mode).
+        #[arg(long, default_value = "chase")]
+        policy: String,
+        /// Episodes (live mode).
+        #[arg(long, default_value_t = 1000)]
+        episodes: u64,
+        /// Root seed (live mode).
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// What to count: agent, ball, goalie, offense or defense.
+        #[arg(long, default_value = "agent")]
+        entity: String,
+        /// Bin size, m.
+        #[arg(long, default_value_t = 1.0)]
+        bin: f64,
+        /// Output PNG (the CSV goes beside it with the extension `.csv`).
+        #[arg(long)]
+        out: PathBuf,
+        /// Figure width, px.
+        #[arg(long, default_value_t = 800)]
+        width: u32,
+        /// Figure height, px.
+        #[arg(long, default_value_t = 640)]
+        height: u32,
+        /// Title (default: task, policy, entity, episodes).
+        #[arg(long)]
+        title: Option<String>,
+    },
+    /// Export a recording as rcssserver's text game log (v5), for rcssmonitor / soccerwindow2.
+    Export {
+        /// Recording.
+        #[arg(long)]
+        recording: PathBuf,
+        /// Output `.rcg`.
+        #[arg(long)]
+        out: PathBuf,
+        /// File with the header parameter lines (default: the oracle's HFO header).
+        #[arg(long)]
+        header: Option<PathBuf>,
     },
 }
 
@@ -460,6 +568,51 @@ fn cmd_trace(
     Ok(())
 }
 
+fn cmd_record(
+    task: &str,
+    policy: &str,
+    episodes: u64,
+    seed: u64,
+    out: &std::path::Path,
+) -> Result<()> {
+    if episodes == 0 {
+        bail!("--episodes must be at least 1");
+    }
+    let t = load_task(task)?;
+    let pb = bar(episodes, "episodes");
+    let rec = halffield::recording::record(t, policy, episodes, seed, |n| pb.set_position(n))?;
+    pb.finish_and_clear();
+    rec.write_jsonl(out)?;
+    let cycles: usize = rec.episodes.iter().map(|e| e.cycles.len()).sum();
+    println!(
+        "{} episodes, {cycles} cycles recorded to {}",
+        rec.episodes.len(),
+        out.display()
+    );
+    Ok(())
+}
+
+fn cmd_export(
+    recording: &std::path::Path,
+    out: &std::path::Path,
+    header: Option<&std::path::Path>,
+) -> Result<()> {
+    let rec = halffield::recording::Recording::read_jsonl(recording)?;
+    let params = match header {
+        Some(p) => {
+            std::fs::read_to_string(p).with_context(|| format!("cannot read {}", p.display()))?
+        }
+        None => halffield::recording::DEFAULT_RCG_HEADER.to_string(),
+    };
+    rec.write_rcg(out, &params)?;
+    println!(
+        "{} cycles exported to {}",
+        rec.states().count(),
+        out.display()
+    );
+    Ok(())
+}
+
 fn main() -> Result<()> {
     let cli = Cli::parse();
     let r = match cli.command {
@@ -508,6 +661,70 @@ fn main() -> Result<()> {
             seed,
             json,
         }) => cmd_bench(&task, &policy, steps, envs, threads, seed, json),
+        Some(Cmd::Record {
+            task,
+            policy,
+            episodes,
+            seed,
+            out,
+        }) => cmd_record(&task, &policy, episodes, seed, &out),
+        Some(Cmd::Render {
+            recording,
+            task,
+            policy,
+            episodes,
+            seed,
+            out,
+            fps,
+            width,
+            height,
+            trail,
+            full_field,
+            kbps,
+        }) => media::cmd_render(media::RenderArgs {
+            recording,
+            task,
+            policy,
+            episodes,
+            seed,
+            out,
+            fps,
+            width,
+            height,
+            trail,
+            full_field,
+            kbps,
+        }),
+        Some(Cmd::Heatmap {
+            recording,
+            task,
+            policy,
+            episodes,
+            seed,
+            entity,
+            bin,
+            out,
+            width,
+            height,
+            title,
+        }) => media::cmd_heatmap(media::HeatmapArgs {
+            recording,
+            task,
+            policy,
+            episodes,
+            seed,
+            entity,
+            bin,
+            out,
+            width,
+            height,
+            title,
+        }),
+        Some(Cmd::Export {
+            recording,
+            out,
+            header,
+        }) => cmd_export(&recording, &out, header.as_deref()),
     };
     std::io::stdout().flush().ok();
     r

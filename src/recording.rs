@@ -1,0 +1,596 @@
+//! Episode recordings (versioned JSON lines) and rcssserver `.rcg` export.
+//!
+//! # How it works
+//! 1. [`record`] runs a built-in policy on a task from a seed with the env's cycle recording on,
+//!    and keeps, per episode, every server cycle (state before the cycle, every player's command,
+//!    hidden-step flag, referee message) and every agent step (actions, status, rewards).
+//! 2. [`Recording::write_jsonl`] writes one JSON object per line: a `header` line first (format
+//!    name, [`FORMAT_VERSION`], task, policy, seed, episode count), then `cycle`, `step` and `end`
+//!    lines tagged with their episode. States are `MatchState`s as serde writes them, so floats
+//!    round-trip exactly.
+//! 3. The episodes are reproducible: the simulation is deterministic in (task, policy, seed), and
+//!    [`Recording::verify`] re-runs them and checks every recorded cycle is identical.
+//! 4. [`Recording::to_rcg`] writes rcssserver's text game log v5 (`ULG5`, the `server_param`,
+//!    `player_param` and `player_type` header lines, then one `(show t ...)` per cycle) for
+//!    rcssmonitor and soccerwindow2.
+//!
+//! Format v1, one line each:
+//! ```text
+//! {"kind":"header","format":"halffield-recording","version":1,"task":{…},"policy":"chase","seed":0,"episodes":N}
+//! {"kind":"cycle","episode":0,"state":{…MatchState…},"commands":[…],"hidden":false,"referee":…}
+//! {"kind":"step","episode":0,"actions":[…],"status":"InGame","rewards":[…]}
+//! {"kind":"end","episode":0,"status":"Goal","success":true,"steps":57}
+//! ```
+
+use std::io::{BufRead, Write};
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use crate::agents::{self, PolicyInput};
+use crate::hfo::{Action, Env, EnvError, Status, StepMode, TaskConfig};
+use crate::seed::{Seed, Stream};
+use crate::sim::RefereeMessage;
+use crate::sim::command::Command;
+use crate::sim::state::{MatchState, Side};
+
+/// The `format` field of the header line.
+pub const FORMAT_NAME: &str = "halffield-recording";
+/// The current format version.
+pub const FORMAT_VERSION: u32 = 1;
+
+/// Errors of recording, reading and exporting.
+#[derive(Debug, thiserror::Error)]
+pub enum RecordingError {
+    /// The env failed.
+    #[error(transparent)]
+    Env(#[from] EnvError),
+    /// Unknown policy name.
+    #[error("unknown policy `{0}`: built-in policies are {list}", list = agents::BUILTIN.join(", "))]
+    Policy(String),
+    /// Zero episodes asked for or found.
+    #[error("a recording needs at least one episode")]
+    NoEpisodes,
+    /// A line that is not valid.
+    #[error("corrupt recording `{path}` at line {line}: {reason}")]
+    Corrupt {
+        /// File.
+        path: String,
+        /// 1-based line number.
+        line: usize,
+        /// What is wrong.
+        reason: String,
+    },
+    /// A version this build cannot read.
+    #[error(
+        "recording `{path}` has format version {found}; this build reads version {FORMAT_VERSION}"
+    )]
+    Version {
+        /// File.
+        path: String,
+        /// Its version.
+        found: u32,
+    },
+    /// A re-run differed.
+    #[error("episode {episode} does not reproduce at cycle {cycle}")]
+    Mismatch {
+        /// Episode index.
+        episode: u64,
+        /// Cycle index within the episode.
+        cycle: usize,
+    },
+    /// File-system error.
+    #[error("{what} `{path}`: {source}")]
+    Io {
+        /// What was being done.
+        what: &'static str,
+        /// The path.
+        path: String,
+        /// The error.
+        source: std::io::Error,
+    },
+}
+
+/// The first line of a recording.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Header {
+    /// Always [`FORMAT_NAME`].
+    pub format: String,
+    /// [`FORMAT_VERSION`] when written by this build.
+    pub version: u32,
+    /// The task, in full (presets can change between versions; this cannot).
+    pub task: TaskConfig,
+    /// Built-in policy name.
+    pub policy: String,
+    /// Root seed.
+    pub seed: u64,
+    /// Number of episodes.
+    pub episodes: u64,
+}
+
+/// One server cycle.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CycleEntry {
+    /// State when the cycle's commands were received.
+    pub state: MatchState,
+    /// Every player's command (index as in `state.players`).
+    pub commands: Vec<Command>,
+    /// A hidden NOOP cycle of HFO's terminal-step protocol.
+    pub hidden: bool,
+    /// Referee message after the cycle.
+    pub referee: Option<RefereeMessage>,
+}
+
+/// One agent step (one or more cycles).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct StepEntry {
+    /// One action per controlled agent.
+    pub actions: Vec<Action>,
+    /// HFO status after the step.
+    pub status: Status,
+    /// Rewards, one per agent.
+    pub rewards: Vec<f32>,
+}
+
+/// One episode.
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct EpisodeRecord {
+    /// Server cycles in order.
+    pub cycles: Vec<CycleEntry>,
+    /// Agent steps in order.
+    pub steps: Vec<StepEntry>,
+    /// Terminal status.
+    pub status: Status,
+    /// Task success.
+    pub success: bool,
+}
+
+/// A whole recording in memory.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Recording {
+    /// Header.
+    pub header: Header,
+    /// Episodes.
+    pub episodes: Vec<EpisodeRecord>,
+}
+
+#[derive(Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+enum Line {
+    Header(Header),
+    Cycle {
+        episode: u64,
+        #[serde(flatten)]
+        entry: CycleEntry,
+    },
+    Step {
+        episode: u64,
+        #[serde(flatten)]
+        entry: StepEntry,
+    },
+    End {
+        episode: u64,
+        status: Status,
+        success: bool,
+        steps: u64,
+    },
+}
+
+/// What [`run_episodes`] reports after each step.
+pub struct StepView<'a> {
+    /// 0-based episode index.
+    pub episode: u64,
+    /// The cycles run in this step (empty unless recording is on).
+    pub cycles: Vec<crate::hfo::CycleRecord>,
+    /// The actions.
+    pub actions: &'a [Action],
+    /// Status after the step.
+    pub status: Status,
+    /// Rewards.
+    pub rewards: &'a [f32],
+    /// The episode ended (terminated or truncated) with this step.
+    pub done: bool,
+    /// Task success (meaningful when `done`).
+    pub success: bool,
+    /// The state after the step (the next episode's first state after an `hfo` autoreset).
+    pub state: Option<&'a MatchState>,
+}
+
+/// Runs `episodes` episodes of a built-in policy (every controlled agent uses it), calling `f`
+/// after every step. `record_cycles` turns on the env's per-cycle log.
+pub fn run_episodes(
+    task: TaskConfig,
+    policy: &str,
+    episodes: u64,
+    seed: u64,
+    record_cycles: bool,
+    mut f: impl FnMut(StepView<'_>),
+) -> Result<Vec<crate::sim::state::PlayerId>, RecordingError> {
+    if episodes == 0 {
+        return Err(RecordingError::NoEpisodes);
+    }
+    let mut pol = agents::builtin(policy).ok_or_else(|| RecordingError::Policy(policy.into()))?;
+    let mut env = Env::new(task)?;
+    env.set_recording(record_cycles);
+    let mut rng = Seed(seed).stream(Stream::Policy, 0);
+    let n = env.agent_ids().len();
+    let dim = env.obs_dim();
+    let mut actions = vec![Action::NoOp; n];
+    let mut obs = vec![0.0f32; dim * n];
+    obs.copy_from_slice(env.reset(Some(seed))?.0);
+    let mut done = 0u64;
+    while done < episodes {
+        {
+            let m = env.sim().ok_or(EnvError::NeedsReset)?;
+            for (k, a) in actions.iter_mut().enumerate() {
+                let me = m.state().index_of(env.agent_ids()[k]).unwrap_or(0);
+                let input = PolicyInput {
+                    obs: &obs[k * dim..(k + 1) * dim],
+                    state: m.state(),
+                    config: m.config(),
+                    me,
+                };
+                *a = pol.act(&input, &mut rng);
+            }
+        }
+        let (end, status, success, rewards) = {
+            let s = env.step(&actions)?;
+            obs.copy_from_slice(s.obs);
+            (
+                s.terminated || s.truncated,
+                s.info.status,
+                s.info.success,
+                s.rewards.to_vec(),
+            )
+        };
+        let cycles = if record_cycles {
+            env.take_cycle_log()
+        } else {
+            Vec::new()
+        };
+        f(StepView {
+            episode: done,
+            cycles,
+            actions: &actions,
+            status,
+            rewards: &rewards,
+            done: end,
+            success,
+            state: env.state(),
+        });
+        if end {
+            done += 1;
+            if status == Status::ServerDown {
+                break;
+            }
+            if env.task().step_mode == StepMode::Clean && done < episodes {
+                obs.copy_from_slice(env.reset(None)?.0);
+            }
+        }
+    }
+    Ok(env.agent_ids().to_vec())
+}
+
+/// Records `episodes` episodes.
+pub fn record(
+    task: TaskConfig,
+    policy: &str,
+    episodes: u64,
+    seed: u64,
+    mut progress: impl FnMut(u64),
+) -> Result<Recording, RecordingError> {
+    let header = Header {
+        format: FORMAT_NAME.into(),
+        version: FORMAT_VERSION,
+        task: task.clone(),
+        policy: policy.into(),
+        seed,
+        episodes,
+    };
+    let mut eps: Vec<EpisodeRecord> = Vec::new();
+    let mut cur = EpisodeRecord::default();
+    run_episodes(task, policy, episodes, seed, true, |v| {
+        cur.cycles.extend(v.cycles.into_iter().map(|c| CycleEntry {
+            state: c.state_before,
+            commands: c.commands,
+            hidden: c.hidden,
+            referee: c.referee,
+        }));
+        cur.steps.push(StepEntry {
+            actions: v.actions.to_vec(),
+            status: v.status,
+            rewards: v.rewards.to_vec(),
+        });
+        if v.done {
+            cur.status = v.status;
+            cur.success = v.success;
+            eps.push(std::mem::take(&mut cur));
+            progress(eps.len() as u64);
+        }
+    })?;
+    let mut header = header;
+    header.episodes = eps.len() as u64;
+    Ok(Recording {
+        header,
+        episodes: eps,
+    })
+}
+
+fn io_err<'a>(
+    what: &'static str,
+    path: &'a Path,
+) -> impl FnOnce(std::io::Error) -> RecordingError + 'a {
+    move |source| RecordingError::Io {
+        what,
+        path: path.display().to_string(),
+        source,
+    }
+}
+
+/// Writes through `.NAME.partial` and renames at the end; removes the partial file on error.
+fn write_file_atomic(
+    path: &Path,
+    body: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
+) -> Result<(), RecordingError> {
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "out".into());
+    let tmp = path.with_file_name(format!(".{name}.partial"));
+    let r = (|| {
+        let f = std::fs::File::create(&tmp)?;
+        let mut w = std::io::BufWriter::new(f);
+        body(&mut w)?;
+        w.into_inner().map_err(|e| e.into_error())?.sync_all()?;
+        std::fs::rename(&tmp, path)
+    })();
+    if let Err(e) = r {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(io_err("cannot write", path)(e));
+    }
+    Ok(())
+}
+
+impl Recording {
+    /// All cycle states of all episodes, in order.
+    pub fn states(&self) -> impl Iterator<Item = &MatchState> {
+        self.episodes
+            .iter()
+            .flat_map(|e| e.cycles.iter().map(|c| &c.state))
+    }
+
+    /// Writes the JSON-lines file (atomically).
+    pub fn write_jsonl(&self, path: &Path) -> Result<(), RecordingError> {
+        write_file_atomic(path, |w| {
+            let mut line = |l: &Line| -> std::io::Result<()> {
+                serde_json::to_writer(&mut *w, l)?;
+                w.write_all(b"\n")
+            };
+            line(&Line::Header(self.header.clone()))?;
+            for (i, e) in self.episodes.iter().enumerate() {
+                let episode = i as u64;
+                let (mut ci, mut si) = (e.cycles.iter(), e.steps.iter());
+                // Cycles first, then steps: the reader regroups by episode.
+                for c in ci.by_ref() {
+                    line(&Line::Cycle {
+                        episode,
+                        entry: c.clone(),
+                    })?;
+                }
+                for s in si.by_ref() {
+                    line(&Line::Step {
+                        episode,
+                        entry: s.clone(),
+                    })?;
+                }
+                line(&Line::End {
+                    episode,
+                    status: e.status,
+                    success: e.success,
+                    steps: e.steps.len() as u64,
+                })?;
+            }
+            Ok(())
+        })
+    }
+
+    /// Reads a JSON-lines recording, with a clear error for a bad header, version or line.
+    pub fn read_jsonl(path: &Path) -> Result<Recording, RecordingError> {
+        let f = std::fs::File::open(path).map_err(io_err("cannot open", path))?;
+        let p = path.display().to_string();
+        let corrupt = |line: usize, reason: String| RecordingError::Corrupt {
+            path: p.clone(),
+            line,
+            reason,
+        };
+        let mut header: Option<Header> = None;
+        let mut eps: Vec<EpisodeRecord> = Vec::new();
+        for (i, l) in std::io::BufReader::new(f).lines().enumerate() {
+            let l = l.map_err(io_err("cannot read", path))?;
+            if l.trim().is_empty() {
+                continue;
+            }
+            if header.is_none() {
+                let v: serde_json::Value = serde_json::from_str(&l)
+                    .map_err(|e| corrupt(i + 1, format!("not JSON: {e}")))?;
+                if v.get("format").and_then(|f| f.as_str()) != Some(FORMAT_NAME) {
+                    return Err(corrupt(i + 1, format!("not a {FORMAT_NAME} header")));
+                }
+                let ver = v.get("version").and_then(|x| x.as_u64()).unwrap_or(0) as u32;
+                if ver != FORMAT_VERSION {
+                    return Err(RecordingError::Version {
+                        path: p.clone(),
+                        found: ver,
+                    });
+                }
+            }
+            let line: Line = serde_json::from_str(&l).map_err(|e| corrupt(i + 1, e.to_string()))?;
+            let ep = |eps: &mut Vec<EpisodeRecord>, k: u64| -> Result<usize, RecordingError> {
+                let k = k as usize;
+                if k > eps.len() {
+                    return Err(corrupt(i + 1, format!("episode {k} out of order")));
+                }
+                if k == eps.len() {
+                    eps.push(EpisodeRecord::default());
+                }
+                Ok(k)
+            };
+            match line {
+                Line::Header(h) => {
+                    if header.is_some() {
+                        return Err(corrupt(i + 1, "a second header".into()));
+                    }
+                    header = Some(h);
+                }
+                Line::Cycle { episode, entry } => {
+                    let k = ep(&mut eps, episode)?;
+                    eps[k].cycles.push(entry);
+                }
+                Line::Step { episode, entry } => {
+                    let k = ep(&mut eps, episode)?;
+                    eps[k].steps.push(entry);
+                }
+                Line::End {
+                    episode,
+                    status,
+                    success,
+                    ..
+                } => {
+                    let k = ep(&mut eps, episode)?;
+                    eps[k].status = status;
+                    eps[k].success = success;
+                }
+            }
+        }
+        let header = header.ok_or_else(|| corrupt(1, "empty file (no header)".into()))?;
+        if eps.is_empty() || eps.iter().all(|e| e.cycles.is_empty()) {
+            return Err(RecordingError::NoEpisodes);
+        }
+        if eps.len() as u64 != header.episodes {
+            return Err(corrupt(
+                0,
+                format!(
+                    "header says {} episodes, file has {} (truncated?)",
+                    header.episodes,
+                    eps.len()
+                ),
+            ));
+        }
+        Ok(Recording {
+            header,
+            episodes: eps,
+        })
+    }
+
+    /// Re-runs the header's task, policy and seed and checks every cycle is identical.
+    pub fn verify(&self) -> Result<(), RecordingError> {
+        let again = record(
+            self.header.task.clone(),
+            &self.header.policy,
+            self.header.episodes,
+            self.header.seed,
+            |_| {},
+        )?;
+        for (i, (a, b)) in self.episodes.iter().zip(&again.episodes).enumerate() {
+            if let Some(c) = (0..a.cycles.len().max(b.cycles.len()))
+                .find(|&c| a.cycles.get(c) != b.cycles.get(c))
+            {
+                return Err(RecordingError::Mismatch {
+                    episode: i as u64,
+                    cycle: c,
+                });
+            }
+            if a.steps != b.steps || a.status != b.status {
+                return Err(RecordingError::Mismatch {
+                    episode: i as u64,
+                    cycle: a.cycles.len(),
+                });
+            }
+        }
+        if self.episodes.len() != again.episodes.len() {
+            return Err(RecordingError::Mismatch {
+                episode: self.episodes.len().min(again.episodes.len()) as u64,
+                cycle: 0,
+            });
+        }
+        Ok(())
+    }
+
+    /// rcssserver's text game log, version 5.
+    ///
+    /// `header_params` are the `(server_param …)`, `(player_param …)` and `(player_type …)` lines
+    /// (as in the oracle's `rcg_header_params.txt`); [`DEFAULT_RCG_HEADER`] is that file.
+    /// Times are made strictly increasing across episodes (HFO's server time runs on through
+    /// resets too). Angles are degrees, positions rounded to 1e-4 as rcssserver prints them.
+    pub fn to_rcg(&self, header_params: &str) -> String {
+        let mut s = String::with_capacity(1 << 20);
+        s.push_str("ULG5\n");
+        for l in header_params.lines().filter(|l| !l.trim().is_empty()) {
+            s.push_str(l.trim());
+            s.push('\n');
+        }
+        s.push_str("(playmode 0 play_on)\n");
+        s.push_str("(team 0 base_left base_right 0 0)\n");
+        let mut last: Option<u64> = None;
+        for st in self.states() {
+            if last.is_some_and(|t| st.time <= t) {
+                continue;
+            }
+            last = Some(st.time);
+            push_show(&mut s, st);
+        }
+        s
+    }
+
+    /// Writes [`Recording::to_rcg`] to `path` (atomically).
+    pub fn write_rcg(&self, path: &Path, header_params: &str) -> Result<(), RecordingError> {
+        let text = self.to_rcg(header_params);
+        write_file_atomic(path, |w| w.write_all(text.as_bytes()))
+    }
+}
+
+/// The header parameter lines of the oracle's HFO runs (`shared/oracle/hfo-traces/rcg_header_params.txt`).
+pub const DEFAULT_RCG_HEADER: &str = include_str!("rcg_header_params.txt");
+
+fn q(x: f64) -> f64 {
+    let v = (x * 1e4).round() / 1e4;
+    if v == 0.0 { 0.0 } else { v }
+}
+
+fn push_show(s: &mut String, st: &MatchState) {
+    use std::fmt::Write as _;
+    let _ = write!(
+        s,
+        "(show {} ((b) {} {} {} {})",
+        st.time,
+        q(st.ball.pos.x),
+        q(st.ball.pos.y),
+        q(st.ball.vel.x),
+        q(st.ball.vel.y)
+    );
+    for p in &st.players {
+        let side = if p.id.side == Side::Left { 'l' } else { 'r' };
+        let deg = |a: f64| {
+            let v = (a.to_degrees() * 1e3).round() / 1e3;
+            if v == 0.0 { 0.0 } else { v }
+        };
+        let _ = write!(
+            s,
+            " (({side} {}) {} {:#x} {} {} {} {} {} {} (v h 90) (s {} {} {} {}) (c 0 0 0 0 0 0 0 0 0 0 0))",
+            p.id.unum,
+            p.player_type,
+            p.rcg_state_bits(),
+            q(p.pos.x),
+            q(p.pos.y),
+            q(p.vel.x),
+            q(p.vel.y),
+            deg(p.body),
+            deg(p.neck),
+            q(p.stamina),
+            q(p.effort),
+            q(p.recovery),
+            q(p.capacity)
+        );
+    }
+    s.push_str(")\n");
+}

@@ -1,0 +1,457 @@
+//! `Renderer::render(&Scene) -> Frame`: draw into an off-screen MSAA texture and read it back.
+//!
+//! # How it works
+//! 1. The scene is triangulated on the CPU ([`crate::render::tess`]) into one vertex buffer.
+//! 2. A render pass clears a 4× multisampled `Rgba8Unorm` texture to the background, draws the
+//!    triangles (straight-alpha blending) and resolves into a single-sample texture.
+//! 3. `copy_texture_to_buffer` copies the resolved texture into a `MAP_READ` staging buffer, with
+//!    rows padded to 256 bytes as wgpu requires.
+//! 4. [`Renderer::render_batch`] records up to [`Renderer::BATCH`] frames into one submission and
+//!    one staging buffer, then maps it once: long exports are not bound by a stall per frame.
+//! 5. Exactly one function, `read_back`, maps, polls, strips the row padding and unmaps.
+//!
+//! Colours are written unconverted (no sRGB target), so a solid fill reads back as the exact
+//! [`crate::render::Rgba`] of the style, and blending happens on the stored sRGB values like most 2D
+//! toolkits do.
+
+use std::path::Path;
+
+use crate::render::gpu::{Gpu, RenderError};
+use crate::render::scene::Scene;
+use crate::render::tess::{Vertex, tessellate_into};
+
+const FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
+
+const SHADER: &str = r#"
+struct VsOut {
+    @builtin(position) pos: vec4<f32>,
+    @location(0) color: vec4<f32>,
+};
+
+@vertex
+fn vs_main(@location(0) pos: vec2<f32>, @location(1) color: vec4<f32>) -> VsOut {
+    var o: VsOut;
+    o.pos = vec4<f32>(pos, 0.0, 1.0);
+    o.color = color;
+    return o;
+}
+
+@fragment
+fn fs_main(i: VsOut) -> @location(0) vec4<f32> {
+    return i.color;
+}
+"#;
+
+/// An RGBA8 image read back from the GPU (rows top to bottom, no padding).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Frame {
+    /// Width, px.
+    pub width: u32,
+    /// Height, px.
+    pub height: u32,
+    /// `width * height * 4` bytes, sRGB, straight alpha.
+    pub rgba: Vec<u8>,
+}
+
+impl Frame {
+    /// The pixel at (x, y) (x right, y down).
+    pub fn pixel(&self, x: u32, y: u32) -> [u8; 4] {
+        let i = ((y * self.width + x) * 4) as usize;
+        [
+            self.rgba[i],
+            self.rgba[i + 1],
+            self.rgba[i + 2],
+            self.rgba[i + 3],
+        ]
+    }
+
+    /// Encodes as PNG bytes (fast compression: export speed matters more than size).
+    pub fn to_png(&self) -> Result<Vec<u8>, RenderError> {
+        use image::ImageEncoder;
+        use image::codecs::png::{CompressionType, FilterType, PngEncoder};
+        let mut out = Vec::with_capacity(self.rgba.len() / 4);
+        PngEncoder::new_with_quality(&mut out, CompressionType::Fast, FilterType::Sub)
+            .write_image(
+                &self.rgba,
+                self.width,
+                self.height,
+                image::ExtendedColorType::Rgba8,
+            )
+            .map_err(|e| RenderError::Encode {
+                path: "<png>".into(),
+                reason: e.to_string(),
+            })?;
+        Ok(out)
+    }
+
+    /// Writes a PNG file (through a temporary name, renamed when complete).
+    pub fn save_png(&self, path: impl AsRef<Path>) -> Result<(), RenderError> {
+        let path = path.as_ref();
+        let bytes = self.to_png()?;
+        crate::render::video::write_atomic(path, &bytes)
+    }
+}
+
+/// Bytes per row of a copy, padded to wgpu's 256-byte `COPY_BYTES_PER_ROW_ALIGNMENT`.
+fn padded_row(width: u32) -> u32 {
+    (width * 4).next_multiple_of(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT)
+}
+
+struct Targets {
+    width: u32,
+    height: u32,
+    msaa: Option<wgpu::TextureView>,
+    resolve: wgpu::Texture,
+    resolve_view: wgpu::TextureView,
+}
+
+/// A headless renderer: one device, one pipeline, reusable targets and buffers.
+pub struct Renderer {
+    gpu: Gpu,
+    pipeline: wgpu::RenderPipeline,
+    samples: u32,
+    targets: Option<Targets>,
+    vertices: Option<(wgpu::Buffer, u64)>,
+    staging: Option<(wgpu::Buffer, u64)>,
+    scratch: Vec<Vertex>,
+}
+
+impl Renderer {
+    /// Frames per submission in [`Renderer::render_batch`].
+    pub const BATCH: usize = 16;
+
+    /// A renderer on a new device (see [`Gpu::new`]).
+    pub fn new() -> Result<Renderer, RenderError> {
+        Renderer::with_gpu(Gpu::new()?)
+    }
+
+    /// A renderer on an existing device.
+    pub fn with_gpu(gpu: Gpu) -> Result<Renderer, RenderError> {
+        let flags = gpu.adapter.get_texture_format_features(FORMAT).flags;
+        let samples = if flags.sample_count_supported(4) {
+            4
+        } else {
+            1
+        };
+        let module = gpu
+            .device
+            .create_shader_module(wgpu::ShaderModuleDescriptor {
+                label: Some("halffield scene shader"),
+                source: wgpu::ShaderSource::Wgsl(SHADER.into()),
+            });
+        let layout = gpu
+            .device
+            .create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: Some("halffield scene pipeline layout"),
+                bind_group_layouts: &[],
+                immediate_size: 0,
+            });
+        let attributes = wgpu::vertex_attr_array![0 => Float32x2, 1 => Unorm8x4];
+        let pipeline = gpu
+            .device
+            .create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some("halffield scene pipeline"),
+                layout: Some(&layout),
+                vertex: wgpu::VertexState {
+                    module: &module,
+                    entry_point: Some("vs_main"),
+                    compilation_options: Default::default(),
+                    buffers: &[Some(wgpu::VertexBufferLayout {
+                        array_stride: std::mem::size_of::<Vertex>() as u64,
+                        step_mode: wgpu::VertexStepMode::Vertex,
+                        attributes: &attributes,
+                    })],
+                },
+                primitive: wgpu::PrimitiveState::default(),
+                depth_stencil: None,
+                multisample: wgpu::MultisampleState {
+                    count: samples,
+                    ..Default::default()
+                },
+                fragment: Some(wgpu::FragmentState {
+                    module: &module,
+                    entry_point: Some("fs_main"),
+                    compilation_options: Default::default(),
+                    targets: &[Some(wgpu::ColorTargetState {
+                        format: FORMAT,
+                        blend: Some(wgpu::BlendState::ALPHA_BLENDING),
+                        write_mask: wgpu::ColorWrites::ALL,
+                    })],
+                }),
+                multiview_mask: None,
+                cache: None,
+            });
+        Ok(Renderer {
+            gpu,
+            pipeline,
+            samples,
+            targets: None,
+            vertices: None,
+            staging: None,
+            scratch: Vec::new(),
+        })
+    }
+
+    /// The device in use.
+    pub fn gpu(&self) -> &Gpu {
+        &self.gpu
+    }
+
+    /// MSAA sample count (4, or 1 if the adapter cannot multisample `Rgba8Unorm`).
+    pub fn samples(&self) -> u32 {
+        self.samples
+    }
+
+    /// Renders one scene.
+    pub fn render(&mut self, scene: &Scene) -> Result<Frame, RenderError> {
+        let mut v = self.render_batch(std::slice::from_ref(scene))?;
+        v.pop()
+            .ok_or_else(|| RenderError::Readback("no frame came back".into()))
+    }
+
+    /// Renders scenes of one size, [`Renderer::BATCH`] per submission and readback.
+    pub fn render_batch(&mut self, scenes: &[Scene]) -> Result<Vec<Frame>, RenderError> {
+        let mut out = Vec::with_capacity(scenes.len());
+        for chunk in scenes.chunks(Self::BATCH) {
+            self.render_chunk(chunk, &mut out)?;
+        }
+        Ok(out)
+    }
+
+    fn ensure_targets(&mut self, width: u32, height: u32) -> Result<(), RenderError> {
+        let max = self.gpu.device.limits().max_texture_dimension_2d;
+        if width == 0 || height == 0 || width > max || height > max {
+            return Err(RenderError::Size { width, height, max });
+        }
+        if matches!(&self.targets, Some(t) if t.width == width && t.height == height) {
+            return Ok(());
+        }
+        let size = wgpu::Extent3d {
+            width,
+            height,
+            depth_or_array_layers: 1,
+        };
+        let desc = |label, samples, usage| wgpu::TextureDescriptor {
+            label: Some(label),
+            size,
+            mip_level_count: 1,
+            sample_count: samples,
+            dimension: wgpu::TextureDimension::D2,
+            format: FORMAT,
+            usage,
+            view_formats: &[],
+        };
+        let msaa = (self.samples > 1).then(|| {
+            self.gpu
+                .device
+                .create_texture(&desc(
+                    "halffield msaa target",
+                    self.samples,
+                    wgpu::TextureUsages::RENDER_ATTACHMENT,
+                ))
+                .create_view(&Default::default())
+        });
+        let resolve = self.gpu.device.create_texture(&desc(
+            "halffield resolve target",
+            1,
+            wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+        ));
+        let resolve_view = resolve.create_view(&Default::default());
+        self.targets = Some(Targets {
+            width,
+            height,
+            msaa,
+            resolve,
+            resolve_view,
+        });
+        Ok(())
+    }
+
+    fn buffer(
+        device: &wgpu::Device,
+        slot: &mut Option<(wgpu::Buffer, u64)>,
+        need: u64,
+        label: &'static str,
+        usage: wgpu::BufferUsages,
+    ) -> wgpu::Buffer {
+        if let Some((b, cap)) = slot
+            && *cap >= need
+        {
+            return b.clone();
+        }
+        let cap = need.next_power_of_two().max(1 << 16);
+        let b = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some(label),
+            size: cap,
+            usage,
+            mapped_at_creation: false,
+        });
+        *slot = Some((b.clone(), cap));
+        b
+    }
+
+    fn render_chunk(&mut self, scenes: &[Scene], out: &mut Vec<Frame>) -> Result<(), RenderError> {
+        let Some(first) = scenes.first() else {
+            return Ok(());
+        };
+        let (width, height) = (first.width, first.height);
+        if let Some(s) = scenes
+            .iter()
+            .find(|s| (s.width, s.height) != (width, height))
+        {
+            return Err(RenderError::FrameSize {
+                got_w: s.width,
+                got_h: s.height,
+                want_w: width,
+                want_h: height,
+            });
+        }
+        self.ensure_targets(width, height)?;
+        // 1. Triangulate every scene into one vertex buffer.
+        self.scratch.clear();
+        let mut ranges = Vec::with_capacity(scenes.len());
+        for s in scenes {
+            let start = self.scratch.len() as u32;
+            tessellate_into(s, &mut self.scratch);
+            ranges.push(start..self.scratch.len() as u32);
+        }
+        let device = &self.gpu.device;
+        let vbytes: &[u8] = bytemuck::cast_slice(&self.scratch);
+        let vbuf = Self::buffer(
+            device,
+            &mut self.vertices,
+            (vbytes.len() as u64).max(4),
+            "halffield vertex buffer",
+            wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
+        );
+        if !vbytes.is_empty() {
+            self.gpu.queue.write_buffer(&vbuf, 0, vbytes);
+        }
+        let frame_bytes = padded_row(width) as u64 * height as u64;
+        let staging = Self::buffer(
+            device,
+            &mut self.staging,
+            frame_bytes * scenes.len() as u64,
+            "halffield readback buffer",
+            wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+        );
+        let t = self.targets.as_ref().expect("targets were just ensured");
+        let mut enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("halffield frame encoder"),
+        });
+        // 2–3. One pass and one copy per frame, all in one submission.
+        for (k, (s, range)) in scenes.iter().zip(&ranges).enumerate() {
+            let bg = s.background.to_f32();
+            let (view, resolve_target) = match &t.msaa {
+                Some(m) => (m, Some(&t.resolve_view)),
+                None => (&t.resolve_view, None),
+            };
+            {
+                let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+                    label: Some("halffield scene pass"),
+                    color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                        view,
+                        depth_slice: None,
+                        resolve_target,
+                        ops: wgpu::Operations {
+                            load: wgpu::LoadOp::Clear(wgpu::Color {
+                                r: bg[0] as f64,
+                                g: bg[1] as f64,
+                                b: bg[2] as f64,
+                                a: bg[3] as f64,
+                            }),
+                            store: wgpu::StoreOp::Discard,
+                        },
+                    })],
+                    ..Default::default()
+                });
+                if !range.is_empty() {
+                    pass.set_pipeline(&self.pipeline);
+                    pass.set_vertex_buffer(0, vbuf.slice(..));
+                    pass.draw(range.clone(), 0..1);
+                }
+            }
+            enc.copy_texture_to_buffer(
+                wgpu::TexelCopyTextureInfo {
+                    texture: &t.resolve,
+                    mip_level: 0,
+                    origin: wgpu::Origin3d::ZERO,
+                    aspect: wgpu::TextureAspect::All,
+                },
+                wgpu::TexelCopyBufferInfo {
+                    buffer: &staging,
+                    layout: wgpu::TexelCopyBufferLayout {
+                        offset: k as u64 * frame_bytes,
+                        bytes_per_row: Some(padded_row(width)),
+                        rows_per_image: Some(height),
+                    },
+                },
+                wgpu::Extent3d {
+                    width,
+                    height,
+                    depth_or_array_layers: 1,
+                },
+            );
+        }
+        self.gpu.queue.submit([enc.finish()]);
+        read_back(&self.gpu.device, &staging, scenes.len(), width, height, out)
+    }
+}
+
+/// The one place that maps the staging buffer, waits, strips the 256-byte row padding and unmaps.
+fn read_back(
+    device: &wgpu::Device,
+    staging: &wgpu::Buffer,
+    frames: usize,
+    width: u32,
+    height: u32,
+    out: &mut Vec<Frame>,
+) -> Result<(), RenderError> {
+    let padded = padded_row(width) as usize;
+    let row = width as usize * 4;
+    let total = (padded * height as usize * frames) as u64;
+    let slice = staging.slice(..total);
+    let (tx, rx) = std::sync::mpsc::channel();
+    slice.map_async(wgpu::MapMode::Read, move |r| {
+        let _ = tx.send(r);
+    });
+    device
+        .poll(wgpu::PollType::wait_indefinitely())
+        .map_err(|e| RenderError::Readback(e.to_string()))?;
+    rx.recv()
+        .map_err(|e| RenderError::Readback(e.to_string()))?
+        .map_err(|e| RenderError::Readback(e.to_string()))?;
+    {
+        let view = slice
+            .get_mapped_range()
+            .map_err(|e| RenderError::Readback(e.to_string()))?;
+        for k in 0..frames {
+            let base = k * padded * height as usize;
+            let mut rgba = Vec::with_capacity(row * height as usize);
+            for y in 0..height as usize {
+                let s = base + y * padded;
+                rgba.extend_from_slice(&view[s..s + row]);
+            }
+            out.push(Frame {
+                width,
+                height,
+                rgba,
+            });
+        }
+    }
+    staging.unmap();
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::padded_row;
+
+    #[test]
+    fn rows_pad_to_256_bytes() {
+        assert_eq!(padded_row(64), 256);
+        assert_eq!(padded_row(65), 512);
+        assert_eq!(padded_row(640), 2560);
+        assert_eq!(padded_row(1), 256);
+    }
+}
