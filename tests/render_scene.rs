@@ -72,14 +72,19 @@ fn half_field_view_fits_and_centres_the_field() {
     assert!(fills_w || fills_h, "{a:?} {b:?}");
     assert!((a[0] + b[0] - 640.0).abs() < 1e-3 && (a[1] + b[1] - 416.0).abs() < 1e-3);
     // Goal on the right: the goal line maps right of the halfway line.
-    assert!(sc.to_px(Vec2::new(52.5, 0.0))[0] > sc.to_px(Vec2::ZERO)[0] + 400.0);
+    let dx = sc.to_px(Vec2::new(52.5, 0.0))[0] - sc.to_px(Vec2::ZERO)[0];
+    assert!((dx as f64 - 52.5 * sc.scale).abs() < 1e-3 && dx > 0.0);
 }
 
 #[test]
 fn ball_and_players_land_where_expected_with_their_colours() {
     let style = Style::default();
     let sc = scene(&known_state(), &style);
-    let balls = discs(&sc, style.ball);
+    // (The penalty spot is white too; the ball is the disc of the ball's radius.)
+    let balls: Vec<_> = discs(&sc, style.ball)
+        .into_iter()
+        .filter(|d| d.1 == style.ball_radius)
+        .collect();
     assert_eq!(balls.len(), 1);
     assert_eq!(balls[0].0, Vec2::new(30.0, 10.0));
     let p = sc.to_px(balls[0].0);
