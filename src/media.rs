@@ -172,8 +172,7 @@ pub fn cmd_heatmap(a: HeatmapArgs) -> Result<()> {
     };
     let mut h = Heatmap::new(a.bin);
     let mut episodes = 0u64;
-    let what;
-    if a.recording.is_empty() {
+    let what = if a.recording.is_empty() {
         if a.episodes == 0 {
             bail!("--episodes must be at least 1");
         }
@@ -195,7 +194,7 @@ pub fn cmd_heatmap(a: HeatmapArgs) -> Result<()> {
             }
         })?;
         pb.finish_and_clear();
-        what = format!("{} {}", a.task, a.policy);
+        format!("{} {}", a.task, a.policy)
     } else {
         let mut names = Vec::new();
         for p in &a.recording {
@@ -212,8 +211,8 @@ pub fn cmd_heatmap(a: HeatmapArgs) -> Result<()> {
             names.push(format!("{} {}", rec.header.task.name, rec.header.policy));
         }
         names.dedup();
-        what = names.join(" + ");
-    }
+        names.join(" + ")
+    };
     if h.samples == 0 {
         bail!("no positions to count");
     }

@@ -157,7 +157,7 @@ pub struct Recording {
 #[derive(Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case")]
 enum Line {
-    Header(Header),
+    Header(Box<Header>),
     Cycle {
         episode: u64,
         #[serde(flatten)]
@@ -366,7 +366,7 @@ impl Recording {
                 serde_json::to_writer(&mut *w, l)?;
                 w.write_all(b"\n")
             };
-            line(&Line::Header(self.header.clone()))?;
+            line(&Line::Header(Box::new(self.header.clone())))?;
             for (i, e) in self.episodes.iter().enumerate() {
                 let episode = i as u64;
                 let (mut ci, mut si) = (e.cycles.iter(), e.steps.iter());
@@ -440,7 +440,7 @@ impl Recording {
                     if header.is_some() {
                         return Err(corrupt(i + 1, "a second header".into()));
                     }
-                    header = Some(h);
+                    header = Some(*h);
                 }
                 Line::Cycle { episode, entry } => {
                     let k = ep(&mut eps, episode)?;

@@ -208,7 +208,7 @@ impl Heatmap {
         let (left, right, top, bottom) = (
             16.0 + 30.0 * tsd,
             60.0 + 40.0 * tsd,
-            14.0 + 14.0 * tsd,
+            20.0 + 22.0 * tsd,
             18.0 + 22.0 * tsd,
         );
         let (pw, ph) = ((w - left - right).max(10.0), (h - top - bottom).max(10.0));
