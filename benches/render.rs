@@ -1,7 +1,8 @@
 //! Renderer throughput on this machine's adapter (lavapipe here): frames/s of 640×416 frames
 //! rendered and read back, end to end into a PNG sequence and into an MP4, and the time to build
 //! a 1,000-episode heatmap. Run with `cargo bench --bench render` (add `--features video` for MP4;
-//! `HALFFIELD_BENCH_FRAMES` and `HALFFIELD_BENCH_EPISODES` change the sizes).
+//! `HALFFIELD_BENCH_FRAMES` and `HALFFIELD_BENCH_EPISODES` change the sizes, `HALFFIELD_AA=msaa`
+//! forces 4× MSAA instead of the CPU adapter's default feathering).
 //!
 //! A plain timing harness rather than criterion: each figure is one long run (hundreds of frames,
 //! a thousand episodes), which is what an export costs; criterion's repeated sampling would take
@@ -12,7 +13,7 @@ use std::time::Instant;
 use halffield::hfo::TaskConfig;
 use halffield::recording::{record, run_episodes};
 use halffield::render::heatmap::{Entity, Heatmap};
-use halffield::render::{Renderer, Style, VideoConfig, open_sink, scene};
+use halffield::render::{AntiAliasing, Renderer, Style, VideoConfig, open_sink, scene};
 
 fn env_usize(name: &str, default: usize) -> usize {
     std::env::var(name)
@@ -24,14 +25,25 @@ fn env_usize(name: &str, default: usize) -> usize {
 fn main() {
     let n_frames = env_usize("HALFFIELD_BENCH_FRAMES", 960);
     let n_eps = env_usize("HALFFIELD_BENCH_EPISODES", 1000) as u64;
-    let mut r = match Renderer::new() {
+    // HALFFIELD_AA = auto (default) | msaa | feather | none.
+    let aa = match std::env::var("HALFFIELD_AA").as_deref() {
+        Ok("msaa") => AntiAliasing::Msaa4,
+        Ok("feather") => AntiAliasing::Feather,
+        Ok("none") => AntiAliasing::None,
+        _ => AntiAliasing::Auto,
+    };
+    let mut r = match Renderer::with_antialiasing(aa) {
         Ok(r) => r,
         Err(e) => {
             eprintln!("no adapter: {e}");
             return;
         }
     };
-    println!("adapter: {} (MSAA {}x)", r.gpu().describe(), r.samples());
+    println!(
+        "adapter: {}, anti-aliasing {:?}",
+        r.gpu().describe(),
+        r.antialiasing()
+    );
     let style = Style::default();
     // Real states: episodes of `chase` on empty-goal, cycled to the wanted length.
     let rec = record(
@@ -51,6 +63,22 @@ fn main() {
         .unwrap();
 
     let t = Instant::now();
+    let mut nv = 0usize;
+    for sc in &scenes {
+        nv += halffield::render::tess::tessellate(
+            sc,
+            r.antialiasing() == halffield::render::AntiAliasing::Feather,
+        )
+        .len();
+    }
+    let s = t.elapsed().as_secs_f64();
+    println!(
+        "CPU triangulation alone: {:.0} scenes/s ({} vertices per frame)",
+        n_frames as f64 / s,
+        nv / n_frames.max(1)
+    );
+
+    let t = Instant::now();
     let mut bytes = 0usize;
     for chunk in scenes.chunks(Renderer::BATCH) {
         for f in r.render_batch(chunk).unwrap() {
@@ -63,6 +91,23 @@ fn main() {
         Renderer::BATCH,
         n_frames as f64 / s,
         bytes / 1_000_000
+    );
+
+    // Fixed cost: clear + resolve + copy + map with nothing drawn.
+    let empty: Vec<_> = scenes
+        .iter()
+        .map(|sc| halffield::render::Scene {
+            shapes: Vec::new(),
+            ..sc.clone()
+        })
+        .collect();
+    let t = Instant::now();
+    for chunk in empty.chunks(Renderer::BATCH) {
+        r.render_batch(chunk).unwrap();
+    }
+    println!(
+        "empty scenes (clear, resolve, copy, read back only): {:.0} frames/s",
+        n_frames as f64 / t.elapsed().as_secs_f64()
     );
 
     let t = Instant::now();

@@ -10,14 +10,20 @@ use std::path::{Path, PathBuf};
 use halffield::hfo::TaskConfig;
 use halffield::recording::{Recording, RecordingError, record, run_episodes};
 use halffield::render::heatmap::{Entity, Heatmap};
-use halffield::render::{Frame, RenderError, Renderer, Style, VideoConfig, open_sink, scene};
+use halffield::render::{
+    AntiAliasing, Frame, RenderError, Renderer, Style, VideoConfig, open_sink, scene,
+};
 use halffield::sim::config::StaminaParams;
 use halffield::sim::state::{
     BallState, MatchState, PlayMode, PlayerId, PlayerState, RefereeState, Side, Vec2,
 };
 
 fn renderer() -> Option<Renderer> {
-    match Renderer::new() {
+    renderer_with(AntiAliasing::Auto)
+}
+
+fn renderer_with(aa: AntiAliasing) -> Option<Renderer> {
+    match Renderer::with_antialiasing(aa) {
         Ok(r) => Some(r),
         Err(e @ RenderError::NoAdapter(_)) => {
             if std::env::var_os("CI").is_some() {
@@ -74,9 +80,10 @@ fn px_at(frame: &Frame, sc: &halffield::render::Scene, p: Vec2) -> [u8; 4] {
     frame.pixel(q[0].floor() as u32, q[1].floor() as u32)
 }
 
-#[test]
-fn ball_posts_players_and_background_have_their_colours() {
-    let Some(mut r) = renderer() else { return };
+fn check_colours(aa: AntiAliasing) {
+    let Some(mut r) = renderer_with(aa) else {
+        return;
+    };
     let style = Style::default();
     let s = known_state();
     let sc = scene(&s, &style);
@@ -109,8 +116,41 @@ fn ball_posts_players_and_background_have_their_colours() {
             shades.insert(f.pixel(x, y));
         }
     }
-    assert!(shades.len() > 4, "MSAA should blend edges: {shades:?}");
+    assert!(shades.len() > 4, "{aa:?} should blend edges: {shades:?}");
     eprintln!("adapter: {}, samples {}", r.gpu().describe(), r.samples());
+}
+
+#[test]
+fn ball_posts_players_and_background_have_their_colours_msaa() {
+    check_colours(AntiAliasing::Msaa4);
+}
+
+#[test]
+fn ball_posts_players_and_background_have_their_colours_feathered() {
+    check_colours(AntiAliasing::Feather);
+}
+
+#[test]
+fn msaa_and_feathering_agree_away_from_edges() {
+    let (Some(mut a), Some(mut b)) = (
+        renderer_with(AntiAliasing::Msaa4),
+        renderer_with(AntiAliasing::Feather),
+    ) else {
+        return;
+    };
+    assert_eq!(a.samples(), 4);
+    let sc = scene(&known_state(), &Style::default());
+    let (fa, fb) = (a.render(&sc).unwrap(), b.render(&sc).unwrap());
+    let same = fa
+        .rgba
+        .chunks(4)
+        .zip(fb.rgba.chunks(4))
+        .filter(|(x, y)| x == y)
+        .count();
+    assert!(
+        same as f64 > 0.97 * (640.0 * 416.0),
+        "{same} identical pixels"
+    );
 }
 
 #[test]
@@ -141,10 +181,14 @@ fn batched_frames_equal_single_frames_and_odd_widths_unpad() {
 
 /// Golden image: bless with `HALFFIELD_BLESS=1 cargo test --release --test render_gpu golden`.
 /// Tolerance: mean absolute channel difference ≤ 1.0 and ≤ 0.5 % of pixels off by more than 48 in
-/// any channel (set on lavapipe, Mesa 25 llvmpipe; see tests/golden/README.md).
+/// any channel (set on lavapipe, llvmpipe LLVM 15, feathered AA; see tests/golden/README.md).
+/// The golden is drawn with `AntiAliasing::Feather`, which is deterministic CPU geometry, so a
+/// hardware GPU must match it too.
 #[test]
 fn golden_known_state_320x208() {
-    let Some(mut r) = renderer() else { return };
+    let Some(mut r) = renderer_with(AntiAliasing::Feather) else {
+        return;
+    };
     let sc = scene(&known_state(), &Style::sized(320, 208));
     let f = r.render(&sc).unwrap();
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/golden/known_state_320x208.png");

@@ -165,7 +165,8 @@ fn scene_is_pure_and_tessellates_inside_the_frame() {
     let b = scene(&s, &Style::default());
     assert_eq!(a, b);
     assert_eq!(s, before);
-    let v = tessellate(&a);
+    let v = tessellate(&a, true);
+    assert_eq!(tessellate(&a, false).len() % 3, 0);
     assert!(v.len() > 1000 && v.len() % 3 == 0);
     assert!(
         v.iter()

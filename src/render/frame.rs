@@ -2,8 +2,10 @@
 //!
 //! # How it works
 //! 1. The scene is triangulated on the CPU ([`crate::render::tess`]) into one vertex buffer.
-//! 2. A render pass clears a 4× multisampled `Rgba8Unorm` texture to the background, draws the
-//!    triangles (straight-alpha blending) and resolves into a single-sample texture.
+//! 2. A render pass clears an `Rgba8Unorm` texture to the background and draws the triangles
+//!    (straight-alpha blending). Edges are anti-aliased by 4× MSAA (resolved by the pass) or, on
+//!    CPU adapters where the resolve dominates, by 1-px alpha fringes added at triangulation
+//!    ([`AntiAliasing`]).
 //! 3. `copy_texture_to_buffer` copies the resolved texture into a `MAP_READ` staging buffer, with
 //!    rows padded to 256 bytes as wgpu requires.
 //! 4. [`Renderer::render_batch`] records up to [`Renderer::BATCH`] frames into one submission and
@@ -92,6 +94,22 @@ impl Frame {
     }
 }
 
+/// How edges are smoothed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum AntiAliasing {
+    /// [`AntiAliasing::Msaa4`] on hardware adapters, [`AntiAliasing::Feather`] on CPU adapters
+    /// (lavapipe), where the MSAA resolve alone costs ~5 ms per 640×416 frame and caps exports
+    /// near 150 frames/s against ~600 with feathering (`cargo bench --bench render`).
+    #[default]
+    Auto,
+    /// 4× multisampling, resolved by the render pass.
+    Msaa4,
+    /// Single-sampled; every edge gets a 1-px alpha fringe on the CPU (epaint's feathering).
+    Feather,
+    /// Neither (aliased edges).
+    None,
+}
+
 /// Bytes per row of a copy, padded to wgpu's 256-byte `COPY_BYTES_PER_ROW_ALIGNMENT`.
 fn padded_row(width: u32) -> u32 {
     (width * 4).next_multiple_of(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT)
@@ -108,6 +126,7 @@ struct Targets {
 /// A headless renderer: one device, one pipeline, reusable targets and buffers.
 pub struct Renderer {
     gpu: Gpu,
+    aa: AntiAliasing,
     pipeline: wgpu::RenderPipeline,
     samples: u32,
     targets: Option<Targets>,
@@ -120,19 +139,28 @@ impl Renderer {
     /// Frames per submission in [`Renderer::render_batch`].
     pub const BATCH: usize = 16;
 
-    /// A renderer on a new device (see [`Gpu::new`]).
+    /// A renderer on a new device (see [`Gpu::new`]) with [`AntiAliasing::Auto`].
     pub fn new() -> Result<Renderer, RenderError> {
-        Renderer::with_gpu(Gpu::new()?)
+        Renderer::with_gpu(Gpu::new()?, AntiAliasing::Auto)
+    }
+
+    /// A renderer on a new device with the given anti-aliasing.
+    pub fn with_antialiasing(aa: AntiAliasing) -> Result<Renderer, RenderError> {
+        Renderer::with_gpu(Gpu::new()?, aa)
     }
 
     /// A renderer on an existing device.
-    pub fn with_gpu(gpu: Gpu) -> Result<Renderer, RenderError> {
+    pub fn with_gpu(gpu: Gpu, aa: AntiAliasing) -> Result<Renderer, RenderError> {
         let flags = gpu.adapter.get_texture_format_features(FORMAT).flags;
-        let samples = if flags.sample_count_supported(4) {
-            4
-        } else {
-            1
+        let aa = match aa {
+            AntiAliasing::Auto if gpu.info.device_type == wgpu::DeviceType::Cpu => {
+                AntiAliasing::Feather
+            }
+            AntiAliasing::Auto => AntiAliasing::Msaa4,
+            AntiAliasing::Msaa4 if !flags.sample_count_supported(4) => AntiAliasing::Feather,
+            other => other,
         };
+        let samples = if aa == AntiAliasing::Msaa4 { 4 } else { 1 };
         let module = gpu
             .device
             .create_shader_module(wgpu::ShaderModuleDescriptor {
@@ -183,6 +211,7 @@ impl Renderer {
             });
         Ok(Renderer {
             gpu,
+            aa,
             pipeline,
             samples,
             targets: None,
@@ -197,9 +226,14 @@ impl Renderer {
         &self.gpu
     }
 
-    /// MSAA sample count (4, or 1 if the adapter cannot multisample `Rgba8Unorm`).
+    /// MSAA sample count (4 with [`AntiAliasing::Msaa4`], else 1).
     pub fn samples(&self) -> u32 {
         self.samples
+    }
+
+    /// The anti-aliasing in use (`Auto` resolved).
+    pub fn antialiasing(&self) -> AntiAliasing {
+        self.aa
     }
 
     /// Renders one scene.
@@ -312,7 +346,7 @@ impl Renderer {
         let mut ranges = Vec::with_capacity(scenes.len());
         for s in scenes {
             let start = self.scratch.len() as u32;
-            tessellate_into(s, &mut self.scratch);
+            tessellate_into(s, &mut self.scratch, self.aa == AntiAliasing::Feather);
             ranges.push(start..self.scratch.len() as u32);
         }
         let device = &self.gpu.device;
@@ -360,7 +394,12 @@ impl Renderer {
                                 b: bg[2] as f64,
                                 a: bg[3] as f64,
                             }),
-                            store: wgpu::StoreOp::Discard,
+                            // The MSAA samples are only needed until the resolve.
+                            store: if t.msaa.is_some() {
+                                wgpu::StoreOp::Discard
+                            } else {
+                                wgpu::StoreOp::Store
+                            },
                         },
                     })],
                     ..Default::default()
