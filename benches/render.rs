@@ -59,7 +59,7 @@ fn main() {
         .map(|i| scene(&states[i % states.len()], &style))
         .collect();
     // Warm-up (pipeline compile, buffer growth).
-    r.render_batch(&scenes[..Renderer::BATCH.min(scenes.len())])
+    r.render_batch(&scenes[..r.batch_size().min(scenes.len())])
         .unwrap();
 
     let t = Instant::now();
@@ -80,7 +80,7 @@ fn main() {
 
     let t = Instant::now();
     let mut bytes = 0usize;
-    for chunk in scenes.chunks(Renderer::BATCH) {
+    for chunk in scenes.chunks(r.batch_size()) {
         for f in r.render_batch(chunk).unwrap() {
             bytes += f.rgba.len();
         }
@@ -88,7 +88,7 @@ fn main() {
     let s = t.elapsed().as_secs_f64();
     println!(
         "render + readback, 640x416, batched {}: {n_frames} frames in {s:.2} s = {:.0} frames/s ({} MB read back)",
-        Renderer::BATCH,
+        r.batch_size(),
         n_frames as f64 / s,
         bytes / 1_000_000
     );
@@ -102,7 +102,7 @@ fn main() {
         })
         .collect();
     let t = Instant::now();
-    for chunk in empty.chunks(Renderer::BATCH) {
+    for chunk in empty.chunks(r.batch_size()) {
         r.render_batch(chunk).unwrap();
     }
     println!(
@@ -133,7 +133,7 @@ fn main() {
                 continue;
             }
         };
-        for chunk in scenes.chunks(Renderer::BATCH) {
+        for chunk in scenes.chunks(r.batch_size()) {
             for f in r.render_batch(chunk).unwrap() {
                 sink.push(&f).unwrap();
             }

@@ -94,8 +94,9 @@ pub fn cmd_render(a: RenderArgs) -> Result<()> {
         bail!("the recording holds no cycles");
     }
     let mut renderer = Renderer::new()?;
+    let batch = renderer.batch_size();
     let pb = bar(total as u64, "frames");
-    let mut scenes = Vec::with_capacity(Renderer::BATCH);
+    let mut scenes = Vec::with_capacity(batch);
     let mut flush =
         |scenes: &mut Vec<_>, sink: &mut Box<dyn halffield::render::FrameSink>| -> Result<()> {
             for f in renderer.render_batch(scenes)? {
@@ -117,7 +118,7 @@ pub fn cmd_render(a: RenderArgs) -> Result<()> {
                     &format!("EPISODE {}  {}", k, ep.status.hfo_name().replace('_', " ")),
                 );
             scenes.push(sc);
-            if scenes.len() == Renderer::BATCH {
+            if scenes.len() == batch {
                 flush(&mut scenes, &mut sink)?;
             }
         }

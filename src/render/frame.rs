@@ -8,8 +8,9 @@
 //!    ([`AntiAliasing`]).
 //! 3. `copy_texture_to_buffer` copies the resolved texture into a `MAP_READ` staging buffer, with
 //!    rows padded to 256 bytes as wgpu requires.
-//! 4. [`Renderer::render_batch`] records up to [`Renderer::BATCH`] frames into one submission and
-//!    one staging buffer, then maps it once: long exports are not bound by a stall per frame.
+//! 4. [`Renderer::render_batch`] submits up to [`Renderer::batch_size`] frames (one command
+//!    buffer each) that copy into one staging buffer, then maps it once, so that on a GPU long
+//!    exports are not bound by a stall per frame (on CPU adapters the batch is 1: see `with_gpu`).
 //! 5. Exactly one function, `read_back`, maps, polls, strips the row padding and unmaps.
 //!
 //! Colours are written unconverted (no sRGB target), so a solid fill reads back as the exact
@@ -127,6 +128,7 @@ struct Targets {
 pub struct Renderer {
     gpu: Gpu,
     aa: AntiAliasing,
+    batch: usize,
     pipeline: wgpu::RenderPipeline,
     samples: u32,
     targets: Option<Targets>,
@@ -136,7 +138,7 @@ pub struct Renderer {
 }
 
 impl Renderer {
-    /// Frames per submission in [`Renderer::render_batch`].
+    /// Frames per readback in [`Renderer::render_batch`] on a hardware GPU.
     pub const BATCH: usize = 16;
 
     /// A renderer on a new device (see [`Gpu::new`]) with [`AntiAliasing::Auto`].
@@ -209,9 +211,18 @@ impl Renderer {
                 multiview_mask: None,
                 cache: None,
             });
+        // On a CPU adapter the "GPU" writes into the same caches the readback reads from: one
+        // frame (1 MB at 640×416) per readback stays in cache, 16 do not, and measured 838 vs
+        // ~400 frames/s on lavapipe. A real GPU gains from fewer stalls instead.
+        let batch = if gpu.info.device_type == wgpu::DeviceType::Cpu {
+            1
+        } else {
+            Self::BATCH
+        };
         Ok(Renderer {
             gpu,
             aa,
+            batch,
             pipeline,
             samples,
             targets: None,
@@ -231,6 +242,11 @@ impl Renderer {
         self.samples
     }
 
+    /// Frames per readback (1 on CPU adapters, [`Renderer::BATCH`] otherwise).
+    pub fn batch_size(&self) -> usize {
+        self.batch
+    }
+
     /// The anti-aliasing in use (`Auto` resolved).
     pub fn antialiasing(&self) -> AntiAliasing {
         self.aa
@@ -243,10 +259,10 @@ impl Renderer {
             .ok_or_else(|| RenderError::Readback("no frame came back".into()))
     }
 
-    /// Renders scenes of one size, [`Renderer::BATCH`] per submission and readback.
+    /// Renders scenes of one size, [`Renderer::batch_size`] per readback.
     pub fn render_batch(&mut self, scenes: &[Scene]) -> Result<Vec<Frame>, RenderError> {
         let mut out = Vec::with_capacity(scenes.len());
-        for chunk in scenes.chunks(Self::BATCH) {
+        for chunk in scenes.chunks(self.batch) {
             self.render_chunk(chunk, &mut out)?;
         }
         Ok(out)
@@ -370,11 +386,13 @@ impl Renderer {
             wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
         );
         let t = self.targets.as_ref().expect("targets were just ensured");
-        let mut enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
-            label: Some("halffield frame encoder"),
-        });
-        // 2–3. One pass and one copy per frame, all in one submission.
+        // 2–3. One pass and one copy per frame, one submission per frame (lavapipe runs several
+        // passes in one command buffer markedly slower than the same passes submitted apart),
+        // and a single map and wait for the whole batch.
         for (k, (s, range)) in scenes.iter().zip(&ranges).enumerate() {
+            let mut enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("halffield frame encoder"),
+            });
             let bg = s.background.to_f32();
             let (view, resolve_target) = match &t.msaa {
                 Some(m) => (m, Some(&t.resolve_view)),
@@ -431,8 +449,8 @@ impl Renderer {
                     depth_or_array_layers: 1,
                 },
             );
+            self.gpu.queue.submit([enc.finish()]);
         }
-        self.gpu.queue.submit([enc.finish()]);
         read_back(&self.gpu.device, &staging, scenes.len(), width, height, out)
     }
 }
