@@ -172,6 +172,9 @@ enum Cmd {
         /// H.264 bitrate, kbit/s.
         #[arg(long, default_value_t = 2000)]
         kbps: u32,
+        /// Anti-aliasing: auto (MSAA on GPUs, feathering on CPU adapters), msaa, feather, none.
+        #[arg(long, default_value = "auto")]
+        aa: String,
     },
     /// Position-distribution heatmap (PNG + CSV of the bins beside it).
     Heatmap {
@@ -681,6 +684,7 @@ fn main() -> Result<()> {
             trail,
             full_field,
             kbps,
+            aa,
         }) => media::cmd_render(media::RenderArgs {
             recording,
             task,
@@ -694,6 +698,7 @@ fn main() -> Result<()> {
             trail,
             full_field,
             kbps,
+            aa,
         }),
         Some(Cmd::Heatmap {
             recording,

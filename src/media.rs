@@ -21,6 +21,7 @@ pub struct RenderArgs {
     pub trail: usize,
     pub full_field: bool,
     pub kbps: u32,
+    pub aa: String,
 }
 
 /// Arguments of `halffield heatmap`.
@@ -59,7 +60,16 @@ fn load_or_record(
 
 #[cfg(feature = "render")]
 pub fn cmd_render(a: RenderArgs) -> Result<()> {
-    use halffield::render::{Renderer, Style, VideoConfig, View, open_sink, scene_with_trails};
+    use halffield::render::{
+        AntiAliasing, Renderer, Style, VideoConfig, View, open_sink, scene_with_trails,
+    };
+    let aa = match a.aa.as_str() {
+        "auto" => AntiAliasing::Auto,
+        "msaa" => AntiAliasing::Msaa4,
+        "feather" => AntiAliasing::Feather,
+        "none" => AntiAliasing::None,
+        other => bail!("unknown --aa `{other}`: auto, msaa, feather or none"),
+    };
     if !(a.fps.is_finite() && a.fps > 0.0) {
         bail!("--fps must be positive");
     }
@@ -93,7 +103,7 @@ pub fn cmd_render(a: RenderArgs) -> Result<()> {
     if total == 0 {
         bail!("the recording holds no cycles");
     }
-    let mut renderer = Renderer::new()?;
+    let mut renderer = Renderer::with_antialiasing(aa)?;
     let batch = renderer.batch_size();
     let pb = bar(total as u64, "frames");
     let mut scenes = Vec::with_capacity(batch);
@@ -128,12 +138,13 @@ pub fn cmd_render(a: RenderArgs) -> Result<()> {
     let n = sink.frames();
     let path = sink.finish()?;
     println!(
-        "{n} frames ({}x{}, {} fps) written to {} on {}",
+        "{n} frames ({}x{}, {} fps) written to {} on {}, {:?} anti-aliasing",
         a.width,
         a.height,
         a.fps,
         path.display(),
-        renderer.gpu().describe()
+        renderer.gpu().describe(),
+        renderer.antialiasing()
     );
     Ok(())
 }
