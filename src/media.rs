@@ -1,4 +1,12 @@
 //! The `render` and `heatmap` subcommands (the binary's side of `halffield::render`).
+#![cfg_attr(
+    not(feature = "render"),
+    allow(
+        dead_code,
+        unused_imports,
+        reason = "without `render` the two commands only report the missing feature"
+    )
+)]
 
 use std::path::PathBuf;
 

@@ -202,12 +202,14 @@ impl Drop for PngSequence {
 }
 
 /// A temporary output file that disappears unless committed.
+#[cfg(feature = "video")]
 struct PartialFile {
     path: PathBuf,
     tmp: PathBuf,
     done: bool,
 }
 
+#[cfg(feature = "video")]
 impl PartialFile {
     fn create(path: &Path) -> Result<(PartialFile, std::fs::File), RenderError> {
         let tmp = partial_path(path);
@@ -229,6 +231,7 @@ impl PartialFile {
     }
 }
 
+#[cfg(feature = "video")]
 impl Drop for PartialFile {
     fn drop(&mut self) {
         if !self.done {
