@@ -350,6 +350,17 @@ fn mp4_decodes_to_the_right_frame_count_and_size() {
     }
     decoded += dec.flush_remaining().unwrap().len();
     assert_eq!(decoded, 15);
+    // The last decoded frame is close to the last rendered one (lossy, so on average).
+    let src = &frames[14].rgba;
+    let mut err = 0u64;
+    for (i, px) in last.chunks(3).enumerate() {
+        for c in 0..3 {
+            err += px[c].abs_diff(src[i * 4 + c]) as u64;
+        }
+    }
+    let mean = err as f64 / (320.0 * 208.0 * 3.0);
+    eprintln!("mean absolute error of the decoded frame: {mean:.2}");
+    assert!(mean < 6.0, "decoded frame too far from the source: {mean}");
     // The decoded grass is close to the rendered grass (lossy, so within a tolerance).
     let g = style.grass.0;
     let p = &last[(200 * 320 + 5) * 3..(200 * 320 + 5) * 3 + 3];

@@ -382,6 +382,12 @@ impl Mp4Sink {
         let cfg = openh264::encoder::EncoderConfig::new()
             .bitrate(openh264::encoder::BitRate::from_bps(config.bitrate))
             .max_frame_rate(openh264::encoder::FrameRate::from_hz(config.fps as f32))
+            // Bitrate mode with a QP cap, frame skipping off (every frame pushed is a sample).
+            // Measured here: HFO scenes are so easy to code that the encoder stays under the
+            // target at 120 kbit/s and 2 Mbit/s alike (~45 kbit/s); a decoded frame is within a
+            // mean 2.4/255 of its source (tests/render_gpu.rs), with no trails behind players.
+            .rate_control_mode(openh264::encoder::RateControlMode::Bitrate)
+            .qp(openh264::encoder::QpRange::new(0, 30))
             .skip_frames(false);
         let enc =
             openh264::encoder::Encoder::with_api_config(openh264::OpenH264API::from_source(), cfg)
