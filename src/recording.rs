@@ -369,18 +369,17 @@ impl Recording {
             line(&Line::Header(Box::new(self.header.clone())))?;
             for (i, e) in self.episodes.iter().enumerate() {
                 let episode = i as u64;
-                let (mut ci, mut si) = (e.cycles.iter(), e.steps.iter());
                 // Cycles first, then steps: the reader regroups by episode.
-                for c in ci.by_ref() {
+                for c in &e.cycles {
                     line(&Line::Cycle {
                         episode,
                         entry: c.clone(),
                     })?;
                 }
-                for s in si.by_ref() {
+                for st in &e.steps {
                     line(&Line::Step {
                         episode,
-                        entry: s.clone(),
+                        entry: st.clone(),
                     })?;
                 }
                 line(&Line::End {

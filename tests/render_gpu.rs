@@ -616,3 +616,15 @@ fn cli_record_render_export_heatmap() {
     assert!(!ok && out.contains("corrupt recording"), "{out}");
     assert!(!d.join("b.rcg").exists());
 }
+
+#[test]
+fn render_state_is_the_rgb_array_one_liner() {
+    if renderer().is_none() {
+        return;
+    }
+    let f = halffield::render::render_state(&known_state(), 128, 84).unwrap();
+    assert_eq!((f.width, f.height, f.rgba.len()), (128, 84, 128 * 84 * 4));
+    assert_eq!(f.pixel(0, 83), Style::default().grass.0);
+    let e = halffield::render::render_state(&known_state(), 0, 84).unwrap_err();
+    assert!(matches!(e, RenderError::Size { .. }), "{e}");
+}

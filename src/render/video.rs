@@ -343,7 +343,6 @@ pub struct Mp4Sink {
     track_added: bool,
     timescale: u32,
     sample_dur: u32,
-    pending: Vec<(Vec<u8>, bool)>,
 }
 
 #[cfg(feature = "video")]
@@ -385,7 +384,7 @@ impl Mp4Sink {
             // Bitrate mode with a QP cap, frame skipping off (every frame pushed is a sample).
             // Measured here: HFO scenes are so easy to code that the encoder stays under the
             // target at 120 kbit/s and 2 Mbit/s alike (~45 kbit/s); a decoded frame is within a
-            // mean 2.4/255 of its source (tests/render_gpu.rs), with no trails behind players.
+            // mean 2.4/255 of its source (tests/render_gpu.rs).
             .rate_control_mode(openh264::encoder::RateControlMode::Bitrate)
             .qp(openh264::encoder::QpRange::new(0, 30))
             .skip_frames(false);
@@ -421,7 +420,6 @@ impl Mp4Sink {
             track_added: false,
             timescale,
             sample_dur: 1000,
-            pending: Vec::new(),
         })
     }
 
@@ -491,8 +489,7 @@ impl FrameSink for Mp4Sink {
         if sample.is_empty() {
             return Err(self.mp4_err("the encoder skipped a frame"));
         }
-        self.pending.push((sample, sync));
-        let (bytes, is_sync) = self.pending.pop().expect("just pushed");
+        let (bytes, is_sync) = (sample, sync);
         let s = mp4::Mp4Sample {
             start_time: self.n * self.sample_dur as u64,
             duration: self.sample_dur,
