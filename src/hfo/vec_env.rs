@@ -685,7 +685,7 @@ mod tests {
         }
     }
     impl NpcFactory for PanicNpcs {
-        fn make(&self, _: NpcRole, _: f64) -> Box<dyn Npc> {
+        fn make(&self, _: NpcRole, _: &crate::hfo::tasks::NpcParams) -> Box<dyn Npc> {
             Box::new(PanicNpc)
         }
     }
