@@ -18,6 +18,8 @@
 pub mod agents;
 pub mod eval;
 pub mod hfo;
+#[cfg(feature = "learn")]
+pub mod learn;
 pub mod seed;
 pub mod sim;
 pub mod trace;

@@ -18,6 +18,9 @@ use halffield::hfo::tasks::PRESETS;
 use halffield::hfo::{Action, Env, StepMode, TaskConfig, VecEnv};
 use halffield::seed::{Seed, Stream};
 
+#[cfg(feature = "learn")]
+mod learn_cli;
+
 #[derive(Parser)]
 #[command(
     name = "halffield",
@@ -51,6 +54,40 @@ enum Cmd {
         /// Print the report as JSON.
         #[arg(long)]
         json: bool,
+        /// Evaluate a trained agent from this checkpoint (`train`'s latest.json / best.json) on
+        /// the task it was trained on, instead of `--policy` (needs the `learn` feature).
+        #[arg(long)]
+        checkpoint: Option<PathBuf>,
+        /// With `--checkpoint`: act greedily (mode of the policy) instead of sampling.
+        #[arg(long)]
+        greedy: bool,
+    },
+    /// Train a learner (ppo, h-ppo, pappo, ha-ppo) on a task; needs the `learn` feature.
+    Train {
+        /// Algorithm: ppo, h-ppo, pappo, ha-ppo.
+        #[arg(long, default_value = "ha-ppo")]
+        algo: String,
+        /// Task preset or TOML file.
+        #[arg(long, default_value = "empty-goal")]
+        task: String,
+        /// Total env steps (overrides the config).
+        #[arg(long)]
+        steps: Option<u64>,
+        /// Root seed (overrides the config).
+        #[arg(long)]
+        seed: Option<u64>,
+        /// Hyper-parameter preset: `fast` (default, minutes-scale) or `paper` (seed 000 Table V).
+        #[arg(long, default_value = "fast")]
+        preset: String,
+        /// A TOML file of hyper-parameters over the preset (keys as in the run's config.toml).
+        #[arg(long)]
+        config: Option<PathBuf>,
+        /// Resume from a checkpoint (its config and task; `--steps` may raise the budget).
+        #[arg(long)]
+        resume: Option<PathBuf>,
+        /// Output directory.
+        #[arg(long)]
+        out: PathBuf,
     },
     /// List the task presets and their settings.
     Tasks {
@@ -476,7 +513,44 @@ fn main() -> Result<()> {
             seed,
             step_mode,
             json,
-        }) => cmd_eval(&task, &policy, episodes, seed, step_mode, json),
+            checkpoint,
+            greedy,
+        }) => match checkpoint {
+            #[cfg(feature = "learn")]
+            Some(ck) => learn_cli::eval(&ck, episodes, seed, greedy, json),
+            #[cfg(not(feature = "learn"))]
+            Some(_) => {
+                let _ = greedy;
+                bail!(
+                    "`eval --checkpoint` needs the learning module: build with `--features learn` (cargo run --release --features learn -- eval --checkpoint …)"
+                )
+            }
+            None => cmd_eval(&task, &policy, episodes, seed, step_mode, json),
+        },
+        #[cfg(feature = "learn")]
+        Some(Cmd::Train {
+            algo,
+            task,
+            steps,
+            seed,
+            preset,
+            config,
+            resume,
+            out,
+        }) => learn_cli::train(learn_cli::TrainArgs {
+            algo,
+            task: load_task(&task)?,
+            steps,
+            seed,
+            preset,
+            config,
+            resume,
+            out,
+        }),
+        #[cfg(not(feature = "learn"))]
+        Some(Cmd::Train { .. }) => bail!(
+            "`train` needs the learning module: build with `--features learn` (cargo run --release --features learn -- train …)"
+        ),
         Some(Cmd::Tasks {
             toml,
             features,

@@ -1,0 +1,240 @@
+//! Learning: PPO, H-PPO, PAPPO and HA-PPO (seed 000) on HFO's parameterized action space, as a
+//! consumer of the public `hfo` API (VecEnv, ActionSpec, TaskConfig) only.
+//!
+//! # Tensor library: hand-written MLPs on `matrixmultiply` sgemm
+//! The networks are tiny (obs → 128/256 → 128/256 → a few outputs), so the work per update is a
+//! handful of small GEMMs. Measured on this 2-core machine (contended, release), one PPO update of
+//! the deps.md workload (policy MLP 59-256-256-8 and value MLP 59-256-256-1, batch 64: forward,
+//! backward, one Adam step each), median over 2,000 calls:
+//!
+//! | implementation | threads | update, batch 64 | act, batch 16 | extra crates |
+//! |---|---|---|---|---|
+//! | this module (`matrixmultiply` 0.3.11 sgemm, hand backward) | 1 | see `examples/learn_bench.rs` / the commit message: ≈ 1.2 ms | ≈ 0.06 ms | 0 (already in the tree via nalgebra) |
+//! | burn 0.22.1 `flex` + `autodiff` (deps.md) | 1 | 1.79 ms | 0.041 ms | 195 crates, 5 min clean build |
+//! | candle 0.11.1 (deps.md) | 1 | 3.89 ms | 0.059 ms | 161 crates |
+//!
+//! The hand-written version is as fast or faster than burn on this workload, adds no dependency
+//! (sgemm is already compiled for rapier's nalgebra), builds in seconds, is single-threaded
+//! (leaving the second core to the environments) and is bit-reproducible for a fixed seed. The
+//! cost is the hand-written backward pass, which is small here (ReLU MLP + softmax/Gaussian heads)
+//! and checked against finite differences in the unit tests.
+//!
+//! # Layout (cleanrl-style: one file per algorithm)
+//! - [`nn`]: MLP, backward, Adam, orthogonal init, global grad-norm clipping.
+//! - [`dist`]: the parameterized distribution (softmax + tanh-mean / softplus-std Gaussians).
+//! - [`buffer`], [`gae`]: rollout buffer `[T][B]` and GAE (terminated vs truncated).
+//! - [`normalize`]: running observation normalisation.
+//! - [`ppo`], [`hppo`], [`pappo`], [`happo`]: the per-sample objectives.
+//! - [`agent`]: networks + normaliser; acting; the `agents::Policy` adapter for evaluation.
+//! - [`train`]: the trainer loop, metrics, checkpoints.
+
+pub mod agent;
+pub mod buffer;
+pub mod checkpoint;
+pub mod dist;
+pub mod gae;
+pub mod happo;
+pub mod hppo;
+pub mod nn;
+pub mod normalize;
+pub mod pappo;
+pub mod ppo;
+pub mod train;
+
+use serde::{Deserialize, Serialize};
+
+pub use ppo::ValueLoss;
+
+/// The algorithms.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Algo {
+    /// PPO on the joint parameterized action (one ratio, one advantage).
+    Ppo,
+    /// H-PPO: separate clipped objectives for the two policies, shared advantage.
+    HPpo,
+    /// PAPPO: the integrated objective of seed 000 eq. 5.
+    Pappo,
+    /// HA-PPO: PAPPO's policies with the hierarchical advantage and the Q^d head.
+    HaPpo,
+}
+
+impl Algo {
+    /// Every algorithm's CLI name.
+    pub const NAMES: [&'static str; 4] = ["ppo", "h-ppo", "pappo", "ha-ppo"];
+
+    /// Parses a CLI name.
+    pub fn parse(s: &str) -> Option<Algo> {
+        Some(match s {
+            "ppo" => Algo::Ppo,
+            "h-ppo" | "hppo" => Algo::HPpo,
+            "pappo" => Algo::Pappo,
+            "ha-ppo" | "happo" => Algo::HaPpo,
+            _ => return None,
+        })
+    }
+
+    /// The CLI name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Algo::Ppo => "ppo",
+            Algo::HPpo => "h-ppo",
+            Algo::Pappo => "pappo",
+            Algo::HaPpo => "ha-ppo",
+        }
+    }
+}
+
+/// Training configuration (TOML; fields not given keep [`Config::default`], the fast preset).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Config {
+    /// Algorithm.
+    pub algo: Algo,
+    /// Total env steps (over all envs).
+    pub total_steps: u64,
+    /// Root seed (networks, sampling, envs).
+    pub seed: u64,
+    /// Hidden layer widths of each network.
+    pub hidden: Vec<usize>,
+    /// Adam learning rate (annealed linearly to 0 when `anneal_lr`).
+    pub lr: f32,
+    /// Linear learning-rate annealing.
+    pub anneal_lr: bool,
+    /// Parallel envs ("workers").
+    pub num_envs: usize,
+    /// Env-step threads (more than 1 needs the `parallel` feature).
+    pub env_threads: usize,
+    /// Rollout horizon per env.
+    pub horizon: usize,
+    /// Minibatch size.
+    pub minibatch: usize,
+    /// Epochs over each rollout.
+    pub epochs: usize,
+    /// Discount γ.
+    pub gamma: f32,
+    /// GAE λ.
+    pub gae_lambda: f32,
+    /// Clip range ε.
+    pub clip: f32,
+    /// Value loss form.
+    pub value_loss: ValueLoss,
+    /// Value loss weight c1.
+    pub vf_coef: f32,
+    /// Q^d loss weight c2 (HA-PPO).
+    pub qd_coef: f32,
+    /// Entropy bonus weight.
+    pub ent_coef: f32,
+    /// Global gradient-norm clip.
+    pub max_grad_norm: f32,
+    /// L2 regularisation c3 (Σ w² over every network's weights).
+    pub l2: f32,
+    /// Per-minibatch advantage normalisation.
+    pub norm_adv: bool,
+    /// Running observation normalisation.
+    pub norm_obs: bool,
+    /// Reward multiplier applied before storing.
+    pub reward_scale: f32,
+    /// Initial Gaussian std (unit parameter space).
+    pub init_std: f32,
+    /// Episodes of the final evaluation (0 = none).
+    pub eval_episodes: u64,
+    /// Write `latest.json` every this many updates.
+    pub checkpoint_every: u64,
+}
+
+impl Default for Config {
+    /// The fast preset, tuned for minutes-scale training on 2 cores: learning rate 3e-4 (Table V's
+    /// 2e-5 needs millions of steps), rollouts of 16 × 128, minibatch 256, 4 epochs, [128, 128]
+    /// networks; Table V's γ, λ, ε, c1, c2, grad clip and c3 otherwise.
+    fn default() -> Config {
+        Config {
+            algo: Algo::HaPpo,
+            total_steps: 1_000_000,
+            seed: 0,
+            hidden: vec![128, 128],
+            lr: 3e-4,
+            anneal_lr: true,
+            num_envs: 16,
+            env_threads: 1,
+            horizon: 128,
+            minibatch: 256,
+            epochs: 4,
+            gamma: 0.99,
+            gae_lambda: 0.9,
+            clip: 0.2,
+            value_loss: ValueLoss::Mse,
+            vf_coef: 0.5,
+            qd_coef: 0.5,
+            ent_coef: 1e-3,
+            max_grad_norm: 0.5,
+            l2: 5e-5,
+            norm_adv: true,
+            norm_obs: true,
+            reward_scale: 1.0,
+            init_std: 0.5,
+            eval_episodes: 200,
+            checkpoint_every: 10,
+        }
+    }
+}
+
+impl Config {
+    /// The fast default with `algo`.
+    pub fn fast(algo: Algo) -> Config {
+        Config {
+            algo,
+            ..Config::default()
+        }
+    }
+
+    /// Seed 000 Table V: learning rate 2e-5, 16 workers, minibatch 64, horizon 512, c1 = c2 = 0.5,
+    /// γ 0.99, λ 0.9, ε 0.2, global grad-norm clip 0.5, c3 5e-5, per-minibatch advantage
+    /// normalisation on. Not in the table (OpenAI baselines ppo2 defaults, which the paper followed):
+    /// 4 epochs, no entropy bonus, no LR annealing; hidden [256, 256] (assumed); 5M steps (1v0 budget).
+    pub fn paper(algo: Algo) -> Config {
+        Config {
+            algo,
+            total_steps: 5_000_000,
+            hidden: vec![256, 256],
+            lr: 2e-5,
+            anneal_lr: false,
+            num_envs: 16,
+            horizon: 512,
+            minibatch: 64,
+            epochs: 4,
+            gae_lambda: 0.9,
+            ent_coef: 0.0,
+            ..Config::default()
+        }
+    }
+
+    /// A named preset: `fast` or `paper`.
+    pub fn preset(name: &str, algo: Algo) -> Option<Config> {
+        match name {
+            "fast" => Some(Config::fast(algo)),
+            "paper" => Some(Config::paper(algo)),
+            _ => None,
+        }
+    }
+
+    /// Checks the values.
+    pub fn validate(&self) -> Result<(), String> {
+        if self.num_envs == 0 || self.horizon == 0 || self.minibatch == 0 || self.epochs == 0 {
+            return Err("num_envs, horizon, minibatch and epochs must be at least 1".into());
+        }
+        if self.hidden.is_empty() || self.hidden.contains(&0) {
+            return Err("hidden must list at least one non-zero width".into());
+        }
+        if !(self.lr > 0.0 && self.lr.is_finite()) {
+            return Err(format!("lr must be positive, got {}", self.lr));
+        }
+        if !(0.0..=1.0).contains(&self.gamma) || !(0.0..=1.0).contains(&self.gae_lambda) {
+            return Err("gamma and gae_lambda must be in [0, 1]".into());
+        }
+        if !(self.clip > 0.0) || !(self.init_std > 0.0) {
+            return Err("clip and init_std must be positive".into());
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,19 @@
+//! PAPPO (seed 000 eq. 5): one integrated objective over both policies,
+//! `L = −min(r^d r^c A, clip(r^d) A, clip(r^c) A)`.
+//! The gradient is that of the selected term: the joint term moves both log-probs; a clip term
+//! moves only its own policy, and only while its ratio is inside [1 − ε, 1 + ε].
+
+/// Per-sample policy loss: `(loss, dL/dlog π^d, dL/dlog π^c)`.
+pub fn policy_loss(ratio_d: f32, ratio_c: f32, adv: f32, eps: f32) -> (f32, f32, f32) {
+    let inside = |r: f32| r > 1.0 - eps && r < 1.0 + eps;
+    let joint = ratio_d * ratio_c * adv;
+    let td = ratio_d.clamp(1.0 - eps, 1.0 + eps) * adv;
+    let tc = ratio_c.clamp(1.0 - eps, 1.0 + eps) * adv;
+    if joint <= td && joint <= tc {
+        (-joint, -joint, -joint)
+    } else if td <= tc {
+        (-td, if inside(ratio_d) { -td } else { 0.0 }, 0.0)
+    } else {
+        (-tc, 0.0, if inside(ratio_c) { -tc } else { 0.0 })
+    }
+}
