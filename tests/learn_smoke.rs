@@ -1,0 +1,114 @@
+//! Short training runs: finite losses, rising return, bit-reproducibility, checkpoint reload.
+#![cfg(feature = "learn")]
+
+use halffield::agents::{Policy, PolicyInput};
+use halffield::hfo::{Env, TaskConfig};
+use halffield::learn::agent::LearnedPolicy;
+use halffield::learn::checkpoint::Checkpoint;
+use halffield::learn::train::{Metrics, Trainer};
+use halffield::learn::{Algo, Config};
+use halffield::seed::{Seed, Stream};
+
+fn small(algo: Algo, steps: u64) -> Config {
+    Config {
+        algo,
+        total_steps: steps,
+        num_envs: 8,
+        horizon: 64,
+        minibatch: 128,
+        hidden: vec![64, 64],
+        lr: 1e-3,
+        ..Config::default()
+    }
+}
+
+fn run(cfg: Config, task: &str) -> (Trainer, Vec<Metrics>) {
+    let mut t = Trainer::new(cfg, TaskConfig::preset(task).unwrap()).unwrap();
+    let mut ms = Vec::new();
+    while !t.done() {
+        ms.push(t.iterate().unwrap());
+    }
+    (t, ms)
+}
+
+fn finite(m: &Metrics) -> bool {
+    [
+        m.policy_loss,
+        m.value_loss,
+        m.qd_loss,
+        m.entropy,
+        m.approx_kl,
+        m.grad_norm,
+    ]
+    .iter()
+    .all(|v| v.is_finite())
+}
+
+#[test]
+fn go_to_ball_smoke_run_has_finite_losses_and_rising_return() {
+    // ~25k steps of HA-PPO on go-to-ball (a few seconds in release).
+    let (_, ms) = run(small(Algo::HaPpo, 24_576), "go-to-ball");
+    assert!(ms.iter().all(finite));
+    let k = ms.len() / 4;
+    let early: f64 = ms[..k].iter().map(|m| m.ep_return).sum::<f64>() / k as f64;
+    let late: f64 = ms[ms.len() - k..].iter().map(|m| m.ep_return).sum::<f64>() / k as f64;
+    assert!(late > early, "return did not rise: early {early} late {late}");
+}
+
+#[test]
+fn every_algorithm_runs_and_is_bit_reproducible() {
+    for algo in [Algo::Ppo, Algo::HPpo, Algo::Pappo, Algo::HaPpo] {
+        let (a, ma) = run(small(algo, 1024), "empty-goal");
+        let (b, mb) = run(small(algo, 1024), "empty-goal");
+        assert!(ma.iter().all(finite), "{algo:?}");
+        let strip = |m: &[Metrics]| -> Vec<Metrics> {
+            m.iter()
+                .map(|m| Metrics {
+                    secs: 0.0,
+                    steps_per_sec: 0.0,
+                    ..m.clone()
+                })
+                .collect()
+        };
+        assert_eq!(strip(&ma), strip(&mb), "{algo:?}");
+        assert_eq!(a.agent, b.agent, "{algo:?}");
+    }
+}
+
+#[test]
+fn checkpoint_reloads_and_reproduces_the_same_actions() {
+    let (t, _) = run(small(Algo::HaPpo, 1024), "empty-goal");
+    let dir = std::env::temp_dir().join(format!("halffield-learn-smoke-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = dir.join("latest.json");
+    t.checkpoint().save(&p).unwrap();
+    let back = Checkpoint::load(&p).unwrap();
+    assert_eq!(back.agent, t.agent);
+    assert_eq!(back.train, Some(t.state.clone()));
+    for greedy in [false, true] {
+        let mut p1 = LearnedPolicy::new(t.agent.clone(), greedy);
+        let mut p2 = LearnedPolicy::new(back.agent.clone(), greedy);
+        let mut env = Env::new(TaskConfig::preset("empty-goal").unwrap()).unwrap();
+        let mut obs = env.reset(Some(9)).unwrap().0.to_vec();
+        let (mut r1, mut r2) = (
+            Seed(1).stream(Stream::Policy, 0),
+            Seed(1).stream(Stream::Policy, 0),
+        );
+        for _ in 0..200 {
+            let m = env.sim().unwrap();
+            let input = PolicyInput {
+                obs: &obs,
+                state: m.state(),
+                config: m.config(),
+                me: 0,
+            };
+            let a1 = p1.act(&input, &mut r1);
+            let a2 = p2.act(&input, &mut r2);
+            assert_eq!(a1, a2);
+            obs = env.step(&[a1]).unwrap().obs.to_vec();
+        }
+    }
+    // A resumed trainer continues from the saved position.
+    let r = Trainer::resume(back).unwrap();
+    assert_eq!(r.state.steps, t.state.steps);
+}
