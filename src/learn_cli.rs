@@ -132,7 +132,11 @@ pub fn eval(path: &Path, episodes: u64, seed: u64, greedy: bool, json: bool) -> 
     if json {
         println!("{}", serde_json::to_string_pretty(&r)?);
     } else {
-        println!("checkpoint {} ({} steps trained)", path.display(), ck.train.as_ref().map(|t| t.steps).unwrap_or(0));
+        println!(
+            "checkpoint {} ({} steps trained)",
+            path.display(),
+            ck.train.as_ref().map(|t| t.steps).unwrap_or(0)
+        );
         crate::print_eval(&r);
     }
     Ok(())

@@ -52,7 +52,10 @@ fn go_to_ball_smoke_run_has_finite_losses_and_rising_return() {
     let k = ms.len() / 4;
     let early: f64 = ms[..k].iter().map(|m| m.ep_return).sum::<f64>() / k as f64;
     let late: f64 = ms[ms.len() - k..].iter().map(|m| m.ep_return).sum::<f64>() / k as f64;
-    assert!(late > early, "return did not rise: early {early} late {late}");
+    assert!(
+        late > early,
+        "return did not rise: early {early} late {late}"
+    );
 }
 
 #[test]

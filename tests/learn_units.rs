@@ -1,5 +1,6 @@
 //! Unit checks of the learning module against hand values and closed forms.
 #![cfg(feature = "learn")]
+#![allow(clippy::needless_range_loop, reason = "index formulas read like the maths")]
 
 use halffield::hfo::TaskConfig;
 use halffield::hfo::spec::ActionSpec;
@@ -43,7 +44,12 @@ fn gae_matches_hand_oracle_terminated_vs_truncated() {
     // env 1, t = 1 truncated: δ = 2 + 0.9·5 − 0.4 = 6.1; t = 0: A = 0.86 + 0.72·6.1.
     let want = [0.86 + 0.72 * 1.6, 0.86 + 0.72 * 6.1, 1.6, 6.1, 11.7, 11.7];
     for i in 0..6 {
-        assert!(close(adv[i], want[i], 1e-5), "adv[{i}] = {} want {}", adv[i], want[i]);
+        assert!(
+            close(adv[i], want[i], 1e-5),
+            "adv[{i}] = {} want {}",
+            adv[i],
+            want[i]
+        );
         assert!(close(ret[i], want[i] + values[i], 1e-5));
     }
 }
@@ -116,8 +122,14 @@ fn clipped_surrogate_hand_values() {
 #[test]
 fn value_losses_hand_values() {
     use halffield::learn::ValueLoss;
-    assert_eq!(ppo::value_loss(ValueLoss::Mse, 2.0, 0.0, 1.0, 0.2), (0.5, 1.0));
-    assert_eq!(ppo::value_loss(ValueLoss::Huber, 4.0, 0.0, 1.0, 0.2), (2.5, 1.0));
+    assert_eq!(
+        ppo::value_loss(ValueLoss::Mse, 2.0, 0.0, 1.0, 0.2),
+        (0.5, 1.0)
+    );
+    assert_eq!(
+        ppo::value_loss(ValueLoss::Huber, 4.0, 0.0, 1.0, 0.2),
+        (2.5, 1.0)
+    );
     // Clipped: V moved from 0 to 2 towards R = 3: clipped value 0.2 has the larger error.
     let (l, g) = ppo::value_loss(ValueLoss::Clipped, 2.0, 0.0, 3.0, 0.2);
     assert!(close(l, 0.5 * 2.8 * 2.8, 1e-5) && g == 0.0);
@@ -130,7 +142,9 @@ fn slots() -> Vec<Vec<usize>> {
 #[test]
 fn parameterized_log_prob_matches_closed_form() {
     let logits = [0.1f32, -0.3, 0.7];
-    let head = [0.2f32, -0.5, 0.9, 0.0, 0.3, /* std */ -0.4, 0.1, 0.6, -1.0, 0.2];
+    let head = [
+        0.2f32, -0.5, 0.9, 0.0, 0.3, /* std */ -0.4, 0.1, 0.6, -1.0, 0.2,
+    ];
     let s = slots();
     let d = ParamDist {
         logits: &logits,
@@ -181,7 +195,9 @@ fn distribution_gradients_match_finite_differences() {
             head: hd,
             slots: &s,
         };
-        (c.logp_d * d.logp_d(k) + c.logp_c * d.logp_c(k, &x) + c.ent_d * d.entropy_d()
+        (c.logp_d * d.logp_d(k)
+            + c.logp_c * d.logp_c(k, &x)
+            + c.ent_d * d.entropy_d()
             + c.ent_c * d.entropy_c(k)) as f64
     };
     let d = ParamDist {
@@ -199,14 +215,22 @@ fn distribution_gradients_match_finite_differences() {
         a[j] += h;
         b[j] -= h;
         let fd = (f(&a, &head) - f(&b, &head)) / (2.0 * h as f64);
-        assert!((fd - gl[j] as f64).abs() < 2e-3, "logit {j}: {fd} vs {}", gl[j]);
+        assert!(
+            (fd - gl[j] as f64).abs() < 2e-3,
+            "logit {j}: {fd} vs {}",
+            gl[j]
+        );
     }
     for j in 0..10 {
         let (mut a, mut b) = (head.clone(), head.clone());
         a[j] += h;
         b[j] -= h;
         let fd = (f(&logits, &a) - f(&logits, &b)) / (2.0 * h as f64);
-        assert!((fd - gh[j] as f64).abs() < 3e-3, "head {j}: {fd} vs {}", gh[j]);
+        assert!(
+            (fd - gh[j] as f64).abs() < 3e-3,
+            "head {j}: {fd} vs {}",
+            gh[j]
+        );
     }
 }
 
@@ -221,7 +245,9 @@ fn observation_normaliser_round_trips_through_a_checkpoint() {
     let cfg = Config::default();
     let mut rng = Seed(5).stream(Stream::Learner, 0);
     let mut agent = Agent::new(4, ActionSpec::hfo_low_level(), &cfg, &mut rng);
-    let data: Vec<f32> = (0..400).map(|i| ((i * 37) % 101) as f32 * 0.1 - 3.0).collect();
+    let data: Vec<f32> = (0..400)
+        .map(|i| ((i * 37) % 101) as f32 * 0.1 - 3.0)
+        .collect();
     agent.norm.update(&data);
     agent.norm.update(&data[..40]);
     // The running statistics equal the batch statistics of all rows seen.

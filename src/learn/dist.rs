@@ -15,11 +15,7 @@ const LN_2PI: f32 = 1.837_877_1;
 
 /// log(1 + eˣ), stable.
 pub fn softplus(x: f32) -> f32 {
-    if x > 20.0 {
-        x
-    } else {
-        x.exp().ln_1p()
-    }
+    if x > 20.0 { x } else { x.exp().ln_1p() }
 }
 
 /// 1 / (1 + e⁻ˣ).
@@ -123,10 +119,7 @@ impl ParamDist<'_> {
 
     /// H^d = −Σ p ln p.
     pub fn entropy_d(&self) -> f32 {
-        log_softmax(self.logits)
-            .iter()
-            .map(|l| -l.exp() * l)
-            .sum()
+        log_softmax(self.logits).iter().map(|l| -l.exp() * l).sum()
     }
 
     /// H^c of choice k = Σ_{i ∈ slots(k)} ln σ_i + ½ ln(2πe).

@@ -86,10 +86,12 @@ pub fn orthogonal(rows: usize, cols: usize, gain: f64, rng: &mut Rng) -> Vec<f32
         .collect();
     for i in 0..r {
         for _ in 0..2 {
-            for j in 0..i {
-                let d: f64 = (0..c).map(|k| v[i][k] * v[j][k]).sum();
-                for k in 0..c {
-                    v[i][k] -= d * v[j][k];
+            let (done, rest) = v.split_at_mut(i);
+            let vi = &mut rest[0];
+            for vj in done.iter() {
+                let d: f64 = vi.iter().zip(vj.iter()).map(|(a, b)| a * b).sum();
+                for (a, b) in vi.iter_mut().zip(vj.iter()) {
+                    *a -= d * b;
                 }
             }
         }
@@ -363,16 +365,13 @@ impl Adam {
             let (gw, gb) = &g.layers[li];
             let (mw, mb) = &mut self.m.layers[li];
             let (vw, vb) = &mut self.v.layers[li];
-            for (p, (g, (m, v))) in l
-                .w
-                .iter_mut()
-                .chain(l.b.iter_mut())
-                .zip(gw.iter().chain(gb.iter()).zip(
+            for (p, (g, (m, v))) in l.w.iter_mut().chain(l.b.iter_mut()).zip(
+                gw.iter().chain(gb.iter()).zip(
                     mw.iter_mut()
                         .chain(mb.iter_mut())
                         .zip(vw.iter_mut().chain(vb.iter_mut())),
-                ))
-            {
+                ),
+            ) {
                 *m = b1 * *m + (1.0 - b1) * g;
                 *v = b2 * *v + (1.0 - b2) * g * g;
                 let mh = *m / bc1;
@@ -414,7 +413,12 @@ mod tests {
             cache
                 .output()
                 .chunks(3)
-                .map(|r| r.iter().zip(c.iter()).map(|(a, b)| (a * b) as f64).sum::<f64>())
+                .map(|r| {
+                    r.iter()
+                        .zip(c.iter())
+                        .map(|(a, b)| (a * b) as f64)
+                        .sum::<f64>()
+                })
                 .sum::<f64>()
         };
         let mut cache = Cache::default();
@@ -429,7 +433,11 @@ mod tests {
                 let mut m = net.clone();
                 m.layers[li].w[k] -= 1e-2;
                 let fd = (loss(&p) - loss(&m)) / 2e-2;
-                assert!((fd - g.layers[li].0[k] as f64).abs() < 1e-2, "{fd} {:?}", g.layers[li].0[k]);
+                assert!(
+                    (fd - g.layers[li].0[k] as f64).abs() < 1e-2,
+                    "{fd} {:?}",
+                    g.layers[li].0[k]
+                );
             }
         }
     }

@@ -245,7 +245,12 @@ impl Trainer {
 
     /// Collects one rollout into the buffer.
     fn rollout(&mut self) -> Result<()> {
-        let (tt, b, d, p) = (self.cfg.horizon, self.cfg.num_envs, self.agent.obs_dim(), self.agent.n_params());
+        let (tt, b, d, p) = (
+            self.cfg.horizon,
+            self.cfg.num_envs,
+            self.agent.obs_dim(),
+            self.agent.n_params(),
+        );
         let mut nobs = Vec::new();
         let mut fobs = Vec::new();
         for t in 0..tt {
@@ -292,7 +297,8 @@ impl Trainer {
                 }
                 if term || trunc {
                     let success = self.venv.infos()[e].success;
-                    self.window.push_back((self.ep_ret[e], success, self.ep_len[e]));
+                    self.window
+                        .push_back((self.ep_ret[e], success, self.ep_len[e]));
                     if self.window.len() > 100 {
                         self.window.pop_front();
                     }
@@ -369,7 +375,11 @@ impl Trainer {
     fn update(&mut self, adv: &[f32], adv_c: &[f32], ret: &[f32], lr: f32) -> Metrics {
         let cfg = self.cfg.clone();
         let n = self.buf.len();
-        let (d, p2, k_n) = (self.agent.obs_dim(), self.agent.pol_c.out(), self.agent.n_choices());
+        let (d, p2, k_n) = (
+            self.agent.obs_dim(),
+            self.agent.pol_c.out(),
+            self.agent.n_choices(),
+        );
         let vw = self.agent.val.out();
         let p = p2 / 2;
         let mut idx: Vec<usize> = (0..n).collect();
@@ -435,8 +445,13 @@ impl Trainer {
                     dist.grad_logits(k, &coefs, &mut dlog[r * k_n..(r + 1) * k_n]);
                     dist.grad_head(k, xs, &coefs, &mut dhead[r * p2..(r + 1) * p2]);
                     let vout = &cv.output()[r * vw..(r + 1) * vw];
-                    let (vl, dv) =
-                        value_loss(cfg.value_loss, vout[0], self.buf.values[i], ret[i], cfg.clip);
+                    let (vl, dv) = value_loss(
+                        cfg.value_loss,
+                        vout[0],
+                        self.buf.values[i],
+                        ret[i],
+                        cfg.clip,
+                    );
                     dval[r * vw] = cfg.vf_coef * dv * inv;
                     if cfg.algo == Algo::HaPpo {
                         let dq = vout[1 + k] - ret[i];
@@ -523,7 +538,9 @@ pub fn evaluate_agent(
         ck.config.algo.name(),
         if greedy { " (greedy)" } else { "" }
     );
-    Ok(evaluate(&mut env, &mut pol, &name, episodes, seed, progress)?)
+    Ok(evaluate(
+        &mut env, &mut pol, &name, episodes, seed, progress,
+    )?)
 }
 
 /// Trains `trainer` to its budget, writing into `out`: `config.toml`, `task.toml`, `metrics.csv`,
@@ -590,7 +607,8 @@ pub fn train(
             |_| {},
         )?;
         let p = out.join("eval.json");
-        let text = serde_json::to_string_pretty(&r).map_err(|e| LearnError::Config(e.to_string()))?;
+        let text =
+            serde_json::to_string_pretty(&r).map_err(|e| LearnError::Config(e.to_string()))?;
         std::fs::write(&p, text).map_err(io_err(&p))?;
         Some(r)
     } else {
