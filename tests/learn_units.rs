@@ -1,6 +1,9 @@
 //! Unit checks of the learning module against hand values and closed forms.
 #![cfg(feature = "learn")]
-#![allow(clippy::needless_range_loop, reason = "index formulas read like the maths")]
+#![allow(
+    clippy::needless_range_loop,
+    reason = "index formulas read like the maths"
+)]
 
 use halffield::hfo::TaskConfig;
 use halffield::hfo::spec::ActionSpec;

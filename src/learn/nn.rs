@@ -65,6 +65,20 @@ fn gemm(
     }
 }
 
+/// Dot product with 8 independent accumulators (vectorisable).
+fn dot(a: &[f32], b: &[f32]) -> f32 {
+    let mut acc = [0.0f32; 8];
+    let (ca, cb) = (a.chunks_exact(8), b.chunks_exact(8));
+    let (ra, rb) = (ca.remainder(), cb.remainder());
+    for (x, y) in ca.zip(cb) {
+        for k in 0..8 {
+            acc[k] += x[k] * y[k];
+        }
+    }
+    let tail: f32 = ra.iter().zip(rb).map(|(x, y)| x * y).sum();
+    acc.iter().sum::<f32>() + tail
+}
+
 /// A standard normal draw (Box–Muller).
 pub fn gaussian(rng: &mut Rng) -> f64 {
     let u1 = rng.next_f64().max(1e-300);
@@ -156,11 +170,13 @@ pub struct Grads {
 impl Grads {
     /// Sum of squares of every entry.
     pub fn sq_norm(&self) -> f64 {
-        self.layers
-            .iter()
-            .flat_map(|(w, b)| w.iter().chain(b.iter()))
-            .map(|&x| (x as f64) * (x as f64))
-            .sum()
+        let sq = |v: &[f32]| -> f64 {
+            // f32 partial sums over chunks of 8, accumulated in f64.
+            v.chunks(8)
+                .map(|c| c.iter().map(|x| x * x).sum::<f32>() as f64)
+                .sum()
+        };
+        self.layers.iter().map(|(w, b)| sq(w) + sq(b)).sum()
     }
 
     /// Multiplies every entry by `s`.
@@ -232,6 +248,16 @@ impl Mlp {
             y.clear();
             for _ in 0..n {
                 y.extend_from_slice(&l.b);
+            }
+            if n == 1 {
+                // One row: dot products (no GEMM packing overhead when acting).
+                for (yo, wrow) in y.iter_mut().zip(l.w.chunks_exact(l.inp)) {
+                    *yo += dot(inp, wrow);
+                }
+                if i != last {
+                    y.iter_mut().for_each(|v| *v = v.max(0.0));
+                }
+                continue;
             }
             // Y[n×out] += X[n×in] · Wᵀ[in×out]
             gemm(
@@ -361,23 +387,26 @@ impl Adam {
         let bc1 = 1.0 - self.beta1.powi(self.t as i32);
         let bc2 = 1.0 - self.beta2.powi(self.t as i32);
         let (b1, b2, eps) = (self.beta1, self.beta2, self.eps);
+        // Plain slice loops (one per tensor) so that the compiler vectorises them.
+        let (step, inv_bc2) = (lr / bc1, 1.0 / bc2);
+        let upd = |p: &mut [f32], g: &[f32], m: &mut [f32], v: &mut [f32]| {
+            let n = p.len();
+            let (g, m, v) = (&g[..n], &mut m[..n], &mut v[..n]);
+            for i in 0..n {
+                let gi = g[i];
+                let mi = b1 * m[i] + (1.0 - b1) * gi;
+                let vi = b2 * v[i] + (1.0 - b2) * gi * gi;
+                m[i] = mi;
+                v[i] = vi;
+                p[i] -= step * mi / ((vi * inv_bc2).sqrt() + eps);
+            }
+        };
         for (li, l) in net.layers.iter_mut().enumerate() {
             let (gw, gb) = &g.layers[li];
             let (mw, mb) = &mut self.m.layers[li];
             let (vw, vb) = &mut self.v.layers[li];
-            for (p, (g, (m, v))) in l.w.iter_mut().chain(l.b.iter_mut()).zip(
-                gw.iter().chain(gb.iter()).zip(
-                    mw.iter_mut()
-                        .chain(mb.iter_mut())
-                        .zip(vw.iter_mut().chain(vb.iter_mut())),
-                ),
-            ) {
-                *m = b1 * *m + (1.0 - b1) * g;
-                *v = b2 * *v + (1.0 - b2) * g * g;
-                let mh = *m / bc1;
-                let vh = *v / bc2;
-                *p -= lr * mh / (vh.sqrt() + eps);
-            }
+            upd(&mut l.w, gw, mw, vw);
+            upd(&mut l.b, gb, mb, vb);
         }
     }
 }

@@ -94,16 +94,20 @@ pub struct Metrics {
     pub steps_per_sec: f64,
     /// Wall seconds since the start.
     pub secs: f64,
+    /// Seconds of this update's rollout (env steps + acting).
+    pub rollout_secs: f64,
+    /// Seconds of this update's optimisation (GAE + epochs).
+    pub learn_secs: f64,
 }
 
 impl Metrics {
     /// CSV header.
-    pub const CSV_HEADER: &'static str = "update,steps,episodes,ep_return,success_rate,ep_len,policy_loss,value_loss,qd_loss,entropy,approx_kl,clip_frac,grad_norm,lr,steps_per_sec,secs";
+    pub const CSV_HEADER: &'static str = "update,steps,episodes,ep_return,success_rate,ep_len,policy_loss,value_loss,qd_loss,entropy,approx_kl,clip_frac,grad_norm,lr,steps_per_sec,secs,rollout_secs,learn_secs";
 
     /// One CSV row.
     pub fn csv(&self) -> String {
         format!(
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
             self.update,
             self.steps,
             self.episodes,
@@ -119,7 +123,9 @@ impl Metrics {
             self.grad_norm,
             self.lr,
             self.steps_per_sec,
-            self.secs
+            self.secs,
+            self.rollout_secs,
+            self.learn_secs
         )
     }
 }
@@ -321,7 +327,10 @@ impl Trainer {
 
     /// One rollout and one update; returns the update's metrics.
     pub fn iterate(&mut self) -> Result<Metrics> {
+        let t_roll = Instant::now();
         self.rollout()?;
+        let rollout_secs = t_roll.elapsed().as_secs_f64();
+        let t_learn = Instant::now();
         let mut nobs = Vec::new();
         self.agent.normalize(&self.obs, &mut nobs);
         let last_values = self.agent.values(&nobs, self.cfg.num_envs);
@@ -351,6 +360,8 @@ impl Trainer {
             self.cfg.lr
         };
         let mut m = self.update(&adv, &adv_c, &ret, lr);
+        m.rollout_secs = rollout_secs;
+        m.learn_secs = t_learn.elapsed().as_secs_f64();
         self.state.updates += 1;
         self.state.steps += self.buf.len() as u64;
         let n = self.window.len().max(1) as f64;
