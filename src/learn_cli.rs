@@ -10,6 +10,30 @@ use halffield::learn::checkpoint::Checkpoint;
 use halffield::learn::train::{Trainer, evaluate_agent, train as run_train};
 use halffield::learn::{Algo, Config};
 
+static STOP: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+#[cfg(unix)]
+extern "C" fn on_sigint(_: libc::c_int) {
+    STOP.store(true, std::sync::atomic::Ordering::SeqCst);
+    // A second Ctrl-C kills the process as usual.
+    // SAFETY: `signal` is async-signal-safe.
+    unsafe {
+        libc::signal(libc::SIGINT, libc::SIG_DFL);
+    }
+}
+
+/// First Ctrl-C: finish the current update, write `latest.json`, exit.
+fn catch_ctrl_c() {
+    #[cfg(unix)]
+    // SAFETY: installs a handler that only stores an atomic and resets the disposition.
+    unsafe {
+        libc::signal(
+            libc::SIGINT,
+            on_sigint as extern "C" fn(libc::c_int) as libc::sighandler_t,
+        );
+    }
+}
+
 /// Parsed `train` flags.
 pub struct TrainArgs {
     pub algo: String,
@@ -90,15 +114,26 @@ pub fn train(a: TrainArgs) -> Result<()> {
         )
         .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
+    catch_ctrl_c();
     let s = run_train(trainer, &a.out, |m| {
         pb.set_position(m.steps);
         pb.set_message(format!(
             "{:.0} steps/s  success {:.2}  return {:.2}  ep len {:.0}",
             m.steps_per_sec, m.success_rate, m.ep_return, m.ep_len
         ));
-        true
+        !STOP.load(std::sync::atomic::Ordering::SeqCst)
     })?;
     pb.finish_and_clear();
+    if s.stopped {
+        println!(
+            "interrupted at {} steps: resumable checkpoint {} (halffield train --resume {} --out {})",
+            s.last.steps,
+            s.out.join("latest.json").display(),
+            s.out.join("latest.json").display(),
+            s.out.display()
+        );
+        return Ok(());
+    }
     let m = &s.last;
     println!(
         "done: {} steps in {:.1} s ({:.0} steps/s); last 100 training episodes: success {:.3}, return {:.3}",

@@ -515,8 +515,10 @@ pub struct TrainSummary {
     pub out: PathBuf,
     /// Metrics of the last update.
     pub last: Metrics,
-    /// Final evaluation (if `eval_episodes > 0`).
+    /// Final evaluation (if `eval_episodes > 0` and the run was not stopped early).
     pub eval: Option<EvalReport>,
+    /// The run was stopped by `progress` before its budget (resume from `latest.json`).
+    pub stopped: bool,
 }
 
 fn io_err(path: &Path) -> impl Fn(std::io::Error) -> LearnError + '_ {
@@ -590,6 +592,7 @@ pub fn train(
     let best = out.join("best.json");
     let mut best_rate = -1.0;
     let mut last = Metrics::default();
+    let mut stopped = false;
     while !trainer.done() {
         last = trainer.iterate()?;
         writeln!(csv, "{}", last.csv()).map_err(io_err(&csv_path))?;
@@ -604,12 +607,13 @@ pub fn train(
             trainer.checkpoint().save(&latest)?;
         }
         if !keep_going {
+            stopped = true;
             break;
         }
     }
     let ck = trainer.checkpoint();
     ck.save(&latest)?;
-    let eval = if trainer.cfg.eval_episodes > 0 {
+    let eval = if trainer.cfg.eval_episodes > 0 && !stopped {
         let r = evaluate_agent(
             &ck,
             trainer.cfg.eval_episodes,
@@ -629,5 +633,6 @@ pub fn train(
         out: out.to_path_buf(),
         last,
         eval,
+        stopped,
     })
 }
