@@ -1,23 +1,29 @@
 //! Learning: PPO, H-PPO, PAPPO and HA-PPO (seed 000) on HFO's parameterized action space, as a
 //! consumer of the public `hfo` API (VecEnv, ActionSpec, TaskConfig) only.
 //!
-//! # Tensor library: hand-written MLPs on `matrixmultiply` sgemm
-//! The networks are tiny (obs → 128/256 → 128/256 → a few outputs), so the work per update is a
-//! handful of small GEMMs. Measured on this 2-core machine (contended, release), one PPO update of
-//! the deps.md workload (policy MLP 59-256-256-8 and value MLP 59-256-256-1, batch 64: forward,
-//! backward, one Adam step each), median over 2,000 calls:
+//! # Tensor library: hand-written MLPs on `matrixmultiply` sgemm (measured, then chosen)
+//! The networks are tiny (obs 59 → 128 → 128 → a few outputs by default), so an update is a
+//! handful of small GEMMs plus Adam. The deps.md workload (policy MLP 59-256-256-8 and value MLP
+//! 59-256-256-1, batch 64: forward, backward, one Adam step each), release, 1 thread, on this 2-core
+//! machine under load (load average 5–6 from three other builds), medians of 2,000 calls
+//! (`cargo run --release --features learn --example learn_bench`):
 //!
-//! | implementation | threads | update, batch 64 | act, batch 16 | extra crates |
+//! | implementation | update, batch 64 | act, batch 1 | act, batch 16 | new crates / clean build |
 //! |---|---|---|---|---|
-//! | this module (`matrixmultiply` 0.3.11 sgemm, hand backward) | 1 | see `examples/learn_bench.rs` / the commit message: ≈ 1.2 ms | ≈ 0.06 ms | 0 (already in the tree via nalgebra) |
-//! | burn 0.22.1 `flex` + `autodiff` (deps.md) | 1 | 1.79 ms | 0.041 ms | 195 crates, 5 min clean build |
-//! | candle 0.11.1 (deps.md) | 1 | 3.89 ms | 0.059 ms | 161 crates |
+//! | this module (`matrixmultiply` 0.3.11 sgemm, hand backward) | 2.1 ms (best of 3 runs; 2.1–6.2 ms as the load moved) | 12.3 µs | 97 µs | 0 (already in the tree via nalgebra), seconds |
+//! | burn 0.22.1 `flex` + `autodiff` (deps.md, contended) | 1.79 ms | 9.9 µs | 40.7 µs | 195 crates, 5 min |
+//! | candle 0.11.1, 1 thread (deps.md, contended) | 3.89 ms | 7.8 µs | 58.6 µs | 161 crates, 5.4 min |
 //!
-//! The hand-written version is as fast or faster than burn on this workload, adds no dependency
-//! (sgemm is already compiled for rapier's nalgebra), builds in seconds, is single-threaded
-//! (leaving the second core to the environments) and is bit-reproducible for a fixed seed. The
-//! cost is the hand-written backward pass, which is small here (ReLU MLP + softmax/Gaussian heads)
-//! and checked against finite differences in the unit tests.
+//! Breakdown of ours: forward 0.6 ms, backward 1.2 ms, global clip + Adam 0.24 ms (the GEMMs run
+//! at ≈ 35 GFLOP/s, near one contended AVX2 core's practical peak). So per update it is on par with
+//! burn (within ≈ 1.2×, measured under different load) and ≈ 2× faster than candle, and the
+//! training loop is learner-bound (≈ 88 % of wall time in the update at the default config: see
+//! `rollout_secs` / `learn_secs` in metrics.csv). It was chosen over burn because it adds no
+//! dependency (the 5-minute, 195-crate build would be paid by every CI run on 2 cores), it is
+//! single-threaded by construction (the second core stays with the environments), it is
+//! bit-reproducible for a fixed seed (`tests/learn_smoke.rs`), and the only cost, a hand-written
+//! backward pass for a ReLU MLP with softmax / Gaussian heads, is small and checked against finite
+//! differences (`nn.rs` tests, `tests/learn_units.rs`). Swapping in burn later only touches `nn.rs`.
 //!
 //! # Layout (cleanrl-style: one file per algorithm)
 //! - [`nn`]: MLP, backward, Adam, orthogonal init, global grad-norm clipping.
