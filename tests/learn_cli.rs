@@ -1,0 +1,72 @@
+//! `halffield train` and `halffield eval --checkpoint` end to end (small config).
+#![cfg(feature = "learn")]
+
+use std::process::Command;
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_halffield"))
+}
+
+#[test]
+fn train_writes_its_files_and_eval_reads_the_checkpoint() {
+    let dir = std::env::temp_dir().join(format!("halffield-learn-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let cfg = dir.join("small.toml");
+    std::fs::write(
+        &cfg,
+        "num_envs = 4\nhorizon = 32\nminibatch = 64\nhidden = [32, 32]\neval_episodes = 3\n",
+    )
+    .unwrap();
+    let out = dir.join("run");
+    let o = bin()
+        .args([
+            "train",
+            "--algo",
+            "h-ppo",
+            "--task",
+            "go-to-ball",
+            "--steps",
+            "512",
+        ])
+        .args(["--seed", "3", "--config"])
+        .arg(&cfg)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for f in [
+        "config.toml",
+        "task.toml",
+        "metrics.csv",
+        "metrics.jsonl",
+        "latest.json",
+        "eval.json",
+    ] {
+        assert!(out.join(f).exists(), "missing {f}");
+    }
+    let csv = std::fs::read_to_string(out.join("metrics.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 1 + 4, "{csv}");
+    let saved = std::fs::read_to_string(out.join("config.toml")).unwrap();
+    assert!(
+        saved.contains("algo = \"h-ppo\"") && saved.contains("seed = 3"),
+        "{saved}"
+    );
+    let o = bin()
+        .args(["eval", "--episodes", "3", "--json", "--checkpoint"])
+        .arg(out.join("latest.json"))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let r: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(r["episodes"], 3);
+    assert_eq!(r["task"], "go-to-ball");
+    // A missing checkpoint is a clear error.
+    let o = bin()
+        .args(["eval", "--checkpoint"])
+        .arg(dir.join("missing.json"))
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("does not exist"));
+}
