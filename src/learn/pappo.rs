@@ -2,6 +2,12 @@
 //! `L = −min(r^d r^c A, clip(r^d) A, clip(r^c) A)`.
 //! The gradient is that of the selected term: the joint term moves both log-probs; a clip term
 //! moves only its own policy, and only while its ratio is inside [1 − ε, 1 + ε].
+//!
+//! Observed here (fast preset, 1v0): taken literally, the three-way min acts as a penalty on any
+//! mismatch between r^d and r^c (for A > 0 it scores min(r^d, r^c), for A < 0 max(r^d, r^c)), so the
+//! mean surrogate becomes slightly *positive* after the first minibatch and the policies barely move
+//! (approx-KL ≈ 2e-4 in the first update against ≈ 1e-2 for H-PPO from the same start, falling to
+//! ≈ 4e-6 by the third). The paper's 0.9947 came with 5M steps; here PAPPO does not reach 0.9 in 1M.
 
 /// Per-sample policy loss: `(loss, dL/dlog π^d, dL/dlog π^c)`.
 pub fn policy_loss(ratio_d: f32, ratio_c: f32, adv: f32, eps: f32) -> (f32, f32, f32) {
