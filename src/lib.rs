@@ -19,6 +19,8 @@
 pub mod agents;
 pub mod eval;
 pub mod hfo;
+#[cfg(feature = "learn")]
+pub mod learn;
 pub mod recording;
 #[cfg(feature = "render")]
 pub mod render;
