@@ -167,3 +167,18 @@ fn the_stock_goalie_stops_most_centre_shots_and_the_noop_goalie_fewer() {
         "no-op goalie saved {saved_easy}/{n_easy}, stock {saved}/{n}"
     );
 }
+
+#[test]
+fn the_handcoded_attacker_beats_the_goalie_far_more_often_than_chase() {
+    let rate = |policy: &str| {
+        let mut env = make_env(TaskConfig::preset("against-keeper").unwrap()).unwrap();
+        let mut p = agents::builtin(policy).unwrap();
+        let r = evaluate(&mut env, p.as_mut(), policy, 200, 5, |_| {}).unwrap();
+        (r.goals, r.episodes)
+    };
+    let (hc, n) = rate("handcoded");
+    let (ch, m) = rate("chase");
+    let [hc_lo, _] = wilson95(hc, n);
+    let [_, ch_hi] = wilson95(ch, m);
+    assert!(hc_lo > 2.0 * ch_hi, "handcoded {hc}/{n}, chase {ch}/{m}");
+}
