@@ -469,8 +469,8 @@ fn cmd_bench(
         .map(|i| Seed(seed).stream(Stream::Policy, i as u64))
         .collect();
     v.reset(seed)?;
-    let agents_per_env = v.env(0).agent_ids().len();
-    let dim = v.env(0).obs_dim();
+    let agents_per_env = v.envs()[0].agent_ids().len();
+    let dim = v.envs()[0].obs_dim();
     let mut actions = vec![Action::NoOp; envs * agents_per_env];
     let rounds = steps.div_ceil(envs as u64);
     // The random policy ignores the state, so its actions are drawn before timing and the timed
@@ -478,8 +478,8 @@ fn cmd_bench(
     // policies read the state and run between the steps on the calling thread.
     let table: Vec<Action> = if policy_name == "random" {
         let n = 4096usize.max(envs) * agents_per_env;
-        let dummy = halffield::sim::MatchState::clone(v.env(0).state().expect("reset"));
-        let cfg = v.env(0).sim().expect("reset").config().clone();
+        let dummy = halffield::sim::MatchState::clone(v.envs()[0].state().expect("reset"));
+        let cfg = v.envs()[0].sim().expect("reset").config().clone();
         (0..n)
             .map(|k| {
                 let e = k % envs;
@@ -498,7 +498,7 @@ fn cmd_bench(
     let t0 = Instant::now();
     for round in 0..rounds {
         if table.is_empty() {
-            for (e, env) in v.envs().enumerate() {
+            for (e, env) in v.envs().iter().enumerate() {
                 let m = env.sim().expect("reset");
                 let me = m.state().index_of(env.agent_ids()[0]).unwrap_or(0);
                 let obs = &v.obs()[e * v.obs_per_env()..e * v.obs_per_env() + dim];

@@ -91,7 +91,7 @@ fn assert_same(what: &str, a: &[Record], b: &[Record]) {
 fn run(task: &TaskConfig, n: usize, threads: usize, steps: usize) -> (Vec<Record>, Vec<u64>) {
     let mut v = VecEnv::new(task, n, threads).unwrap();
     assert_eq!(v.len(), n);
-    let a = v.env(0).agent_ids().len();
+    let a = v.envs()[0].agent_ids().len();
     v.reset(17).unwrap();
     let mut r = Seed(5).stream(Stream::Policy, 0);
     let mut recs = Vec::with_capacity(steps);
@@ -244,19 +244,20 @@ fn dropping_mid_run_shuts_down_cleanly_from_any_thread() {
 
 #[test]
 fn handoffs_survive_tiny_steps_pauses_and_take_backs() {
-    // One env per thread, so each step is a few µs: the caller often finishes its block before a
-    // worker has picked its job up (and steps that job itself), and the pauses let the workers
-    // park, so every path of the handoff is taken many times. Must not hang, must not differ.
-    let go = |threads: usize| {
+    // One env per thread, so each step is a few µs; with 8 threads on a small machine most
+    // workers are descheduled at any time, so the caller often finishes its block before a worker
+    // has claimed its job and steps that job itself; the pauses let the workers park. Every path
+    // of the handoff is taken many times: it must not hang and must not change a bit.
+    let go = |envs: usize, threads: usize| {
         let (tx, rx) = mpsc::channel();
         std::thread::spawn(move || {
             let t = TaskConfig::preset("empty-goal").unwrap();
-            let mut v = VecEnv::new(&t, 3, threads).unwrap();
+            let mut v = VecEnv::new(&t, envs, threads).unwrap();
             v.reset(9).unwrap();
             let mut r = Seed(2).stream(Stream::Policy, 0);
             let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-            for step in 0..20_000u32 {
-                let acts: Vec<Action> = (0..3).map(|_| random_action(&mut r)).collect();
+            for step in 0..12_000u32 {
+                let acts: Vec<Action> = (0..envs).map(|_| random_action(&mut r)).collect();
                 v.step(&acts).unwrap();
                 for x in v.obs().iter().chain(v.rewards()) {
                     h = (h ^ x.to_bits() as u64).wrapping_mul(0x0000_0100_0000_01b3);
@@ -268,10 +269,14 @@ fn handoffs_survive_tiny_steps_pauses_and_take_backs() {
             tx.send(h).unwrap();
         });
         rx.recv_timeout(Duration::from_secs(300))
-            .unwrap_or_else(|_| panic!("{threads} threads: a step hung"))
+            .unwrap_or_else(|_| panic!("{envs} envs, {threads} threads: a step hung"))
     };
-    let base = go(1);
-    for threads in thread_counts().into_iter().skip(1) {
-        assert_eq!(go(threads), base, "{threads} threads");
+    for envs in [3, 8] {
+        let base = go(envs, 1);
+        if cfg!(feature = "parallel") {
+            for threads in [2, 3, 8] {
+                assert_eq!(go(envs, threads), base, "{envs} envs, {threads} threads");
+            }
+        }
     }
 }

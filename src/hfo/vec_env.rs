@@ -3,16 +3,15 @@
 //! # How it works
 //! 1. Env `i` is seeded with `Seed(root).child(Stream::Env, i)`: per-env streams that never overlap.
 //! 2. The envs are split into contiguous blocks of `ceil(n / threads)`. `step(actions)` steps every
-//!    env and copies observations, rewards and flags into flat buffers laid out
-//!    `[env][agent][feature]`. Block 0 is stepped by the calling thread, straight into the flat
-//!    buffers. With the `parallel` feature every other block is stepped by its own persistent
-//!    worker thread (the `pool` module): the block (its envs and scratch output buffers) is moved
-//!    to the worker for the duration of the step and moved back, and its outputs are copied into
-//!    the flat buffers. A block its worker has not picked up by the time the calling thread is done
-//!    with block 0 (a descheduled or sleeping worker) is taken back and stepped by the calling
-//!    thread, so a busy machine costs at most the single-threaded time. Each env is independent and
-//!    always stepped by the same code in the same order, so results are bit-identical for any
-//!    thread count.
+//!    env and writes observations, rewards and flags into flat buffers laid out
+//!    `[env][agent][feature]`. Block 0 is stepped by the calling thread. With the `parallel`
+//!    feature every other block has its own persistent worker thread (the `pool` module), which
+//!    steps the block's envs in place and writes the block's part of the flat buffers directly;
+//!    `step` returns once every block is done. A block whose worker has not picked it up by the
+//!    time the calling thread is done with block 0 (a descheduled or sleeping worker) is stepped by
+//!    the calling thread instead, so a busy machine costs at most the single-threaded time. Each
+//!    env is independent and always stepped by the same code in the same order, so results are
+//!    bit-identical for any thread count.
 //! 3. Autoreset (same-step, like SB3's VecEnv):
 //!
 //! | mode | the step that ends an episode returns | the next step |
@@ -23,10 +22,8 @@
 //! 4. Errors: when an env's step (or its `clean`-mode autoreset) fails, every other env is still
 //!    stepped, the failing env's outputs keep their previous values, and `step` returns the error
 //!    of the lowest-indexed failing env. So the state after an `Err` does not depend on the thread
-//!    count either. A panic inside an env (a bug) is caught on the worker, every block is collected,
-//!    and the panic is then resumed on the calling thread, as it would be with one thread.
-
-use std::panic::{self, AssertUnwindSafe};
+//!    count either. A panic inside an env (a bug) is caught on the worker, every block is waited
+//!    for, and the panic is then resumed on the calling thread, as it would be with one thread.
 
 use crate::hfo::actions::Action;
 use crate::hfo::env::{Env, EnvError, StepInfo};
@@ -35,11 +32,7 @@ use crate::seed::{Seed, Stream};
 
 /// N environments of one task.
 pub struct VecEnv {
-    /// The envs in contiguous blocks of `chunk` (the last may be shorter). Block `b ≥ 1` is held by
-    /// worker `b − 1` only while `step` runs; between calls every block is here.
-    blocks: Vec<Block>,
-    chunk: usize,
-    n: usize,
+    envs: Vec<Env>,
     obs: Vec<f32>,
     rewards: Vec<f32>,
     terminated: Vec<bool>,
@@ -47,6 +40,9 @@ pub struct VecEnv {
     infos: Vec<StepInfo>,
     obs_per_env: usize,
     agents: usize,
+    /// Envs per block: block `b` is envs `b*chunk ..`, stepped by worker `b − 1` for `b ≥ 1`.
+    #[cfg_attr(not(feature = "parallel"), allow(dead_code))]
+    chunk: usize,
     #[cfg(feature = "parallel")]
     pool: Option<pool::Pool>,
 }
@@ -56,7 +52,7 @@ impl VecEnv {
     /// `parallel` feature and starts `min(threads, n) − 1` worker threads, which live as long as
     /// the `VecEnv`).
     pub fn new(task: &TaskConfig, n: usize, threads: usize) -> Result<VecEnv, EnvError> {
-        let mut envs: Vec<Env> = (0..n.max(1))
+        let envs: Vec<Env> = (0..n.max(1))
             .map(|_| Env::new(task.clone()))
             .collect::<Result<_, _>>()?;
         let agents = envs[0].agent_ids().len();
@@ -80,25 +76,7 @@ impl VecEnv {
             let _ = threads;
             n
         };
-        let mut blocks = Vec::new();
-        while !envs.is_empty() {
-            let rest = envs.split_off(chunk.min(envs.len()));
-            let block = if blocks.is_empty() {
-                // Block 0 writes into the flat buffers directly.
-                Block {
-                    envs,
-                    ..Block::default()
-                }
-            } else {
-                Block::with_buffers(envs, agents, obs_per_env)
-            };
-            blocks.push(block);
-            envs = rest;
-        }
         Ok(VecEnv {
-            blocks,
-            chunk,
-            n,
             obs: vec![0.0; n * obs_per_env],
             rewards: vec![0.0; n * agents],
             terminated: vec![false; n],
@@ -106,34 +84,35 @@ impl VecEnv {
             infos: vec![StepInfo::default(); n],
             obs_per_env,
             agents,
+            chunk,
             #[cfg(feature = "parallel")]
             pool,
+            envs,
         })
     }
 
     /// Number of envs.
     pub fn len(&self) -> usize {
-        self.n
+        self.envs.len()
     }
 
     /// Always false (at least one env).
     pub fn is_empty(&self) -> bool {
-        self.n == 0
+        self.envs.is_empty()
     }
 
-    /// Env `i` (panics if `i >= len()`, like slice indexing).
-    pub fn env(&self, i: usize) -> &Env {
-        &self.blocks[i / self.chunk].envs[i % self.chunk]
+    /// The envs.
+    pub fn envs(&self) -> &[Env] {
+        &self.envs
     }
 
-    /// The envs, in index order.
-    pub fn envs(&self) -> impl ExactSizeIterator<Item = &Env> + DoubleEndedIterator {
-        (0..self.n).map(move |i| self.env(i))
-    }
-
-    /// Threads that step the envs (the calling thread plus the workers).
+    /// Threads that step the envs: the calling thread plus the workers.
     pub fn threads(&self) -> usize {
-        self.blocks.len()
+        #[cfg(feature = "parallel")]
+        if let Some(p) = &self.pool {
+            return 1 + p.workers();
+        }
+        1
     }
 
     /// Observation values per env (agents × obs_dim).
@@ -145,14 +124,10 @@ impl VecEnv {
     pub fn reset(&mut self, seed: u64) -> Result<&[f32], EnvError> {
         let root = Seed(seed);
         let ope = self.obs_per_env;
-        let mut i = 0usize;
-        for block in &mut self.blocks {
-            for env in &mut block.envs {
-                let (obs, info) = env.reset(Some(root.child(Stream::Env, i as u64).0))?;
-                self.obs[i * ope..(i + 1) * ope].copy_from_slice(obs);
-                self.infos[i].clone_from(info);
-                i += 1;
-            }
+        for (i, env) in self.envs.iter_mut().enumerate() {
+            let (obs, info) = env.reset(Some(root.child(Stream::Env, i as u64).0))?;
+            self.obs[i * ope..(i + 1) * ope].copy_from_slice(obs);
+            self.infos[i].clone_from(info);
         }
         Ok(&self.obs)
     }
@@ -160,102 +135,29 @@ impl VecEnv {
     /// Steps every env. `actions` holds `agents` actions per env, env-major.
     pub fn step(&mut self, actions: &[Action]) -> Result<(), EnvError> {
         let a = self.agents;
-        if actions.len() != a * self.n {
+        if actions.len() != a * self.envs.len() {
             return Err(EnvError::ActionCount {
-                expected: a * self.n,
+                expected: a * self.envs.len(),
                 got: actions.len(),
             });
         }
-        #[cfg(feature = "parallel")]
-        self.dispatch(actions);
-        // Block 0 on this thread, into the flat buffers.
         let ope = self.obs_per_env;
-        let m = self.blocks[0].envs.len();
-        let own = panic::catch_unwind(AssertUnwindSafe(|| {
-            step_envs(
-                &mut self.blocks[0].envs,
-                &actions[..m * a],
-                Out {
-                    obs: &mut self.obs[..m * ope],
-                    rewards: &mut self.rewards[..m * a],
-                    infos: &mut self.infos[..m],
-                    term: &mut self.terminated[..m],
-                    trunc: &mut self.truncated[..m],
-                },
-                a,
-                ope,
-            )
-            .map_err(|f| f.first)
-        }));
-        #[cfg(feature = "parallel")]
-        let own = self.collect(own);
-        own.unwrap_or_else(|p| panic::resume_unwind(p))
-    }
-
-    /// Hands every block but the first to its worker, with a copy of its actions.
-    #[cfg(feature = "parallel")]
-    fn dispatch(&mut self, actions: &[Action]) {
-        let Some(pool) = &mut self.pool else { return };
-        let (a, c) = (self.agents, self.chunk);
-        pool.begin();
-        for b in 1..self.blocks.len() {
-            let mut block = std::mem::take(&mut self.blocks[b]);
-            let lo = b * c;
-            block.actions.clear();
-            block
-                .actions
-                .extend_from_slice(&actions[lo * a..(lo + block.envs.len()) * a]);
-            pool.send(b - 1, block);
-        }
-    }
-
-    /// Waits for the workers' blocks in block order, puts them back and copies their outputs into
-    /// the flat buffers. Returns the first panic, else the first error, of `own` (block 0's result)
-    /// and the workers' blocks, in block order, so the lowest failing env's error wins.
-    #[cfg(feature = "parallel")]
-    fn collect(
-        &mut self,
-        own: std::thread::Result<Result<(), EnvError>>,
-    ) -> std::thread::Result<Result<(), EnvError>> {
-        let Some(pool) = &self.pool else { return own };
-        let (a, ope, c) = (self.agents, self.obs_per_env, self.chunk);
-        let mut acc = own;
-        for b in 1..self.blocks.len() {
-            // A block whose worker has not picked it up yet (descheduled, or still waking up) is
-            // stepped here instead: never slower than waiting for it.
-            let (mut block, outcome) = match pool.reclaim(b - 1) {
-                Some(mut block) => {
-                    let o = panic::catch_unwind(AssertUnwindSafe(|| block.step_own(a, ope)));
-                    (block, o)
-                }
-                None => pool.recv(b - 1),
-            };
-            let flat = Out {
+        let all = BlockMut {
+            envs: &mut self.envs,
+            actions,
+            out: Out {
                 obs: &mut self.obs,
                 rewards: &mut self.rewards,
                 infos: &mut self.infos,
                 term: &mut self.terminated,
                 trunc: &mut self.truncated,
-            };
-            let r = match outcome {
-                Ok(Ok(())) => {
-                    copy_back(flat, &mut block, b * c, &[], a, ope);
-                    Ok(Ok(()))
-                }
-                Ok(Err(f)) => {
-                    copy_back(flat, &mut block, b * c, &f.envs, a, ope);
-                    Ok(Err(f.first))
-                }
-                Err(p) => Err(p),
-            };
-            self.blocks[b] = block;
-            acc = match (acc, r) {
-                (Err(p), _) | (Ok(_), Err(p)) => Err(p),
-                (Ok(Err(e)), Ok(_)) => Ok(Err(e)),
-                (Ok(Ok(())), r) => r,
-            };
+            },
+        };
+        #[cfg(feature = "parallel")]
+        if let Some(pool) = &mut self.pool {
+            return pool.step(all, self.chunk);
         }
-        acc
+        all.step(a, ope).map_err(|f| f.first)
     }
 
     /// Observations `[env][agent][feature]`.
@@ -284,81 +186,7 @@ impl VecEnv {
     }
 }
 
-/// Copies a worker block's outputs into the flat buffers at env `lo`, except those of the envs
-/// (block-relative indices, ascending) in `failed`, whose flat outputs keep their values.
-#[cfg(feature = "parallel")]
-fn copy_back(flat: Out<'_>, block: &mut Block, lo: usize, failed: &[usize], a: usize, ope: usize) {
-    let m = block.envs.len();
-    let mut copy = |k0: usize, k1: usize| {
-        if k0 >= k1 {
-            return;
-        }
-        let (g0, g1) = (lo + k0, lo + k1);
-        flat.obs[g0 * ope..g1 * ope].copy_from_slice(&block.obs[k0 * ope..k1 * ope]);
-        flat.rewards[g0 * a..g1 * a].copy_from_slice(&block.rewards[k0 * a..k1 * a]);
-        flat.term[g0..g1].copy_from_slice(&block.term[k0..k1]);
-        flat.trunc[g0..g1].copy_from_slice(&block.trunc[k0..k1]);
-        // A swap, not a clone: the block's buffer is scratch that the next step overwrites
-        // (reusing the vectors' storage).
-        flat.infos[g0..g1].swap_with_slice(&mut block.infos[k0..k1]);
-    };
-    let mut k0 = 0;
-    for &k in failed {
-        copy(k0, k);
-        k0 = k + 1;
-    }
-    copy(k0, m);
-}
-
-/// A contiguous block of envs. Blocks stepped by a worker also carry a copy of their actions and
-/// their own output buffers (scratch, copied into the flat buffers after each step); block 0
-/// writes into the flat buffers and leaves these empty.
-#[derive(Default)]
-#[cfg_attr(not(feature = "parallel"), allow(dead_code))]
-struct Block {
-    envs: Vec<Env>,
-    actions: Vec<Action>,
-    obs: Vec<f32>,
-    rewards: Vec<f32>,
-    infos: Vec<StepInfo>,
-    term: Vec<bool>,
-    trunc: Vec<bool>,
-}
-
-impl Block {
-    fn with_buffers(envs: Vec<Env>, a: usize, ope: usize) -> Block {
-        let m = envs.len();
-        Block {
-            actions: Vec::with_capacity(m * a),
-            obs: vec![0.0; m * ope],
-            rewards: vec![0.0; m * a],
-            infos: vec![StepInfo::default(); m],
-            term: vec![false; m],
-            trunc: vec![false; m],
-            envs,
-        }
-    }
-
-    /// Steps the block into its own buffers (on a worker).
-    #[cfg(feature = "parallel")]
-    fn step_own(&mut self, a: usize, ope: usize) -> Result<(), Failed> {
-        step_envs(
-            &mut self.envs,
-            &self.actions,
-            Out {
-                obs: &mut self.obs,
-                rewards: &mut self.rewards,
-                infos: &mut self.infos,
-                term: &mut self.term,
-                trunc: &mut self.trunc,
-            },
-            a,
-            ope,
-        )
-    }
-}
-
-/// Where a block's step writes.
+/// Where a block's step writes: its part of the flat buffers.
 struct Out<'a> {
     obs: &'a mut [f32],
     rewards: &'a mut [f32],
@@ -367,50 +195,47 @@ struct Out<'a> {
     trunc: &'a mut [bool],
 }
 
+/// A contiguous block of envs with its actions and its part of the flat buffers.
+struct BlockMut<'a> {
+    envs: &'a mut [Env],
+    actions: &'a [Action],
+    out: Out<'a>,
+}
+
 /// The envs of a block whose step failed.
 struct Failed {
     /// The error of the first failing env.
     first: EnvError,
-    /// Every failing env, block-relative, ascending.
-    #[cfg_attr(not(feature = "parallel"), allow(dead_code))]
-    envs: Vec<usize>,
 }
 
-/// Steps every env of a block in order, even after a failure; `a` agents per env, `ope`
-/// observation values per env. A failing env's outputs are left as they were.
-fn step_envs(
-    envs: &mut [Env],
-    actions: &[Action],
-    out: Out<'_>,
-    a: usize,
-    ope: usize,
-) -> Result<(), Failed> {
-    let mut failed: Option<Failed> = None;
-    for (k, env) in envs.iter_mut().enumerate() {
-        let r = step_one(
-            env,
-            &actions[k * a..(k + 1) * a],
-            &mut out.obs[k * ope..(k + 1) * ope],
-            &mut out.rewards[k * a..(k + 1) * a],
-            &mut out.infos[k],
-        );
-        match r {
-            Ok((term, trunc)) => {
-                out.term[k] = term;
-                out.trunc[k] = trunc;
-            }
-            Err(e) => match &mut failed {
-                None => {
-                    failed = Some(Failed {
-                        first: e,
-                        envs: vec![k],
-                    })
+impl BlockMut<'_> {
+    /// Steps every env of the block in order, even after a failure; `a` agents per env, `ope`
+    /// observation values per env. A failing env's outputs are left as they were.
+    fn step(self, a: usize, ope: usize) -> Result<(), Failed> {
+        let out = self.out;
+        let mut failed: Option<Failed> = None;
+        for (k, env) in self.envs.iter_mut().enumerate() {
+            let r = step_one(
+                env,
+                &self.actions[k * a..(k + 1) * a],
+                &mut out.obs[k * ope..(k + 1) * ope],
+                &mut out.rewards[k * a..(k + 1) * a],
+                &mut out.infos[k],
+            );
+            match r {
+                Ok((term, trunc)) => {
+                    out.term[k] = term;
+                    out.trunc[k] = trunc;
                 }
-                Some(f) => f.envs.push(k),
-            },
+                Err(e) => {
+                    if failed.is_none() {
+                        failed = Some(Failed { first: e });
+                    }
+                }
+            }
         }
+        failed.map_or(Ok(()), Err)
     }
-    failed.map_or(Ok(()), Err)
 }
 
 /// One env's step with the `clean`-mode autoreset. Writes the outputs only once nothing can fail
@@ -445,59 +270,201 @@ fn step_one(
 
 /// Persistent worker threads, one per block but the first.
 ///
-/// Worker `w` owns slot `w`: an epoch counter `go` written by the caller, an epoch counter `done`
-/// written by the worker, and a mutex-guarded cell through which the block travels (caller →
-/// worker as a job, worker → caller as a result). A step is: the caller puts each job (tagged with
-/// the step's epoch) in its slot, sets `go` to the epoch and unparks the worker (an atomic swap
-/// when the worker is still spinning, a futex wake only when it sleeps); the worker, spinning on
-/// `go` for up to `SPIN` before it parks, takes the job, steps it, puts the result back, sets
-/// `done` to the job's epoch and unparks the caller, which spins (then parks) on `done` the same
-/// way. Whoever takes a job out of the cell owns it: the caller takes back a job still waiting
-/// there once its own block is done, and the worker then finds the cell empty (or already holding
-/// the next step's job, which is why it answers with the job's epoch, not the `go` it read). The
-/// mutexes are held for a move each and almost never contended. No `unsafe`: the envs move between
-/// threads by value.
+/// Worker `w` has a slot of two cache-line groups: one the caller writes (the job: the epoch
+/// counter `job` and the block's pointers) and one the worker writes (`done`). A step is:
+///
+/// 1. The caller writes each worker's block pointers (its envs, its actions, its part of each flat
+///    buffer: disjoint ranges, split with `chunks_mut`), then stores the step's epoch in `job`,
+///    and unparks the worker only if it said it sleeps.
+/// 2. The worker, spinning on `job` (busy for a few µs, then yielding the core, for up to `SPIN`,
+///    then parking), claims the job by a compare-exchange `e → e | TAKEN`, steps the block in
+///    place, and stores `e` in `done` (with a failure bit when the block returned an error or
+///    panicked; the error itself waits in a mutex-guarded cell).
+/// 3. The caller steps block 0, then for each worker either claims the job itself by the same
+///    compare-exchange (the worker has not started it: it then finds the job taken and waits for
+///    the next) or waits for `done == e`; only then does `step` return.
+///
+/// So a step costs the caller a store and a compare-exchange per worker and a load of `done`,
+/// and no copies: about three cache-line transfers per worker.
+///
+/// The one `unsafe` operation: rebuilding a block's slices from its pointers
+/// (`RawBlock::block`) by the one thread that claimed the job. The invariants that make it sound
+/// are stated there; `Pool::step` upholds them by holding the `&mut` borrows of the whole
+/// `VecEnv` for the call and by not returning (nor unwinding) before every published job has been
+/// claimed by itself or reported done.
 #[cfg(feature = "parallel")]
 mod pool {
     use std::hint::spin_loop;
     use std::panic::{self, AssertUnwindSafe};
-    use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
-    use std::sync::{Arc, Mutex, MutexGuard};
+    use std::ptr;
+    use std::sync::atomic::{AtomicBool, AtomicPtr, AtomicU64, AtomicUsize, Ordering};
+    use std::sync::{Arc, Mutex};
     use std::thread::{self, JoinHandle, Thread};
     use std::time::{Duration, Instant};
 
-    use super::{Block, Failed};
+    use super::{Action, BlockMut, EnvError, Failed, Out};
+    use crate::hfo::env::{Env, StepInfo};
 
     /// How long a waiting thread spins before it parks. A step call follows the previous one
     /// within microseconds in a training loop, so a worker is normally still spinning when the next
-    /// step starts and wakes in well under a microsecond; parked, it takes a futex wake (~10 µs on
-    /// a VM).
-    pub(super) const SPIN: Duration = Duration::from_micros(50);
+    /// step starts and reacts within a fraction of a microsecond; parked, it needs a futex wake
+    /// (about 10 µs on a VM).
+    const SPIN: Duration = Duration::from_micros(50);
 
-    /// Busy-wait iterations (`spin_loop` hints, tens of ns each) before the waiter starts yielding.
-    const BUSY_SPINS: u32 = 256;
+    /// Busy-wait iterations (`spin_loop` hints) before a waiter starts yielding its core.
+    const BUSY_SPINS: u32 = 512;
 
-    /// A worker's result: the block's step result, or the payload of a panic inside it.
-    pub(super) type Outcome = std::thread::Result<Result<(), Failed>>;
+    /// Set in `job` once the job of that epoch has been claimed.
+    const TAKEN: u64 = 1 << 63;
 
-    enum Cell {
-        Idle,
-        /// A block to step for the given epoch, and the thread to unpark when it is done.
-        Job(Block, Thread, u64),
-        Done(Block, Outcome),
+    /// A worker's result when it is not `Ok(())`: the block's error, or a panic's payload.
+    type Outcome = std::thread::Result<Result<(), Failed>>;
+
+    // What the raw pointers below carry across threads must be able to go there.
+    const _: fn() = || {
+        fn send<T: Send>() {}
+        fn sync<T: Sync>() {}
+        send::<Env>();
+        send::<StepInfo>();
+        send::<EnvError>();
+        sync::<Action>();
+    };
+
+    /// A block as raw parts, for the thread that claims its job.
+    #[derive(Clone, Copy)]
+    struct RawBlock {
+        envs: *mut Env,
+        n: usize,
+        actions: *const Action,
+        obs: *mut f32,
+        rewards: *mut f32,
+        infos: *mut StepInfo,
+        term: *mut bool,
+        trunc: *mut bool,
     }
 
-    /// One worker's mailbox, on its own cache lines.
+    impl RawBlock {
+        fn new(b: BlockMut<'_>) -> RawBlock {
+            RawBlock {
+                n: b.envs.len(),
+                envs: b.envs.as_mut_ptr(),
+                actions: b.actions.as_ptr(),
+                obs: b.out.obs.as_mut_ptr(),
+                rewards: b.out.rewards.as_mut_ptr(),
+                infos: b.out.infos.as_mut_ptr(),
+                term: b.out.term.as_mut_ptr(),
+                trunc: b.out.trunc.as_mut_ptr(),
+            }
+        }
+
+        /// The block again, `a` agents and `ope` observation values per env.
+        ///
+        /// # Safety
+        /// `self` was made by [`RawBlock::new`] from a block of the `Pool::step` call that is
+        /// still running (so the slices are alive and that call's `&mut` borrows keep everyone
+        /// else off them), the blocks of one call are disjoint (`chunks_mut`), and the calling
+        /// thread has claimed this block's job (the `e → e | TAKEN` compare-exchange succeeded),
+        /// so no other thread rebuilds or touches it until the step call returns; `a` and `ope`
+        /// are the values the block was split with.
+        unsafe fn block<'a>(self, a: usize, ope: usize) -> BlockMut<'a> {
+            let n = self.n;
+            // SAFETY: as stated above; each pointer and length is that of a live, exclusively
+            // owned slice.
+            unsafe {
+                BlockMut {
+                    envs: std::slice::from_raw_parts_mut(self.envs, n),
+                    actions: std::slice::from_raw_parts(self.actions, n * a),
+                    out: Out {
+                        obs: std::slice::from_raw_parts_mut(self.obs, n * ope),
+                        rewards: std::slice::from_raw_parts_mut(self.rewards, n * a),
+                        infos: std::slice::from_raw_parts_mut(self.infos, n),
+                        term: std::slice::from_raw_parts_mut(self.term, n),
+                        trunc: std::slice::from_raw_parts_mut(self.trunc, n),
+                    },
+                }
+            }
+        }
+    }
+
+    /// What the caller writes: the job's epoch and the block's pointers.
     #[repr(align(128))]
-    struct Slot {
-        go: AtomicU64,
+    struct ToWorker {
+        /// Epoch of the latest job, `| TAKEN` once claimed.
+        job: AtomicU64,
+        envs: AtomicPtr<Env>,
+        n: AtomicUsize,
+        actions: AtomicPtr<Action>,
+        obs: AtomicPtr<f32>,
+        rewards: AtomicPtr<f32>,
+        infos: AtomicPtr<StepInfo>,
+        term: AtomicPtr<bool>,
+        trunc: AtomicPtr<bool>,
+        /// The worker is parked or about to park: the caller must unpark it.
+        sleeping: AtomicBool,
+    }
+
+    /// What the worker writes.
+    #[repr(align(128))]
+    struct ToCaller {
+        /// `epoch << 1 | failed` of the last job the worker finished.
         done: AtomicU64,
-        cell: Mutex<Cell>,
+        /// The failure of that job (when the bit is set).
+        failure: Mutex<Option<Outcome>>,
+    }
+
+    struct Slot {
+        to_worker: ToWorker,
+        to_caller: ToCaller,
+    }
+
+    impl Slot {
+        /// Publishes `b` as the job of epoch `e` (the previous job of this slot is finished).
+        fn publish(&self, b: RawBlock, e: u64) {
+            let t = &self.to_worker;
+            t.envs.store(b.envs, Ordering::Relaxed);
+            t.n.store(b.n, Ordering::Relaxed);
+            t.actions.store(b.actions.cast_mut(), Ordering::Relaxed);
+            t.obs.store(b.obs, Ordering::Relaxed);
+            t.rewards.store(b.rewards, Ordering::Relaxed);
+            t.infos.store(b.infos, Ordering::Relaxed);
+            t.term.store(b.term, Ordering::Relaxed);
+            t.trunc.store(b.trunc, Ordering::Relaxed);
+            // SeqCst: ordered before the `sleeping` load that follows (see `wait_until`).
+            t.job.store(e, Ordering::SeqCst);
+        }
+
+        /// Claims the job of epoch `e`; true if this thread got it. Acquire: the pointers stored
+        /// before `job` are visible after.
+        fn claim(&self, e: u64) -> bool {
+            self.to_worker
+                .job
+                .compare_exchange(e, e | TAKEN, Ordering::Acquire, Ordering::Relaxed)
+                .is_ok()
+        }
+
+        /// The published block (read after a successful `claim`).
+        fn raw(&self) -> RawBlock {
+            let t = &self.to_worker;
+            RawBlock {
+                envs: t.envs.load(Ordering::Relaxed),
+                n: t.n.load(Ordering::Relaxed),
+                actions: t.actions.load(Ordering::Relaxed),
+                obs: t.obs.load(Ordering::Relaxed),
+                rewards: t.rewards.load(Ordering::Relaxed),
+                infos: t.infos.load(Ordering::Relaxed),
+                term: t.term.load(Ordering::Relaxed),
+                trunc: t.trunc.load(Ordering::Relaxed),
+            }
+        }
     }
 
     struct Shared {
         slots: Vec<Slot>,
         shutdown: AtomicBool,
+        /// The caller is parked or about to park, waiting for a `done`.
+        caller_sleeping: AtomicBool,
+        /// The thread to unpark then.
+        caller: Mutex<Option<Thread>>,
         agents: usize,
         obs_per_env: usize,
     }
@@ -508,14 +475,16 @@ mod pool {
         epoch: u64,
     }
 
-    fn lock(cell: &Mutex<Cell>) -> MutexGuard<'_, Cell> {
-        // Nothing panics while a cell is locked, so a poisoned lock still holds a valid cell.
-        cell.lock().unwrap_or_else(|e| e.into_inner())
-    }
-
-    /// Spins on `ready` (a few µs of busy-waiting, then yielding the core for up to [`SPIN`], so
-    /// that a descheduled partner thread can run), then calls `sleep` until `ready`.
-    fn wait_until(mut ready: impl FnMut() -> bool, mut sleep: impl FnMut()) {
+    /// Waits until `ready`: busy-spins, then yields the core (so that a descheduled partner thread
+    /// can run) for up to [`SPIN`], then calls `prepare` once, sets `sleeping` and calls `park`
+    /// (rechecking `ready` in between, so that a partner that sets the awaited value and then reads
+    /// `sleeping`, SeqCst both, either is seen here or sees `sleeping` and unparks).
+    fn wait_until(
+        mut ready: impl FnMut() -> bool,
+        sleeping: &AtomicBool,
+        prepare: impl FnOnce(),
+        park: impl Fn(),
+    ) {
         for _ in 0..BUSY_SPINS {
             if ready() {
                 return;
@@ -529,23 +498,47 @@ mod pool {
             }
             thread::yield_now();
         }
-        while !ready() {
-            sleep();
+        prepare();
+        loop {
+            sleeping.store(true, Ordering::SeqCst);
+            if ready() {
+                sleeping.store(false, Ordering::Relaxed);
+                return;
+            }
+            park();
+            sleeping.store(false, Ordering::Relaxed);
+            if ready() {
+                return;
+            }
         }
     }
 
     impl Pool {
         /// `workers` threads; `None` if the OS refuses one (those already started are stopped).
         pub(super) fn new(workers: usize, agents: usize, obs_per_env: usize) -> Option<Pool> {
+            let slot = || Slot {
+                to_worker: ToWorker {
+                    job: AtomicU64::new(0),
+                    envs: AtomicPtr::new(ptr::null_mut()),
+                    n: AtomicUsize::new(0),
+                    actions: AtomicPtr::new(ptr::null_mut()),
+                    obs: AtomicPtr::new(ptr::null_mut()),
+                    rewards: AtomicPtr::new(ptr::null_mut()),
+                    infos: AtomicPtr::new(ptr::null_mut()),
+                    term: AtomicPtr::new(ptr::null_mut()),
+                    trunc: AtomicPtr::new(ptr::null_mut()),
+                    sleeping: AtomicBool::new(false),
+                },
+                to_caller: ToCaller {
+                    done: AtomicU64::new(0),
+                    failure: Mutex::new(None),
+                },
+            };
             let shared = Arc::new(Shared {
-                slots: (0..workers)
-                    .map(|_| Slot {
-                        go: AtomicU64::new(0),
-                        done: AtomicU64::new(0),
-                        cell: Mutex::new(Cell::Idle),
-                    })
-                    .collect(),
+                slots: (0..workers).map(|_| slot()).collect(),
                 shutdown: AtomicBool::new(false),
+                caller_sleeping: AtomicBool::new(false),
+                caller: Mutex::new(None),
                 agents,
                 obs_per_env,
             });
@@ -565,52 +558,112 @@ mod pool {
             Some(pool)
         }
 
-        /// Starts a step.
-        pub(super) fn begin(&mut self) {
+        pub(super) fn workers(&self) -> usize {
+            self.handles.len()
+        }
+
+        /// Steps `all` in blocks of `chunk`: block 0 here, block `w + 1` on worker `w` (or here,
+        /// if the worker has not claimed it by the time block 0 is done). Returns the first panic
+        /// (resumed), else the first error, in block order.
+        pub(super) fn step(&mut self, all: BlockMut<'_>, chunk: usize) -> Result<(), EnvError> {
+            let (a, ope) = (self.shared.agents, self.shared.obs_per_env);
             self.epoch += 1;
-        }
-
-        /// Hands `block` to worker `w` for the current step.
-        pub(super) fn send(&self, w: usize, block: Block) {
-            let slot = &self.shared.slots[w];
-            *lock(&slot.cell) = Cell::Job(block, thread::current(), self.epoch);
-            slot.go.store(self.epoch, Ordering::Release);
-            self.handles[w].thread().unpark();
-        }
-
-        /// Takes back the current step's job of worker `w` if the worker has not started it.
-        pub(super) fn reclaim(&self, w: usize) -> Option<Block> {
-            let mut cell = lock(&self.shared.slots[w].cell);
-            match std::mem::replace(&mut *cell, Cell::Idle) {
-                Cell::Job(block, _, _) => Some(block),
-                other => {
-                    *cell = other;
-                    None
+            let e = self.epoch;
+            let BlockMut { envs, actions, out } = all;
+            let mut blocks = envs
+                .chunks_mut(chunk)
+                .zip(actions.chunks(chunk * a))
+                .zip(out.obs.chunks_mut(chunk * ope))
+                .zip(out.rewards.chunks_mut(chunk * a))
+                .zip(out.infos.chunks_mut(chunk))
+                .zip(out.term.chunks_mut(chunk))
+                .zip(out.trunc.chunks_mut(chunk))
+                .map(
+                    |((((((envs, actions), obs), rewards), infos), term), trunc)| BlockMut {
+                        envs,
+                        actions,
+                        out: Out {
+                            obs,
+                            rewards,
+                            infos,
+                            term,
+                            trunc,
+                        },
+                    },
+                );
+            let Some(own) = blocks.next() else {
+                return Ok(());
+            };
+            // `VecEnv::new` made one worker per block but the first.
+            debug_assert_eq!(blocks.len(), self.handles.len());
+            let mut published = 0;
+            for (slot, (b, h)) in self.shared.slots.iter().zip(blocks.zip(&self.handles)) {
+                slot.publish(RawBlock::new(b), e);
+                if slot.to_worker.sleeping.load(Ordering::SeqCst) {
+                    h.thread().unpark();
                 }
+                published += 1;
+            }
+            // From here until every job is accounted for, nothing may unwind out of this call:
+            // block 0 and reclaimed blocks run under `catch_unwind`, and the waits do not panic.
+            let mut acc: Outcome = panic::catch_unwind(AssertUnwindSafe(|| own.step(a, ope)));
+            for (slot, h) in self.shared.slots.iter().zip(&self.handles).take(published) {
+                let r: Outcome = if slot.claim(e) {
+                    // The worker has not started it: step it here.
+                    let raw = slot.raw();
+                    panic::catch_unwind(AssertUnwindSafe(|| {
+                        // SAFETY: published above by this call from a `chunks_mut` block of
+                        // `all`, whose borrows this call holds; claimed just now by this thread.
+                        unsafe { raw.block(a, ope) }.step(a, ope)
+                    }))
+                } else {
+                    self.wait_done(slot, h, e)
+                };
+                acc = match (acc, r) {
+                    (Err(p), _) | (Ok(_), Err(p)) => Err(p),
+                    (Ok(Err(f)), Ok(_)) => Ok(Err(f)),
+                    (Ok(Ok(())), r) => r,
+                };
+            }
+            match acc {
+                Ok(r) => r.map_err(|f| f.first),
+                Err(p) => panic::resume_unwind(p),
             }
         }
 
-        /// Waits for worker `w`'s result of the current step (which it has started).
-        pub(super) fn recv(&self, w: usize) -> (Block, Outcome) {
-            let slot = &self.shared.slots[w];
-            let h = &self.handles[w];
+        /// Waits until the worker of `slot` has finished the job of epoch `e`, which it claimed.
+        fn wait_done(&self, slot: &Slot, h: &JoinHandle<()>, e: u64) -> Outcome {
+            let done = &slot.to_caller.done;
+            let ready = || done.load(Ordering::SeqCst) >> 1 == e || h.is_finished();
             wait_until(
-                || slot.done.load(Ordering::Acquire) == self.epoch || h.is_finished(),
+                ready,
+                &self.shared.caller_sleeping,
+                // Before `caller_sleeping` is set: the worker reads this once it sees that set.
+                || *lock(&self.shared.caller) = Some(thread::current()),
                 || thread::park_timeout(Duration::from_millis(10)),
             );
-            match std::mem::replace(&mut *lock(&slot.cell), Cell::Idle) {
-                Cell::Done(block, outcome) if slot.done.load(Ordering::Acquire) == self.epoch => {
-                    (block, outcome)
-                }
-                // The worker catches every panic of a step, so it only exits on shutdown.
-                _ => panic!("VecEnv worker {} exited without returning its block", w + 1),
+            let d = done.load(Ordering::Acquire);
+            if d >> 1 != e {
+                // Unreachable: the worker catches every panic of a step and exits only on
+                // shutdown. Reported as a panic once the other blocks are done.
+                return Err(Box::new("VecEnv worker thread exited during a step"));
+            }
+            if d & 1 == 0 {
+                Ok(Ok(()))
+            } else {
+                lock(&slot.to_caller.failure).take().unwrap_or(Ok(Ok(())))
             }
         }
     }
 
+    fn lock<T>(m: &Mutex<T>) -> std::sync::MutexGuard<'_, T> {
+        // Nothing panics while these locks are held, so a poisoned lock still holds a valid value.
+        m.lock().unwrap_or_else(|e| e.into_inner())
+    }
+
     impl Drop for Pool {
         fn drop(&mut self) {
-            self.shared.shutdown.store(true, Ordering::Release);
+            self.shared.shutdown.store(true, Ordering::SeqCst);
             for h in &self.handles {
                 h.thread().unpark();
             }
@@ -620,45 +673,51 @@ mod pool {
         }
     }
 
-    /// Worker `w`'s loop: wait for a job, step it, return it; exit on shutdown.
+    /// Worker `w`'s loop: wait for a job, claim it, step it in place, report; exit on shutdown.
     fn run(shared: &Shared, w: usize) {
         let slot = &shared.slots[w];
+        let (a, ope) = (shared.agents, shared.obs_per_env);
         let mut seen = 0u64;
         loop {
+            let mut e = 0;
             wait_until(
                 || {
-                    slot.go.load(Ordering::Acquire) != seen
-                        || shared.shutdown.load(Ordering::Acquire)
+                    let j = slot.to_worker.job.load(Ordering::SeqCst);
+                    if j & TAKEN == 0 && j > seen {
+                        e = j;
+                        return true;
+                    }
+                    shared.shutdown.load(Ordering::SeqCst)
                 },
+                &slot.to_worker.sleeping,
+                || {},
                 thread::park,
             );
-            let go = slot.go.load(Ordering::Acquire);
-            if go == seen {
-                return; // shutdown, and no job pending
+            if e == 0 {
+                return; // shutdown, no job pending
             }
-            seen = go;
-            // The job in the cell may be newer than `go` as read (the caller took that one back
-            // and sent the next), or gone (taken back): its own epoch is the one to answer.
-            let job = {
-                let mut cell = lock(&slot.cell);
-                match std::mem::replace(&mut *cell, Cell::Idle) {
-                    Cell::Job(block, caller, epoch) => Some((block, caller, epoch)),
-                    other => {
-                        *cell = other;
-                        None
-                    }
-                }
-            };
-            let Some((mut block, caller, epoch)) = job else {
-                continue;
-            };
-            seen = epoch;
-            let outcome = panic::catch_unwind(AssertUnwindSafe(|| {
-                block.step_own(shared.agents, shared.obs_per_env)
+            seen = e;
+            if !slot.claim(e) {
+                continue; // the caller stepped it itself (or has moved on to the next epoch)
+            }
+            let raw = slot.raw();
+            let outcome: Outcome = panic::catch_unwind(AssertUnwindSafe(|| {
+                // SAFETY: published by the running `Pool::step` call of epoch `e` (which waits
+                // for this `done` before it returns), claimed just now by this thread.
+                unsafe { raw.block(a, ope) }.step(a, ope)
             }));
-            *lock(&slot.cell) = Cell::Done(block, outcome);
-            slot.done.store(epoch, Ordering::Release);
-            caller.unpark();
+            let failed = !matches!(outcome, Ok(Ok(())));
+            if failed {
+                *lock(&slot.to_caller.failure) = Some(outcome);
+            }
+            slot.to_caller
+                .done
+                .store(e << 1 | failed as u64, Ordering::SeqCst);
+            if shared.caller_sleeping.load(Ordering::SeqCst) {
+                if let Some(t) = lock(&shared.caller).as_ref() {
+                    t.unpark();
+                }
+            }
         }
     }
 
@@ -670,8 +729,11 @@ mod pool {
 
 #[cfg(all(test, feature = "parallel"))]
 mod tests {
+    use std::panic::{self, AssertUnwindSafe};
+
     use super::*;
     use crate::hfo::npc::{Npc, NpcFactory, NpcRole};
+    use crate::hfo::tasks::NpcParams;
     use crate::seed::Rng;
     use crate::sim::Command;
     use crate::sim::config::SimConfig;
@@ -685,13 +747,13 @@ mod tests {
         }
     }
     impl NpcFactory for PanicNpcs {
-        fn make(&self, _: NpcRole, _: &crate::hfo::tasks::NpcParams) -> Box<dyn Npc> {
+        fn make(&self, _: NpcRole, _: &NpcParams) -> Box<dyn Npc> {
             Box::new(PanicNpc)
         }
     }
 
     fn noops(v: &VecEnv) -> Vec<Action> {
-        vec![Action::NoOp; v.len() * v.env(0).agent_ids().len()]
+        vec![Action::NoOp; v.len() * v.envs()[0].agent_ids().len()]
     }
 
     #[test]
@@ -718,18 +780,19 @@ mod tests {
     #[test]
     fn a_panic_in_a_worker_reaches_the_caller_and_the_vec_env_still_drops() {
         let t = TaskConfig::preset("against-keeper").unwrap();
-        let mut v = VecEnv::new(&t, 4, 2).unwrap();
-        assert_eq!(v.blocks.len(), 2);
-        // Env 3 (worker block) gets NPCs that panic on their first command.
-        v.blocks[1].envs[1] = Env::with_npcs(t.clone(), Box::new(PanicNpcs)).unwrap();
-        v.reset(2).unwrap();
-        let acts = noops(&v);
-        let r = panic::catch_unwind(AssertUnwindSafe(|| v.step(&acts)));
-        assert!(r.is_err(), "the worker's panic must reach the caller");
-        // Every block came back.
-        assert_eq!(v.envs().count(), 4);
-        let weak = pool::shared_weak(v.pool.as_ref().unwrap());
-        drop(v);
-        assert_eq!(weak.strong_count(), 0);
+        for threads in [2, 3] {
+            let mut v = VecEnv::new(&t, 4, threads).unwrap();
+            // Env 3 (in the last worker's block) gets NPCs that panic on their first command.
+            v.envs[3] = Env::with_npcs(t.clone(), Box::new(PanicNpcs)).unwrap();
+            v.reset(2).unwrap();
+            let acts = noops(&v);
+            for _ in 0..3 {
+                let r = panic::catch_unwind(AssertUnwindSafe(|| v.step(&acts)));
+                assert!(r.is_err(), "the worker's panic must reach the caller");
+            }
+            let weak = pool::shared_weak(v.pool.as_ref().unwrap());
+            drop(v);
+            assert_eq!(weak.strong_count(), 0);
+        }
     }
 }
