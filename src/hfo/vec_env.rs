@@ -6,8 +6,9 @@
 //!    env and writes observations, rewards and flags into flat buffers laid out
 //!    `[env][agent][feature]`. Block 0 is stepped by the calling thread. With the `parallel`
 //!    feature every other block has its own persistent worker thread (the `pool` module), which
-//!    steps the block's envs in place and writes the block's part of the flat buffers directly;
-//!    `step` returns once every block is done. A block whose worker has not picked it up by the
+//!    builds, resets and steps the block's envs in place (so their heap data is that thread's and
+//!    shares no cache line with another block's) and writes the block's part of the flat buffers
+//!    directly; `step` and `reset` return once every block is done. A block whose worker has not picked it up by the
 //!    time the calling thread is done with block 0 (a descheduled or sleeping worker) is stepped by
 //!    the calling thread instead, so a busy machine costs at most the single-threaded time. Each
 //!    env is independent and always stepped by the same code in the same order, so results are
@@ -52,30 +53,43 @@ impl VecEnv {
     /// `parallel` feature and starts `min(threads, n) − 1` worker threads, which live as long as
     /// the `VecEnv`).
     pub fn new(task: &TaskConfig, n: usize, threads: usize) -> Result<VecEnv, EnvError> {
-        let envs: Vec<Env> = (0..n.max(1))
-            .map(|_| Env::new(task.clone()))
-            .collect::<Result<_, _>>()?;
-        let agents = envs[0].agent_ids().len();
-        let obs_per_env = envs[0].obs_dim() * agents;
-        let n = envs.len();
+        let n = n.max(1);
+        let make = |count: usize| -> Result<Vec<Env>, EnvError> {
+            (0..count).map(|_| Env::new(task.clone())).collect()
+        };
         // Blocks of `chunk` envs: block 0 for the calling thread, one worker for each other block.
         #[cfg(feature = "parallel")]
-        let (chunk, pool) = {
-            let chunk = n.div_ceil(threads.max(1));
-            match n.div_ceil(chunk) - 1 {
-                0 => (n, None),
-                workers => match pool::Pool::new(workers, agents, obs_per_env) {
-                    Some(p) => (chunk, Some(p)),
-                    // The OS refused a thread: run everything on the calling thread.
-                    None => (n, None),
-                },
-            }
-        };
+        let chunk = n.div_ceil(threads.max(1));
         #[cfg(not(feature = "parallel"))]
         let chunk = {
             let _ = threads;
             n
         };
+        #[cfg_attr(not(feature = "parallel"), allow(unused_mut))]
+        let mut envs = make(chunk)?;
+        let agents = envs[0].agent_ids().len();
+        let obs_per_env = envs[0].obs_dim() * agents;
+        // Each worker builds (and later resets and steps) its own envs, so that their heap data is
+        // its own: envs built on one thread have their small hot allocations interleaved in the
+        // allocator's memory, and two threads stepping them would share those cache lines.
+        #[cfg(feature = "parallel")]
+        let (chunk, pool) = match n.div_ceil(chunk) - 1 {
+            0 => (n, None),
+            workers => match pool::Pool::new(workers, agents, obs_per_env, task, chunk, n) {
+                Some((p, blocks)) => {
+                    for b in blocks {
+                        envs.extend(b?);
+                    }
+                    (chunk, Some(p))
+                }
+                // The OS refused a thread: run everything on the calling thread.
+                None => {
+                    envs.extend(make(n - chunk)?);
+                    (n, None)
+                }
+            },
+        };
+        debug_assert_eq!(envs.len(), n);
         Ok(VecEnv {
             obs: vec![0.0; n * obs_per_env],
             rewards: vec![0.0; n * agents],
@@ -121,14 +135,28 @@ impl VecEnv {
     }
 
     /// Resets every env from the root seed.
+    /// (Each block on its own thread, like `step`; every env is reset even if one fails, and the
+    /// first failing env's error is returned.)
     pub fn reset(&mut self, seed: u64) -> Result<&[f32], EnvError> {
-        let root = Seed(seed);
-        let ope = self.obs_per_env;
-        for (i, env) in self.envs.iter_mut().enumerate() {
-            let (obs, info) = env.reset(Some(root.child(Stream::Env, i as u64).0))?;
-            self.obs[i * ope..(i + 1) * ope].copy_from_slice(obs);
-            self.infos[i].clone_from(info);
+        let all = BlockMut {
+            first: 0,
+            envs: &mut self.envs,
+            actions: &[],
+            out: Out {
+                obs: &mut self.obs,
+                rewards: &mut self.rewards,
+                infos: &mut self.infos,
+                term: &mut self.terminated,
+                trunc: &mut self.truncated,
+            },
+        };
+        #[cfg(feature = "parallel")]
+        if let Some(pool) = &mut self.pool {
+            pool.run(all, self.chunk, Job::Reset(seed))?;
+            return Ok(&self.obs);
         }
+        all.run(Job::Reset(seed), self.agents, self.obs_per_env)
+            .map_err(|f| f.first)?;
         Ok(&self.obs)
     }
 
@@ -143,6 +171,7 @@ impl VecEnv {
         }
         let ope = self.obs_per_env;
         let all = BlockMut {
+            first: 0,
             envs: &mut self.envs,
             actions,
             out: Out {
@@ -155,9 +184,9 @@ impl VecEnv {
         };
         #[cfg(feature = "parallel")]
         if let Some(pool) = &mut self.pool {
-            return pool.step(all, self.chunk);
+            return pool.run(all, self.chunk, Job::Step);
         }
-        all.step(a, ope).map_err(|f| f.first)
+        all.run(Job::Step, a, ope).map_err(|f| f.first)
     }
 
     /// Observations `[env][agent][feature]`.
@@ -197,6 +226,8 @@ struct Out<'a> {
 
 /// A contiguous block of envs with its actions and its part of the flat buffers.
 struct BlockMut<'a> {
+    /// Index of the block's first env in the `VecEnv`.
+    first: usize,
     envs: &'a mut [Env],
     actions: &'a [Action],
     out: Out<'a>,
@@ -208,30 +239,91 @@ struct Failed {
     first: EnvError,
 }
 
+/// What a block is asked to do.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Job {
+    Step,
+    /// `reset(Some(..))` of every env from this root seed.
+    Reset(u64),
+}
+
 impl BlockMut<'_> {
-    /// Steps every env of the block in order, even after a failure; `a` agents per env, `ope`
-    /// observation values per env. A failing env's outputs are left as they were.
-    fn step(self, a: usize, ope: usize) -> Result<(), Failed> {
-        let out = self.out;
+    fn run(self, job: Job, a: usize, ope: usize) -> Result<(), Failed> {
+        match job {
+            Job::Step => self.step(a, ope),
+            Job::Reset(seed) => self.reset(seed, ope),
+        }
+    }
+
+    /// Resets every env from `root`'s per-env seeds, even after a failure.
+    fn reset(self, root: u64, ope: usize) -> Result<(), Failed> {
+        let root = Seed(root);
         let mut failed: Option<Failed> = None;
         for (k, env) in self.envs.iter_mut().enumerate() {
-            let r = step_one(
-                env,
-                &self.actions[k * a..(k + 1) * a],
-                &mut out.obs[k * ope..(k + 1) * ope],
-                &mut out.rewards[k * a..(k + 1) * a],
-                &mut out.infos[k],
-            );
-            match r {
-                Ok((term, trunc)) => {
-                    out.term[k] = term;
-                    out.trunc[k] = trunc;
+            let i = (self.first + k) as u64;
+            match env.reset(Some(root.child(Stream::Env, i).0)) {
+                Ok((obs, info)) => {
+                    self.out.obs[k * ope..(k + 1) * ope].copy_from_slice(obs);
+                    self.out.infos[k].clone_from(info);
                 }
                 Err(e) => {
                     if failed.is_none() {
                         failed = Some(Failed { first: e });
                     }
                 }
+            }
+        }
+        failed.map_or(Ok(()), Err)
+    }
+
+    /// Steps every env of the block in order, even after a failure; `a` agents per env, `ope`
+    /// observation values per env. A failing env's outputs are left as they were.
+    ///
+    /// The flags and rewards are a few bytes per env, so a block's share of them sits in the same
+    /// cache lines as its neighbours' shares (a 64-byte line holds 64 flags): they are staged per
+    /// group of envs and written in one burst, so that those lines cross between the cores once
+    /// per group, not once per env.
+    fn step(self, a: usize, ope: usize) -> Result<(), Failed> {
+        const GROUP: usize = 64;
+        const STAGE: usize = 256;
+        let g = (STAGE / a.max(1)).clamp(1, GROUP);
+        let mut stage = [0f32; STAGE];
+        let mut heap = Vec::new();
+        let rew: &mut [f32] = if g * a <= STAGE {
+            &mut stage
+        } else {
+            heap.resize(g * a, 0.0);
+            &mut heap
+        };
+        let mut flags = [(false, false); GROUP];
+        let mut ok = [false; GROUP];
+        let out = self.out;
+        let mut failed: Option<Failed> = None;
+        for (c, envs) in self.envs.chunks_mut(g).enumerate() {
+            let k0 = c * g;
+            for (j, env) in envs.iter_mut().enumerate() {
+                let k = k0 + j;
+                let r = step_one(
+                    env,
+                    &self.actions[k * a..(k + 1) * a],
+                    &mut out.obs[k * ope..(k + 1) * ope],
+                    &mut rew[j * a..(j + 1) * a],
+                    &mut out.infos[k],
+                );
+                ok[j] = r.is_ok();
+                match r {
+                    Ok(f) => flags[j] = f,
+                    Err(e) => {
+                        if failed.is_none() {
+                            failed = Some(Failed { first: e });
+                        }
+                    }
+                }
+            }
+            for j in (0..envs.len()).filter(|&j| ok[j]) {
+                let k = k0 + j;
+                (out.term[k], out.trunc[k]) = flags[j];
+                out.rewards[k * a..(k + 1) * a].copy_from_slice(&rew[j * a..(j + 1) * a]);
             }
         }
         failed.map_or(Ok(()), Err)
@@ -270,8 +362,10 @@ fn step_one(
 
 /// Persistent worker threads, one per block but the first.
 ///
-/// Worker `w` has a slot of two cache-line groups: one the caller writes (the job: the epoch
-/// counter `job` and the block's pointers) and one the worker writes (`done`). A step is:
+/// Worker `w` builds its block's envs when it starts (sent back once through a channel) and then
+/// runs jobs (a step, or a reset from a root seed). It has a slot of two cache-line groups: one the
+/// caller writes (the job: the epoch counter `job`, its kind and the block's pointers) and one the
+/// worker writes (`done`). A job is:
 ///
 /// 1. The caller writes each worker's block pointers (its envs, its actions, its part of each flat
 ///    buffer: disjoint ranges, split with `chunks_mut`), then stores the step's epoch in `job`,
@@ -289,7 +383,7 @@ fn step_one(
 ///
 /// The one `unsafe` operation: rebuilding a block's slices from its pointers
 /// (`RawBlock::block`) by the one thread that claimed the job. The invariants that make it sound
-/// are stated there; `Pool::step` upholds them by holding the `&mut` borrows of the whole
+/// are stated there; `Pool::run` upholds them by holding the `&mut` borrows of the whole
 /// `VecEnv` for the call and by not returning (nor unwinding) before every published job has been
 /// claimed by itself or reported done.
 #[cfg(feature = "parallel")]
@@ -302,8 +396,9 @@ mod pool {
     use std::thread::{self, JoinHandle, Thread};
     use std::time::{Duration, Instant};
 
-    use super::{Action, BlockMut, EnvError, Failed, Out};
+    use super::{Action, BlockMut, EnvError, Failed, Job, Out};
     use crate::hfo::env::{Env, StepInfo};
+    use crate::hfo::tasks::TaskConfig;
 
     /// How long a waiting thread spins before it parks. A step call follows the previous one
     /// within microseconds in a training loop, so a worker is normally still spinning when the next
@@ -316,6 +411,9 @@ mod pool {
 
     /// Set in `job` once the job of that epoch has been claimed.
     const TAKEN: u64 = 1 << 63;
+
+    /// A worker's envs, built on its thread.
+    type BuiltEnvs = Result<Vec<Env>, EnvError>;
 
     /// A worker's result when it is not `Ok(())`: the block's error, or a panic's payload.
     type Outcome = std::thread::Result<Result<(), Failed>>;
@@ -333,9 +431,11 @@ mod pool {
     /// A block as raw parts, for the thread that claims its job.
     #[derive(Clone, Copy)]
     struct RawBlock {
+        first: usize,
         envs: *mut Env,
         n: usize,
         actions: *const Action,
+        n_actions: usize,
         obs: *mut f32,
         rewards: *mut f32,
         infos: *mut StepInfo,
@@ -346,8 +446,10 @@ mod pool {
     impl RawBlock {
         fn new(b: BlockMut<'_>) -> RawBlock {
             RawBlock {
+                first: b.first,
                 n: b.envs.len(),
                 envs: b.envs.as_mut_ptr(),
+                n_actions: b.actions.len(),
                 actions: b.actions.as_ptr(),
                 obs: b.out.obs.as_mut_ptr(),
                 rewards: b.out.rewards.as_mut_ptr(),
@@ -360,20 +462,22 @@ mod pool {
         /// The block again, `a` agents and `ope` observation values per env.
         ///
         /// # Safety
-        /// `self` was made by [`RawBlock::new`] from a block of the `Pool::step` call that is
+        /// `self` was made by [`RawBlock::new`] from a block of the `Pool::run` call that is
         /// still running (so the slices are alive and that call's `&mut` borrows keep everyone
         /// else off them), the blocks of one call are disjoint (`chunks_mut`), and the calling
         /// thread has claimed this block's job (the `e → e | TAKEN` compare-exchange succeeded),
         /// so no other thread rebuilds or touches it until the step call returns; `a` and `ope`
         /// are the values the block was split with.
         unsafe fn block<'a>(self, a: usize, ope: usize) -> BlockMut<'a> {
+            debug_assert!(self.n_actions == 0 || self.n_actions == self.n * a);
             let n = self.n;
             // SAFETY: as stated above; each pointer and length is that of a live, exclusively
             // owned slice.
             unsafe {
                 BlockMut {
+                    first: self.first,
                     envs: std::slice::from_raw_parts_mut(self.envs, n),
-                    actions: std::slice::from_raw_parts(self.actions, n * a),
+                    actions: std::slice::from_raw_parts(self.actions, self.n_actions),
                     out: Out {
                         obs: std::slice::from_raw_parts_mut(self.obs, n * ope),
                         rewards: std::slice::from_raw_parts_mut(self.rewards, n * a),
@@ -391,9 +495,14 @@ mod pool {
     struct ToWorker {
         /// Epoch of the latest job, `| TAKEN` once claimed.
         job: AtomicU64,
+        /// 0: step; 1: reset from `seed`.
+        kind: AtomicU64,
+        seed: AtomicU64,
+        first: AtomicUsize,
         envs: AtomicPtr<Env>,
         n: AtomicUsize,
         actions: AtomicPtr<Action>,
+        n_actions: AtomicUsize,
         obs: AtomicPtr<f32>,
         rewards: AtomicPtr<f32>,
         infos: AtomicPtr<StepInfo>,
@@ -418,12 +527,20 @@ mod pool {
     }
 
     impl Slot {
-        /// Publishes `b` as the job of epoch `e` (the previous job of this slot is finished).
-        fn publish(&self, b: RawBlock, e: u64) {
+        /// Publishes `job` of `b` as the job of epoch `e` (the slot's previous job is finished).
+        fn publish(&self, b: RawBlock, job: Job, e: u64) {
             let t = &self.to_worker;
+            let (kind, seed) = match job {
+                Job::Step => (0, 0),
+                Job::Reset(seed) => (1, seed),
+            };
+            t.kind.store(kind, Ordering::Relaxed);
+            t.seed.store(seed, Ordering::Relaxed);
+            t.first.store(b.first, Ordering::Relaxed);
             t.envs.store(b.envs, Ordering::Relaxed);
             t.n.store(b.n, Ordering::Relaxed);
             t.actions.store(b.actions.cast_mut(), Ordering::Relaxed);
+            t.n_actions.store(b.n_actions, Ordering::Relaxed);
             t.obs.store(b.obs, Ordering::Relaxed);
             t.rewards.store(b.rewards, Ordering::Relaxed);
             t.infos.store(b.infos, Ordering::Relaxed);
@@ -442,19 +559,26 @@ mod pool {
                 .is_ok()
         }
 
-        /// The published block (read after a successful `claim`).
-        fn raw(&self) -> RawBlock {
+        /// The published block and job (read after a successful `claim`).
+        fn raw(&self) -> (RawBlock, Job) {
             let t = &self.to_worker;
-            RawBlock {
+            let job = match t.kind.load(Ordering::Relaxed) {
+                0 => Job::Step,
+                _ => Job::Reset(t.seed.load(Ordering::Relaxed)),
+            };
+            let raw = RawBlock {
+                first: t.first.load(Ordering::Relaxed),
                 envs: t.envs.load(Ordering::Relaxed),
                 n: t.n.load(Ordering::Relaxed),
                 actions: t.actions.load(Ordering::Relaxed),
+                n_actions: t.n_actions.load(Ordering::Relaxed),
                 obs: t.obs.load(Ordering::Relaxed),
                 rewards: t.rewards.load(Ordering::Relaxed),
                 infos: t.infos.load(Ordering::Relaxed),
                 term: t.term.load(Ordering::Relaxed),
                 trunc: t.trunc.load(Ordering::Relaxed),
-            }
+            };
+            (raw, job)
         }
     }
 
@@ -514,14 +638,27 @@ mod pool {
     }
 
     impl Pool {
-        /// `workers` threads; `None` if the OS refuses one (those already started are stopped).
-        pub(super) fn new(workers: usize, agents: usize, obs_per_env: usize) -> Option<Pool> {
+        /// `workers` threads, worker `w` building envs `(w + 1) * chunk ..` (at most `chunk`, up
+        /// to `n`) of `task`, which come back in worker order; `None` if the OS refuses a thread
+        /// (those already started are stopped).
+        pub(super) fn new(
+            workers: usize,
+            agents: usize,
+            obs_per_env: usize,
+            task: &TaskConfig,
+            chunk: usize,
+            n: usize,
+        ) -> Option<(Pool, Vec<BuiltEnvs>)> {
             let slot = || Slot {
                 to_worker: ToWorker {
                     job: AtomicU64::new(0),
+                    kind: AtomicU64::new(0),
+                    seed: AtomicU64::new(0),
+                    first: AtomicUsize::new(0),
                     envs: AtomicPtr::new(ptr::null_mut()),
                     n: AtomicUsize::new(0),
                     actions: AtomicPtr::new(ptr::null_mut()),
+                    n_actions: AtomicUsize::new(0),
                     obs: AtomicPtr::new(ptr::null_mut()),
                     rewards: AtomicPtr::new(ptr::null_mut()),
                     infos: AtomicPtr::new(ptr::null_mut()),
@@ -547,39 +684,67 @@ mod pool {
                 handles: Vec::with_capacity(workers),
                 epoch: 0,
             };
+            let (tx, rx) = std::sync::mpsc::channel();
             for w in 0..workers {
                 let shared = Arc::clone(&pool.shared);
+                let (tx, task) = (tx.clone(), task.clone());
+                let count = chunk.min(n - (w + 1) * chunk);
                 let h = thread::Builder::new()
                     .name(format!("vec-env-{}", w + 1))
-                    .spawn(move || run(&shared, w))
+                    .spawn(move || {
+                        let envs: BuiltEnvs = (0..count).map(|_| Env::new(task.clone())).collect();
+                        let _ = tx.send((w, envs));
+                        drop((tx, task));
+                        run(&shared, w)
+                    })
                     .ok()?; // dropping `pool` stops the workers started so far
                 pool.handles.push(h);
             }
-            Some(pool)
+            drop(tx);
+            let mut blocks: Vec<Option<BuiltEnvs>> = (0..workers).map(|_| None).collect();
+            for _ in 0..workers {
+                // Fails only if a worker panicked in `Env::new`; so would this thread have.
+                let (w, envs) = rx
+                    .recv()
+                    .expect("a VecEnv worker panicked building its envs");
+                blocks[w] = Some(envs);
+            }
+            Some((pool, blocks.into_iter().flatten().collect()))
         }
 
         pub(super) fn workers(&self) -> usize {
             self.handles.len()
         }
 
-        /// Steps `all` in blocks of `chunk`: block 0 here, block `w + 1` on worker `w` (or here,
-        /// if the worker has not claimed it by the time block 0 is done). Returns the first panic
-        /// (resumed), else the first error, in block order.
-        pub(super) fn step(&mut self, all: BlockMut<'_>, chunk: usize) -> Result<(), EnvError> {
+        /// Runs `job` on `all` in blocks of `chunk`: block 0 here, block `w + 1` on worker `w` (or
+        /// here, if the worker has not claimed it by the time block 0 is done). Returns the first
+        /// panic (resumed), else the first error, in block order.
+        pub(super) fn run(
+            &mut self,
+            all: BlockMut<'_>,
+            chunk: usize,
+            job: Job,
+        ) -> Result<(), EnvError> {
             let (a, ope) = (self.shared.agents, self.shared.obs_per_env);
             self.epoch += 1;
             let e = self.epoch;
-            let BlockMut { envs, actions, out } = all;
+            let BlockMut {
+                envs, actions, out, ..
+            } = all;
+            // (No actions for a reset: every block gets an empty slice.)
+            let actions = actions.chunks(chunk * a).chain(std::iter::repeat(&[][..]));
             let mut blocks = envs
                 .chunks_mut(chunk)
-                .zip(actions.chunks(chunk * a))
+                .zip(actions)
                 .zip(out.obs.chunks_mut(chunk * ope))
                 .zip(out.rewards.chunks_mut(chunk * a))
                 .zip(out.infos.chunks_mut(chunk))
                 .zip(out.term.chunks_mut(chunk))
                 .zip(out.trunc.chunks_mut(chunk))
+                .enumerate()
                 .map(
-                    |((((((envs, actions), obs), rewards), infos), term), trunc)| BlockMut {
+                    |(b, ((((((envs, actions), obs), rewards), infos), term), trunc))| BlockMut {
+                        first: b * chunk,
                         envs,
                         actions,
                         out: Out {
@@ -595,10 +760,10 @@ mod pool {
                 return Ok(());
             };
             // `VecEnv::new` made one worker per block but the first.
-            debug_assert_eq!(blocks.len(), self.handles.len());
+            debug_assert_eq!(own.envs.len(), chunk);
             let mut published = 0;
             for (slot, (b, h)) in self.shared.slots.iter().zip(blocks.zip(&self.handles)) {
-                slot.publish(RawBlock::new(b), e);
+                slot.publish(RawBlock::new(b), job, e);
                 if slot.to_worker.sleeping.load(Ordering::SeqCst) {
                     h.thread().unpark();
                 }
@@ -606,15 +771,15 @@ mod pool {
             }
             // From here until every job is accounted for, nothing may unwind out of this call:
             // block 0 and reclaimed blocks run under `catch_unwind`, and the waits do not panic.
-            let mut acc: Outcome = panic::catch_unwind(AssertUnwindSafe(|| own.step(a, ope)));
+            let mut acc: Outcome = panic::catch_unwind(AssertUnwindSafe(|| own.run(job, a, ope)));
             for (slot, h) in self.shared.slots.iter().zip(&self.handles).take(published) {
                 let r: Outcome = if slot.claim(e) {
                     // The worker has not started it: step it here.
-                    let raw = slot.raw();
+                    let (raw, job) = slot.raw();
                     panic::catch_unwind(AssertUnwindSafe(|| {
                         // SAFETY: published above by this call from a `chunks_mut` block of
                         // `all`, whose borrows this call holds; claimed just now by this thread.
-                        unsafe { raw.block(a, ope) }.step(a, ope)
+                        unsafe { raw.block(a, ope) }.run(job, a, ope)
                     }))
                 } else {
                     self.wait_done(slot, h, e)
@@ -700,11 +865,11 @@ mod pool {
             if !slot.claim(e) {
                 continue; // the caller stepped it itself (or has moved on to the next epoch)
             }
-            let raw = slot.raw();
+            let (raw, job) = slot.raw();
             let outcome: Outcome = panic::catch_unwind(AssertUnwindSafe(|| {
-                // SAFETY: published by the running `Pool::step` call of epoch `e` (which waits
+                // SAFETY: published by the running `Pool::run` call of epoch `e` (which waits
                 // for this `done` before it returns), claimed just now by this thread.
-                unsafe { raw.block(a, ope) }.step(a, ope)
+                unsafe { raw.block(a, ope) }.run(job, a, ope)
             }));
             let failed = !matches!(outcome, Ok(Ok(())));
             if failed {
