@@ -120,6 +120,11 @@ impl VecEnv {
         &self.envs
     }
 
+    /// Env `i` (panics if `i >= len()`, like slice indexing).
+    pub fn env(&self, i: usize) -> &Env {
+        &self.envs[i]
+    }
+
     /// Threads that step the envs: the calling thread plus the workers.
     pub fn threads(&self) -> usize {
         #[cfg(feature = "parallel")]
