@@ -461,7 +461,7 @@ fn cmd_bench(
         );
     }
     let t = load_task(task)?;
-    let mut v = VecEnv::new(&t, envs, threads)?;
+    let mut v = agents::make_vec_env(&t, envs, threads)?;
     let mut policies: Vec<Box<dyn agents::Policy>> = (0..envs)
         .map(|_| policy(policy_name))
         .collect::<Result<_>>()?;

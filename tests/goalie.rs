@@ -182,3 +182,50 @@ fn the_handcoded_attacker_beats_the_goalie_far_more_often_than_chase() {
     let [_, ch_hi] = wilson95(ch, m);
     assert!(hc_lo > 2.0 * ch_hi, "handcoded {hc}/{n}, chase {ch}/{m}");
 }
+
+/// HFO's own NPC-only games (`bin/HFO --offense-npcs N --defense-npcs M`, no agent, noise on,
+/// default ball range, 3,000 trials each, measured with the real HFO on this project's reference
+/// machine; issue "Scripted players"): (task, goal rate, captured rate).
+const HFO_NPC_GAMES: [(&str, f64, Option<f64>); 3] = [
+    ("1v0", 0.992, None),
+    ("1v1", 0.824, Some(0.134)),
+    ("2v2", 0.636, None),
+];
+
+/// Two-proportion z statistic of `k/n` against a reference rate measured over `n_ref` trials.
+fn z_against(k: u64, n: u64, p_ref: f64, n_ref: f64) -> f64 {
+    let p = k as f64 / n as f64;
+    let var = p * (1.0 - p) / n as f64 + p_ref * (1.0 - p_ref) / n_ref;
+    (p - p_ref) / var.sqrt().max(1e-12)
+}
+
+/// All-scripted games (the controlled agent on `handcoded`, scripted teammates, goalie and
+/// defenders) end as HFO's NPC-only games do: over 3,000 episodes, as many as HFO's measurement,
+/// the goal rate is not significantly different from HFO's at the 5 % level (|z| < 1.96), and
+/// neither is the 1v1 captured rate. (The 2v2 captured rate is not asserted: 0.33 here against
+/// HFO's 0.267; the difference is HFO's out-of-bounds and time-outs, see the README.)
+#[test]
+fn all_scripted_games_end_as_hfos_npc_only_games() {
+    let n = 3000;
+    for (task, goal_ref, captured_ref) in HFO_NPC_GAMES {
+        let mut env = make_env(TaskConfig::preset(task).unwrap()).unwrap();
+        let mut p = agents::builtin("handcoded").unwrap();
+        let r = evaluate(&mut env, p.as_mut(), "handcoded", n, 0, |_| {}).unwrap();
+        let z = z_against(r.goals, r.episodes, goal_ref, 3000.0);
+        assert!(
+            z.abs() < 1.96,
+            "{task}: {} goals in {} episodes (HFO {goal_ref}), z = {z:.2}",
+            r.goals,
+            r.episodes
+        );
+        if let Some(c_ref) = captured_ref {
+            let c = r.status_counts["CAPTURED_BY_DEFENSE"];
+            let z = z_against(c, r.episodes, c_ref, 3000.0);
+            assert!(
+                z.abs() < 1.96,
+                "{task}: {c} captured in {} episodes (HFO {c_ref}), z = {z:.2}",
+                r.episodes
+            );
+        }
+    }
+}

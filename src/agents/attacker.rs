@@ -6,8 +6,9 @@
 //! 1. **Not kickable**: intercept if this player reaches the ball within 3 cycles or before the
 //!    fastest opponent (+3) and before every teammate; otherwise move to where the ball will be (or,
 //!    with a teammate on the ball, to a support point ahead of it).
-//! 2. **Kickable, within `shoot_range` of the goal centre**: search shot courses: 25 targets
-//!    between the inset posts (inset min(1.5, 0.6 + 0.042·d)), ball speed 3.0; a course is open when
+//! 2. **Kickable, within `shoot_range` (25 m) of the goal centre**: search shot courses: 25 targets
+//!    between the inset posts (inset min(1.5, 0.6 + 0.042·d)), at ShootGenerator's speeds (from
+//!    `max(0.06·(d + 5), one-kick speed, 1.5)` up by 0.3 to 3.0, the first open one); a course is open when
 //!    no defender can reach any point of the ball's path in time (goalie: catch radius 1.30 inside
 //!    the box, turn + full-dash reach, no noise allowance). Among open courses, take the one with the
 //!    largest angle from the goalie, preferring |y| ≤ 4 m from far out. Shoot it.
@@ -32,7 +33,9 @@ use crate::sim::state::{MatchState, Side, Vec2, normalize_angle};
 /// Attacker settings.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct AttackerConfig {
-    /// Largest distance to the goal centre from which it shoots, m (Agent2D: 30).
+    /// Largest distance to the goal centre from which it shoots, m. Agent2D's shoot generator
+    /// allows 30; 25 is what reproduces HFO's NPC-only 1v0 (99.2 % goals, 74 cycles per goal): from
+    /// 30 m it scored 98.5 % in 71 cycles, the long shots at the tie-rule course (y ≈ −4) missing.
     pub shoot_range: f64,
     /// Shot speed, m/cycle.
     pub shot_speed: f64,
@@ -41,7 +44,7 @@ pub struct AttackerConfig {
 impl Default for AttackerConfig {
     fn default() -> Self {
         AttackerConfig {
-            shoot_range: 30.0,
+            shoot_range: 25.0,
             shot_speed: 3.0,
         }
     }
@@ -106,7 +109,17 @@ pub fn course_blocked(
 }
 
 /// The best open shot from the ball's position, if any: (target, speed).
-pub fn best_open_shot(state: &MatchState, cfg: &SimConfig, side: Side, speed: f64) -> Option<Vec2> {
+///
+/// The speed is ShootGenerator's: from `max(0.06·(distance + 5), max(one-kick speed, 1.5))` up in
+/// 0.3 m/cycle steps to `max_speed`, the first the defenders cannot reach (a slower kick is a more
+/// accurate one: the kick noise grows with the power).
+pub fn best_open_shot(
+    state: &MatchState,
+    cfg: &SimConfig,
+    side: Side,
+    kicker: usize,
+    max_speed: f64,
+) -> Option<(Vec2, f64)> {
     let from = state.ball.pos;
     let gx = if side == Side::Left { 52.5 } else { -52.5 };
     let inset = |py: f64| (0.6 + 0.042 * Vec2::new(gx, py).dist(from)).min(1.5);
@@ -117,11 +130,36 @@ pub fn best_open_shot(state: &MatchState, cfg: &SimConfig, side: Side, speed: f6
         .iter()
         .find(|p| p.goalie && p.id.side != side)
         .map(|g| g.pos);
-    let mut best: Option<(f64, Vec2)> = None;
+    let kp = &state.players[kicker];
+    let rate = skills::kick_rate(
+        cfg,
+        &cfg.player_types[kp.player_type],
+        kp.pos,
+        kp.body,
+        from,
+    );
+    let accel = (cfg.kick.max_power * rate).clamp(0.0, cfg.ball.accel_max);
+    let mut best: Option<(f64, Vec2, f64)> = None;
     for k in 0..25 {
         let t = Vec2::new(gx, lo + (hi - lo) * k as f64 / 24.0);
-        if course_blocked(state, cfg, side, from, t, speed) {
+        // The fastest one-kick ball speed along the course.
+        let u = (t - from) * (1.0 / (t - from).norm().max(1e-9));
+        let v = state.ball.vel;
+        let cross = v.x * u.y - v.y * u.x;
+        let one_kick = if accel * accel >= cross * cross {
+            v.dot(u) + (accel * accel - cross * cross).sqrt()
+        } else {
+            0.0
+        };
+        // A course closed to the fastest ball is closed to every slower one: one test for most.
+        if course_blocked(state, cfg, side, from, t, max_speed) {
             continue;
+        }
+        let mut speed = (0.06 * ((t - from).norm() + 5.0))
+            .max(one_kick.max(1.5))
+            .min(max_speed);
+        while speed < max_speed && course_blocked(state, cfg, side, from, t, speed) {
+            speed = (speed + 0.3).min(max_speed);
         }
         let dtheta = goalie.map_or(std::f64::consts::PI, |g| {
             normalize_angle((t - from).angle() - (g - from).angle()).abs()
@@ -131,11 +169,11 @@ pub fn best_open_shot(state: &MatchState, cfg: &SimConfig, side: Side, speed: f6
             let e = (t.y.abs() - 4.0).max(0.0);
             score *= (-(e * e) / (2.0 * 5.51 * 5.51)).exp();
         }
-        if best.is_none_or(|(s, _)| score > s) {
-            best = Some((score, t));
+        if best.is_none_or(|(s, _, _)| score > s) {
+            best = Some((score, t, speed));
         }
     }
-    best.map(|(_, t)| t)
+    best.map(|(_, t, v)| (t, v))
 }
 
 impl Attacker {
@@ -176,9 +214,8 @@ impl Attacker {
         // Kickable.
         let ball = state.ball.pos;
         if ball.dist(goal) <= self.config.shoot_range {
-            if let Some(t) = best_open_shot(state, cfg, side, self.config.shot_speed) {
-                if let Some((c, _)) = skills::smart_kick(state, cfg, me, t, self.config.shot_speed)
-                {
+            if let Some((t, v)) = best_open_shot(state, cfg, side, me, self.config.shot_speed) {
+                if let Some((c, _)) = skills::smart_kick(state, cfg, me, t, v) {
                     return c;
                 }
             }

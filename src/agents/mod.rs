@@ -55,6 +55,7 @@ impl crate::hfo::npc::NpcFactory for Agent2dNpcs {
                     goalie::NoopRule::Probability(params.goalie_noop_prob)
                 },
                 ball_noise: params.goalie_ball_noise,
+                view_prob: params.goalie_view_prob,
             })),
             NpcRole::Defender => Box::new(defender::Defender),
             NpcRole::Attacker => Box::new(attacker::Attacker::default()),
@@ -65,6 +66,16 @@ impl crate::hfo::npc::NpcFactory for Agent2dNpcs {
 /// An env of `task` with the Agent2D-like scripted players: what the CLI and the evaluation use.
 pub fn make_env(task: crate::hfo::TaskConfig) -> Result<crate::hfo::Env, crate::hfo::EnvError> {
     crate::hfo::Env::with_npcs(task, Box::new(Agent2dNpcs))
+}
+
+/// A [`crate::hfo::VecEnv`] of `n` envs of `task` on `threads` threads with the Agent2D-like
+/// scripted players (what `bench` and `train` use).
+pub fn make_vec_env(
+    task: &crate::hfo::TaskConfig,
+    n: usize,
+    threads: usize,
+) -> Result<crate::hfo::VecEnv, crate::hfo::EnvError> {
+    crate::hfo::VecEnv::with_npcs(task, n, threads, std::sync::Arc::new(Agent2dNpcs))
 }
 
 /// Names of the built-in policies.

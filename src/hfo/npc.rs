@@ -44,6 +44,14 @@ pub trait NpcFactory: Send + Sync {
     fn make(&self, role: NpcRole, params: &NpcParams) -> Box<dyn Npc>;
 }
 
+/// A shared factory builds like the one it points to (so that `VecEnv` can hand one factory to
+/// every env on every thread).
+impl<F: NpcFactory + ?Sized> NpcFactory for std::sync::Arc<F> {
+    fn make(&self, role: NpcRole, params: &NpcParams) -> Box<dyn Npc> {
+        (**self).make(role, params)
+    }
+}
+
 /// The built-in placeholder NPCs (see the module doc).
 #[derive(Clone, Copy, Debug, Default)]
 pub struct BasicNpcs;

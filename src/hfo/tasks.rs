@@ -49,6 +49,12 @@ pub struct NpcParams {
     pub goalie_noop_seed_code: bool,
     /// Error of the ball position the goalie perceives, m (standard deviation). 0 = full state.
     pub goalie_ball_noise: f64,
+    /// Probability per cycle that the goalie takes a fresh look at the ball; on the other cycles it
+    /// predicts the ball from its last look (`agents::goalie::GoalieConfig::view_prob`). 1 = full
+    /// state every cycle. Default 0.5: Agent2D's world model sees every other cycle (normal view
+    /// width in synchronous mode), and 0.5 is what reproduces HFO's all-scripted 1v1 (82.4 % goals,
+    /// 13.4 % captured; the full-state goalie held the attacker to 70 % / 25 %).
+    pub goalie_view_prob: f64,
 }
 
 impl Default for NpcParams {
@@ -57,6 +63,7 @@ impl Default for NpcParams {
             goalie_noop_prob: 0.0,
             goalie_noop_seed_code: false,
             goalie_ball_noise: 0.0,
+            goalie_view_prob: 0.5,
         }
     }
 }
@@ -259,6 +266,12 @@ impl TaskConfig {
             return Err(format!(
                 "npc.goalie_ball_noise must be finite and ≥ 0, got {}",
                 self.npc.goalie_ball_noise
+            ));
+        }
+        if !(self.npc.goalie_view_prob > 0.0 && self.npc.goalie_view_prob <= 1.0) {
+            return Err(format!(
+                "npc.goalie_view_prob must be in (0, 1], got {}",
+                self.npc.goalie_view_prob
             ));
         }
         self.sim.validate().map_err(|e| e.to_string())

@@ -28,8 +28,10 @@
 
 use crate::hfo::actions::Action;
 use crate::hfo::env::{Env, EnvError, StepInfo};
+use crate::hfo::npc::{BasicNpcs, NpcFactory};
 use crate::hfo::tasks::{StepMode, TaskConfig};
 use crate::seed::{Seed, Stream};
+use std::sync::Arc;
 
 /// N environments of one task.
 pub struct VecEnv {
@@ -52,10 +54,25 @@ impl VecEnv {
     /// `n` envs of `task`; `threads` threads in all (1 = the calling thread only; more needs the
     /// `parallel` feature and starts `min(threads, n) − 1` worker threads, which live as long as
     /// the `VecEnv`).
+    ///
+    /// The scripted players are `hfo`'s minimal [`BasicNpcs`]; the Agent2D-like goalie, defenders
+    /// and attackers come with [`VecEnv::with_npcs`] (`agents::make_vec_env` does that).
     pub fn new(task: &TaskConfig, n: usize, threads: usize) -> Result<VecEnv, EnvError> {
+        VecEnv::with_npcs(task, n, threads, Arc::new(BasicNpcs))
+    }
+
+    /// As [`VecEnv::new`], with every env's scripted players built by `npcs`.
+    pub fn with_npcs(
+        task: &TaskConfig,
+        n: usize,
+        threads: usize,
+        npcs: Arc<dyn NpcFactory>,
+    ) -> Result<VecEnv, EnvError> {
         let n = n.max(1);
         let make = |count: usize| -> Result<Vec<Env>, EnvError> {
-            (0..count).map(|_| Env::new(task.clone())).collect()
+            (0..count)
+                .map(|_| Env::with_npcs(task.clone(), Box::new(Arc::clone(&npcs))))
+                .collect()
         };
         // Blocks of `chunk` envs: block 0 for the calling thread, one worker for each other block.
         #[cfg(feature = "parallel")]
@@ -75,7 +92,7 @@ impl VecEnv {
         #[cfg(feature = "parallel")]
         let (chunk, pool) = match n.div_ceil(chunk) - 1 {
             0 => (n, None),
-            workers => match pool::Pool::new(workers, agents, obs_per_env, task, chunk, n) {
+            workers => match pool::Pool::new(workers, agents, obs_per_env, task, &npcs, chunk, n) {
                 Some((p, blocks)) => {
                     for b in blocks {
                         envs.extend(b?);
@@ -401,7 +418,7 @@ mod pool {
     use std::thread::{self, JoinHandle, Thread};
     use std::time::{Duration, Instant};
 
-    use super::{Action, BlockMut, EnvError, Failed, Job, Out};
+    use super::{Action, BlockMut, EnvError, Failed, Job, NpcFactory, Out};
     use crate::hfo::env::{Env, StepInfo};
     use crate::hfo::tasks::TaskConfig;
 
@@ -651,6 +668,7 @@ mod pool {
             agents: usize,
             obs_per_env: usize,
             task: &TaskConfig,
+            npcs: &Arc<dyn NpcFactory>,
             chunk: usize,
             n: usize,
         ) -> Option<(Pool, Vec<BuiltEnvs>)> {
@@ -692,14 +710,16 @@ mod pool {
             let (tx, rx) = std::sync::mpsc::channel();
             for w in 0..workers {
                 let shared = Arc::clone(&pool.shared);
-                let (tx, task) = (tx.clone(), task.clone());
+                let (tx, task, npcs) = (tx.clone(), task.clone(), Arc::clone(npcs));
                 let count = chunk.min(n - (w + 1) * chunk);
                 let h = thread::Builder::new()
                     .name(format!("vec-env-{}", w + 1))
                     .spawn(move || {
-                        let envs: BuiltEnvs = (0..count).map(|_| Env::new(task.clone())).collect();
+                        let envs: BuiltEnvs = (0..count)
+                            .map(|_| Env::with_npcs(task.clone(), Box::new(Arc::clone(&npcs))))
+                            .collect();
                         let _ = tx.send((w, envs));
-                        drop((tx, task));
+                        drop((tx, task, npcs));
                         run(&shared, w)
                     })
                     .ok()?; // dropping `pool` stops the workers started so far
