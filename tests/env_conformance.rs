@@ -241,3 +241,39 @@ fn mixed_side_high_level_tasks_are_rejected_clearly() {
     t.features = halffield::hfo::FeatureSet::High;
     assert!(matches!(Env::new(t), Err(EnvError::InvalidTask(m)) if m.contains("different sizes")));
 }
+
+/// HFO's `--agent-play-goalie`: the defense agent takes unum 1 and is the goalie, the NPCs take
+/// field slots; without a defense agent the task is rejected.
+#[test]
+fn agent_play_goalie_makes_the_defense_agent_the_goalie() {
+    let mut t = TaskConfig::preset("1v2").unwrap();
+    t.defense_npcs = 1;
+    t.defense_agents = 1;
+    t.agent_play_goalie = true;
+    let mut env = agents::make_env(t.clone()).unwrap();
+    let ids = env.agent_ids().to_vec();
+    assert_eq!((ids[1].side, ids[1].unum), (halffield::sim::Side::Right, 1));
+    env.reset(Some(3)).unwrap();
+    let st = env.state().unwrap();
+    let me = st.index_of(ids[1]).unwrap();
+    assert!(st.players[me].goalie, "unum 1 is the goalie");
+    let npc = st
+        .players
+        .iter()
+        .find(|p| p.id.side == halffield::sim::Side::Right && p.id != ids[1])
+        .unwrap();
+    assert!(
+        !npc.goalie && npc.id.unum == 2,
+        "the NPC defender takes unum 2"
+    );
+    let p = st.players[me].pos;
+    assert!(
+        (p.x - 52.5).abs() < 1e-9 && p.y.abs() < 1e-9,
+        "resetField puts the goalie at the goal centre: {p:?}"
+    );
+    t.defense_agents = 0;
+    assert!(matches!(
+        agents::make_env(t),
+        Err(EnvError::InvalidTask(m)) if m.contains("agent_play_goalie")
+    ));
+}

@@ -191,11 +191,21 @@ impl Env {
         let mut off_agents: Vec<u8> = off_order[..task.offense_agents].to_vec();
         off_agents.sort_unstable();
         let off_npcs: Vec<u8> = off_order[task.offense_agents..n_off].to_vec();
-        // Defense: NPCs fill the first slots (goalie first), agents take the last ones.
+        // Defense: NPCs fill the first slots (goalie first), agents take the last ones; with
+        // `agent_play_goalie` an agent takes the goalie's unum 1 and the NPCs start at unum 2.
         let def_order: [u8; 11] = [1, 2, 3, 4, 5, 6, 7, 8, 11, 9, 10];
         let n_def = task.defense_agents + task.defense_npcs;
-        let def_npcs: Vec<u8> = def_order[..task.defense_npcs].to_vec();
-        let def_agents: Vec<u8> = def_order[task.defense_npcs..n_def].to_vec();
+        let (def_npcs, def_agents): (Vec<u8>, Vec<u8>) = if task.agent_play_goalie {
+            let field = &def_order[1..n_def];
+            let mut agents = vec![1];
+            agents.extend_from_slice(&field[task.defense_npcs..]);
+            (field[..task.defense_npcs].to_vec(), agents)
+        } else {
+            (
+                def_order[..task.defense_npcs].to_vec(),
+                def_order[task.defense_npcs..n_def].to_vec(),
+            )
+        };
         let mut agents: Vec<PlayerId> = off_agents
             .iter()
             .map(|&u| PlayerId {

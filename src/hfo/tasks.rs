@@ -84,6 +84,9 @@ pub struct TaskConfig {
     pub defense_agents: usize,
     /// Scripted defenders; the first is the goalie (HFO rule).
     pub defense_npcs: usize,
+    /// HFO's `--agent-play-goalie`: the (first) controlled defense agent is the goalie (unum 1,
+    /// may catch) and the scripted defenders take field slots. Needs a defense agent.
+    pub agent_play_goalie: bool,
     /// Observation features.
     pub features: FeatureSet,
     /// Reward function.
@@ -140,6 +143,7 @@ impl TaskConfig {
             offense_npcs: 0,
             defense_agents: 0,
             defense_npcs: 0,
+            agent_play_goalie: false,
             features: FeatureSet::Low,
             reward: RewardKind::HausknechtStone,
             terminal_quirk: false,
@@ -255,6 +259,9 @@ impl TaskConfig {
         }
         if self.offense_agents + self.defense_agents == 0 {
             return Err("a task needs at least one controlled agent".into());
+        }
+        if self.agent_play_goalie && self.defense_agents == 0 {
+            return Err("agent_play_goalie needs at least one defense agent (HFO's rule)".into());
         }
         if !(0.0..=1.0).contains(&self.npc.goalie_noop_prob) {
             return Err(format!(
