@@ -87,9 +87,10 @@ fn assert_same(what: &str, a: &[Record], b: &[Record]) {
     }
 }
 
-/// `steps` random steps of `n` envs of `task` on `threads` threads.
+/// `steps` random steps of `n` envs of `task` on `threads` threads, with the Agent2D-like scripted
+/// players (stateful NPCs: the goalie's ball belief, its no-op counter).
 fn run(task: &TaskConfig, n: usize, threads: usize, steps: usize) -> (Vec<Record>, Vec<u64>) {
-    let mut v = VecEnv::new(task, n, threads).unwrap();
+    let mut v = halffield::agents::make_vec_env(task, n, threads).unwrap();
     assert_eq!(v.len(), n);
     let a = v.envs()[0].agent_ids().len();
     v.reset(17).unwrap();
@@ -106,7 +107,7 @@ fn run(task: &TaskConfig, n: usize, threads: usize, steps: usize) -> (Vec<Record
 
 #[test]
 fn bit_identical_for_1_2_3_threads_in_both_step_modes() {
-    for (task, steps) in [("empty-goal", 3000), ("against-keeper", 1500)] {
+    for (task, steps) in [("empty-goal", 3000), ("against-keeper", 1500), ("2v2", 800)] {
         for mode in [StepMode::Hfo, StepMode::Clean] {
             let mut t = TaskConfig::preset(task).unwrap();
             t.step_mode = mode;
