@@ -14,6 +14,7 @@
 //! - [`sim`]: the server model. Knows nothing of the layers above it.
 //! - [`hfo`]: HFO's client side: trials, statuses, features, actions, rewards, tasks, `Env`/`VecEnv`.
 //! - `render` (feature `render`, on by default): headless wgpu frames, video, heatmaps.
+//! - `viewer` (feature `viewer`): the winit + egui window of `halffield view`, live or replay.
 #![warn(missing_docs)]
 
 pub mod agents;
@@ -27,3 +28,5 @@ pub mod render;
 pub mod seed;
 pub mod sim;
 pub mod trace;
+#[cfg(feature = "viewer")]
+pub mod viewer;

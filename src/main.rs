@@ -248,6 +248,43 @@ enum Cmd {
         #[arg(long)]
         title: Option<String>,
     },
+    /// Watch a live match (`--task`, `--policy`) or a recording (`--recording`) in a window;
+    /// needs the `viewer` feature. Press H in the window for the keyboard shortcuts.
+    View {
+        /// Recording to replay (else a live match of `--task` and `--policy`).
+        #[arg(long)]
+        recording: Option<PathBuf>,
+        /// Task preset or TOML file (live).
+        #[arg(long, default_value = "against-keeper")]
+        task: String,
+        /// Policy of the offense agents (live): chase, chase-corner, handcoded, shoot-move, dribble-shoot, dribbleto-kickto, random, noop.
+        #[arg(long, default_value = "handcoded")]
+        policy: String,
+        /// Policy of the defense agents, if the task has any (live).
+        #[arg(long, default_value = "chase")]
+        defense_policy: String,
+        /// Root seed (live); R in the window starts the next one.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Initial speed: 0.25, 0.5, 1 (real time, 10 cycles/s), 2, 4, 8, 16, 32 or max.
+        #[arg(long, default_value = "1")]
+        speed: String,
+        /// Window size WIDTHxHEIGHT (logical pixels).
+        #[arg(long, default_value = "1280x800")]
+        size: String,
+        /// Save the last frame drawn as PNG (with --exit-after-frames).
+        #[arg(long)]
+        screenshot: Option<PathBuf>,
+        /// Close the window after this many frames.
+        #[arg(long)]
+        exit_after_frames: Option<u64>,
+        /// Print frame-time statistics when the window closes.
+        #[arg(long)]
+        stats: bool,
+        /// Do not wait for the display refresh (measures the frame time at full speed).
+        #[arg(long)]
+        no_vsync: bool,
+    },
     /// Export a recording as rcssserver's text game log (v5), for rcssmonitor / soccerwindow2.
     Export {
         /// Recording.
@@ -652,6 +689,60 @@ fn cmd_export(
     Ok(())
 }
 
+/// The arguments of `halffield view`.
+#[cfg(feature = "viewer")]
+struct ViewArgs {
+    recording: Option<PathBuf>,
+    task: String,
+    policy: String,
+    defense_policy: String,
+    seed: u64,
+    speed: String,
+    size: String,
+    screenshot: Option<PathBuf>,
+    exit_after_frames: Option<u64>,
+    stats: bool,
+    no_vsync: bool,
+}
+
+#[cfg(feature = "viewer")]
+fn cmd_view(a: ViewArgs) -> Result<()> {
+    use halffield::viewer::{self, Source, ViewerOptions, controller::parse_speed};
+    let size = a
+        .size
+        .split_once(['x', 'X'])
+        .and_then(|(w, h)| Some((w.trim().parse::<u32>().ok()?, h.trim().parse::<u32>().ok()?)))
+        .filter(|&(w, h)| (1..=16384).contains(&w) && (1..=16384).contains(&h))
+        .ok_or_else(|| {
+            anyhow::anyhow!("--size takes WIDTHxHEIGHT, e.g. 1280x800, not `{}`", a.size)
+        })?;
+    let speed = parse_speed(&a.speed).ok_or_else(|| {
+        anyhow::anyhow!(
+            "--speed takes 0.25, 0.5, 1, 2, 4, 8, 16, 32 or max, not `{}`",
+            a.speed
+        )
+    })?;
+    let source = match a.recording {
+        Some(path) => Source::Replay(path),
+        None => Source::Live {
+            task: load_task(&a.task)?,
+            offense: a.policy,
+            defense: a.defense_policy,
+            seed: a.seed,
+        },
+    };
+    viewer::run(ViewerOptions {
+        source,
+        size,
+        speed,
+        screenshot: a.screenshot,
+        exit_after_frames: a.exit_after_frames,
+        stats: a.stats,
+        vsync: !a.no_vsync,
+    })?;
+    Ok(())
+}
+
 fn main() -> Result<()> {
     let cli = Cli::parse();
     let r = match cli.command {
@@ -803,6 +894,36 @@ fn main() -> Result<()> {
             out,
             header,
         }) => cmd_export(&recording, &out, header.as_deref()),
+        #[cfg(feature = "viewer")]
+        Some(Cmd::View {
+            recording,
+            task,
+            policy,
+            defense_policy,
+            seed,
+            speed,
+            size,
+            screenshot,
+            exit_after_frames,
+            stats,
+            no_vsync,
+        }) => cmd_view(ViewArgs {
+            recording,
+            task,
+            policy,
+            defense_policy,
+            seed,
+            speed,
+            size,
+            screenshot,
+            exit_after_frames,
+            stats,
+            no_vsync,
+        }),
+        #[cfg(not(feature = "viewer"))]
+        Some(Cmd::View { .. }) => bail!(
+            "built without the viewer feature: cargo run --release --features viewer -- view …"
+        ),
     };
     std::io::stdout().flush().ok();
     r

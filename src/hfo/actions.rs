@@ -160,7 +160,7 @@ impl Action {
     }
 
     /// The parameters as (name, value), at most 3, padded with `("", 0.0)`.
-    fn params(&self) -> [(&'static str, f64); 3] {
+    pub fn params(&self) -> [(&'static str, f64); 3] {
         const NONE: (&str, f64) = ("", 0.0);
         match *self {
             Action::Dash { power, direction } | Action::Kick { power, direction } => {

@@ -12,15 +12,20 @@
 //!    buffer each) that copy into one staging buffer, then maps it once, so that on a GPU long
 //!    exports are not bound by a stall per frame (on CPU adapters the batch is 1: see `with_gpu`).
 //! 5. Exactly one function, `read_back`, maps, polls, strips the row padding and unmaps.
+//! 6. Steps 1–2 live in [`ScenePipeline`], which draws into any texture view of its format: the
+//!    off-screen target here, the window's surface in the viewer (one drawing of the field for
+//!    both).
 //!
 //! Colours are written unconverted (no sRGB target), so a solid fill reads back as the exact
 //! [`crate::render::Rgba`] of the style, and blending happens on the stored sRGB values like most 2D
 //! toolkits do.
 
+use std::ops::Range;
 use std::path::Path;
 
 use crate::render::gpu::{Gpu, RenderError};
 use crate::render::scene::Scene;
+use crate::render::style::Rgba;
 use crate::render::tess::{Vertex, tessellate_into};
 
 const FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
@@ -124,17 +129,167 @@ struct Targets {
     resolve_view: wgpu::TextureView,
 }
 
+/// Where [`ScenePipeline::encode_pass`] draws.
+pub struct SceneTarget<'a> {
+    /// The colour attachment (multisampled when the pipeline is).
+    pub view: &'a wgpu::TextureView,
+    /// The single-sampled texture an MSAA attachment resolves into.
+    pub resolve: Option<&'a wgpu::TextureView>,
+    /// The pixel rectangle `[x, y, width, height]` the scene maps onto (`None`: the whole
+    /// attachment). Outside it the attachment is only cleared.
+    pub viewport: Option<[f32; 4]>,
+}
+
+/// The scene's render pipeline for one colour format and sample count, with its vertex buffer:
+/// the one drawing code of the headless [`Renderer`] and of the viewer's window.
+pub struct ScenePipeline {
+    pipeline: wgpu::RenderPipeline,
+    feather: bool,
+    vertices: Option<(wgpu::Buffer, u64)>,
+    scratch: Vec<Vertex>,
+}
+
+impl ScenePipeline {
+    /// A pipeline drawing into `format` targets with `samples` samples; `feather` adds the 1-px
+    /// alpha fringes ([`AntiAliasing::Feather`]).
+    pub fn new(
+        device: &wgpu::Device,
+        format: wgpu::TextureFormat,
+        samples: u32,
+        feather: bool,
+    ) -> ScenePipeline {
+        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("halffield scene shader"),
+            source: wgpu::ShaderSource::Wgsl(SHADER.into()),
+        });
+        let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("halffield scene pipeline layout"),
+            bind_group_layouts: &[],
+            immediate_size: 0,
+        });
+        let attributes = wgpu::vertex_attr_array![0 => Float32x2, 1 => Unorm8x4];
+        let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("halffield scene pipeline"),
+            layout: Some(&layout),
+            vertex: wgpu::VertexState {
+                module: &module,
+                entry_point: Some("vs_main"),
+                compilation_options: Default::default(),
+                buffers: &[Some(wgpu::VertexBufferLayout {
+                    array_stride: std::mem::size_of::<Vertex>() as u64,
+                    step_mode: wgpu::VertexStepMode::Vertex,
+                    attributes: &attributes,
+                })],
+            },
+            primitive: wgpu::PrimitiveState::default(),
+            depth_stencil: None,
+            multisample: wgpu::MultisampleState {
+                count: samples,
+                ..Default::default()
+            },
+            fragment: Some(wgpu::FragmentState {
+                module: &module,
+                entry_point: Some("fs_main"),
+                compilation_options: Default::default(),
+                targets: &[Some(wgpu::ColorTargetState {
+                    format,
+                    blend: Some(wgpu::BlendState::ALPHA_BLENDING),
+                    write_mask: wgpu::ColorWrites::ALL,
+                })],
+            }),
+            multiview_mask: None,
+            cache: None,
+        });
+        ScenePipeline {
+            pipeline,
+            feather,
+            vertices: None,
+            scratch: Vec::new(),
+        }
+    }
+
+    /// Triangulates `scenes` into the vertex buffer (written through `queue`) and returns each
+    /// scene's vertex range, for [`ScenePipeline::encode_pass`].
+    pub fn upload(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        scenes: &[Scene],
+    ) -> Vec<Range<u32>> {
+        self.scratch.clear();
+        let mut ranges = Vec::with_capacity(scenes.len());
+        for s in scenes {
+            let start = self.scratch.len() as u32;
+            tessellate_into(s, &mut self.scratch, self.feather);
+            ranges.push(start..self.scratch.len() as u32);
+        }
+        let vbytes: &[u8] = bytemuck::cast_slice(&self.scratch);
+        let vbuf = buffer(
+            device,
+            &mut self.vertices,
+            (vbytes.len() as u64).max(4),
+            "halffield vertex buffer",
+            wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
+        );
+        if !vbytes.is_empty() {
+            queue.write_buffer(&vbuf, 0, vbytes);
+        }
+        ranges
+    }
+
+    /// Records one render pass that clears `target` to `background` and draws the uploaded
+    /// vertices `range` (one scene) into its viewport.
+    pub fn encode_pass(
+        &self,
+        enc: &mut wgpu::CommandEncoder,
+        target: &SceneTarget<'_>,
+        background: Rgba,
+        range: Range<u32>,
+    ) {
+        let bg = background.to_f32();
+        let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("halffield scene pass"),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view: target.view,
+                depth_slice: None,
+                resolve_target: target.resolve,
+                ops: wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(wgpu::Color {
+                        r: bg[0] as f64,
+                        g: bg[1] as f64,
+                        b: bg[2] as f64,
+                        a: bg[3] as f64,
+                    }),
+                    // The MSAA samples are only needed until the resolve.
+                    store: if target.resolve.is_some() {
+                        wgpu::StoreOp::Discard
+                    } else {
+                        wgpu::StoreOp::Store
+                    },
+                },
+            })],
+            ..Default::default()
+        });
+        if let (false, Some((vbuf, _))) = (range.is_empty(), &self.vertices) {
+            if let Some([x, y, w, h]) = target.viewport {
+                pass.set_viewport(x, y, w, h, 0.0, 1.0);
+            }
+            pass.set_pipeline(&self.pipeline);
+            pass.set_vertex_buffer(0, vbuf.slice(..));
+            pass.draw(range, 0..1);
+        }
+    }
+}
+
 /// A headless renderer: one device, one pipeline, reusable targets and buffers.
 pub struct Renderer {
     gpu: Gpu,
     aa: AntiAliasing,
     batch: usize,
-    pipeline: wgpu::RenderPipeline,
+    pipeline: ScenePipeline,
     samples: u32,
     targets: Option<Targets>,
-    vertices: Option<(wgpu::Buffer, u64)>,
     staging: Option<(wgpu::Buffer, u64)>,
-    scratch: Vec<Vertex>,
 }
 
 impl Renderer {
@@ -163,54 +318,8 @@ impl Renderer {
             other => other,
         };
         let samples = if aa == AntiAliasing::Msaa4 { 4 } else { 1 };
-        let module = gpu
-            .device
-            .create_shader_module(wgpu::ShaderModuleDescriptor {
-                label: Some("halffield scene shader"),
-                source: wgpu::ShaderSource::Wgsl(SHADER.into()),
-            });
-        let layout = gpu
-            .device
-            .create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-                label: Some("halffield scene pipeline layout"),
-                bind_group_layouts: &[],
-                immediate_size: 0,
-            });
-        let attributes = wgpu::vertex_attr_array![0 => Float32x2, 1 => Unorm8x4];
-        let pipeline = gpu
-            .device
-            .create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                label: Some("halffield scene pipeline"),
-                layout: Some(&layout),
-                vertex: wgpu::VertexState {
-                    module: &module,
-                    entry_point: Some("vs_main"),
-                    compilation_options: Default::default(),
-                    buffers: &[Some(wgpu::VertexBufferLayout {
-                        array_stride: std::mem::size_of::<Vertex>() as u64,
-                        step_mode: wgpu::VertexStepMode::Vertex,
-                        attributes: &attributes,
-                    })],
-                },
-                primitive: wgpu::PrimitiveState::default(),
-                depth_stencil: None,
-                multisample: wgpu::MultisampleState {
-                    count: samples,
-                    ..Default::default()
-                },
-                fragment: Some(wgpu::FragmentState {
-                    module: &module,
-                    entry_point: Some("fs_main"),
-                    compilation_options: Default::default(),
-                    targets: &[Some(wgpu::ColorTargetState {
-                        format: FORMAT,
-                        blend: Some(wgpu::BlendState::ALPHA_BLENDING),
-                        write_mask: wgpu::ColorWrites::ALL,
-                    })],
-                }),
-                multiview_mask: None,
-                cache: None,
-            });
+        let pipeline =
+            ScenePipeline::new(&gpu.device, FORMAT, samples, aa == AntiAliasing::Feather);
         // On a CPU adapter the "GPU" writes into the same caches the readback reads from: one
         // frame (1 MB at 640×416) per readback stays in cache, 16 do not, and measured 838 vs
         // ~400 frames/s on lavapipe. A real GPU gains from fewer stalls instead.
@@ -226,9 +335,7 @@ impl Renderer {
             pipeline,
             samples,
             targets: None,
-            vertices: None,
             staging: None,
-            scratch: Vec::new(),
         })
     }
 
@@ -317,29 +424,6 @@ impl Renderer {
         Ok(())
     }
 
-    fn buffer(
-        device: &wgpu::Device,
-        slot: &mut Option<(wgpu::Buffer, u64)>,
-        need: u64,
-        label: &'static str,
-        usage: wgpu::BufferUsages,
-    ) -> wgpu::Buffer {
-        if let Some((b, cap)) = slot
-            && *cap >= need
-        {
-            return b.clone();
-        }
-        let cap = need.next_power_of_two().max(1 << 16);
-        let b = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some(label),
-            size: cap,
-            usage,
-            mapped_at_creation: false,
-        });
-        *slot = Some((b.clone(), cap));
-        b
-    }
-
     fn render_chunk(&mut self, scenes: &[Scene], out: &mut Vec<Frame>) -> Result<(), RenderError> {
         let Some(first) = scenes.first() else {
             return Ok(());
@@ -358,27 +442,12 @@ impl Renderer {
         }
         self.ensure_targets(width, height)?;
         // 1. Triangulate every scene into one vertex buffer.
-        self.scratch.clear();
-        let mut ranges = Vec::with_capacity(scenes.len());
-        for s in scenes {
-            let start = self.scratch.len() as u32;
-            tessellate_into(s, &mut self.scratch, self.aa == AntiAliasing::Feather);
-            ranges.push(start..self.scratch.len() as u32);
-        }
+        let ranges = self
+            .pipeline
+            .upload(&self.gpu.device, &self.gpu.queue, scenes);
         let device = &self.gpu.device;
-        let vbytes: &[u8] = bytemuck::cast_slice(&self.scratch);
-        let vbuf = Self::buffer(
-            device,
-            &mut self.vertices,
-            (vbytes.len() as u64).max(4),
-            "halffield vertex buffer",
-            wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
-        );
-        if !vbytes.is_empty() {
-            self.gpu.queue.write_buffer(&vbuf, 0, vbytes);
-        }
         let frame_bytes = padded_row(width) as u64 * height as u64;
-        let staging = Self::buffer(
+        let staging = buffer(
             device,
             &mut self.staging,
             frame_bytes * scenes.len() as u64,
@@ -393,41 +462,20 @@ impl Renderer {
             let mut enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
                 label: Some("halffield frame encoder"),
             });
-            let bg = s.background.to_f32();
-            let (view, resolve_target) = match &t.msaa {
-                Some(m) => (m, Some(&t.resolve_view)),
-                None => (&t.resolve_view, None),
+            let target = match &t.msaa {
+                Some(m) => SceneTarget {
+                    view: m,
+                    resolve: Some(&t.resolve_view),
+                    viewport: None,
+                },
+                None => SceneTarget {
+                    view: &t.resolve_view,
+                    resolve: None,
+                    viewport: None,
+                },
             };
-            {
-                let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
-                    label: Some("halffield scene pass"),
-                    color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                        view,
-                        depth_slice: None,
-                        resolve_target,
-                        ops: wgpu::Operations {
-                            load: wgpu::LoadOp::Clear(wgpu::Color {
-                                r: bg[0] as f64,
-                                g: bg[1] as f64,
-                                b: bg[2] as f64,
-                                a: bg[3] as f64,
-                            }),
-                            // The MSAA samples are only needed until the resolve.
-                            store: if t.msaa.is_some() {
-                                wgpu::StoreOp::Discard
-                            } else {
-                                wgpu::StoreOp::Store
-                            },
-                        },
-                    })],
-                    ..Default::default()
-                });
-                if !range.is_empty() {
-                    pass.set_pipeline(&self.pipeline);
-                    pass.set_vertex_buffer(0, vbuf.slice(..));
-                    pass.draw(range.clone(), 0..1);
-                }
-            }
+            self.pipeline
+                .encode_pass(&mut enc, &target, s.background, range.clone());
             enc.copy_texture_to_buffer(
                 wgpu::TexelCopyTextureInfo {
                     texture: &t.resolve,
@@ -453,6 +501,30 @@ impl Renderer {
         }
         read_back(&self.gpu.device, &staging, scenes.len(), width, height, out)
     }
+}
+
+/// `slot`'s buffer if it holds `need` bytes, else a new one (power-of-two capacity, ≥ 64 KiB).
+fn buffer(
+    device: &wgpu::Device,
+    slot: &mut Option<(wgpu::Buffer, u64)>,
+    need: u64,
+    label: &'static str,
+    usage: wgpu::BufferUsages,
+) -> wgpu::Buffer {
+    if let Some((b, cap)) = slot
+        && *cap >= need
+    {
+        return b.clone();
+    }
+    let cap = need.next_power_of_two().max(1 << 16);
+    let b = device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some(label),
+        size: cap,
+        usage,
+        mapped_at_creation: false,
+    });
+    *slot = Some((b.clone(), cap));
+    b
 }
 
 /// The one place that maps the staging buffer, waits, strips the 256-byte row padding and unmaps.
@@ -498,6 +570,57 @@ fn read_back(
     }
     staging.unmap();
     Ok(())
+}
+
+/// Reads a single-sampled 8-bit RGBA or BGRA texture made with `COPY_SRC` (e.g. a window's
+/// surface texture before it is presented) back as an RGBA [`Frame`].
+pub fn read_texture(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    texture: &wgpu::Texture,
+) -> Result<Frame, RenderError> {
+    use wgpu::TextureFormat as F;
+    let bgra = match texture.format() {
+        F::Rgba8Unorm | F::Rgba8UnormSrgb => false,
+        F::Bgra8Unorm | F::Bgra8UnormSrgb => true,
+        other => {
+            return Err(RenderError::Readback(format!(
+                "cannot read a {other:?} texture back (8-bit RGBA or BGRA only)"
+            )));
+        }
+    };
+    let (width, height) = (texture.width(), texture.height());
+    let staging = device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("halffield capture buffer"),
+        size: padded_row(width) as u64 * height as u64,
+        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    });
+    let mut enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+        label: Some("halffield capture encoder"),
+    });
+    enc.copy_texture_to_buffer(
+        texture.as_image_copy(),
+        wgpu::TexelCopyBufferInfo {
+            buffer: &staging,
+            layout: wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(padded_row(width)),
+                rows_per_image: Some(height),
+            },
+        },
+        texture.size(),
+    );
+    queue.submit([enc.finish()]);
+    let mut out = Vec::with_capacity(1);
+    read_back(device, &staging, 1, width, height, &mut out)?;
+    let mut frame = out
+        .pop()
+        .ok_or_else(|| RenderError::Readback("no frame came back".into()))?;
+    if bgra {
+        frame.rgba.chunks_exact_mut(4).for_each(|px| px.swap(0, 2));
+    }
+    Ok(frame)
 }
 
 #[cfg(test)]

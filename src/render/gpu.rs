@@ -3,7 +3,8 @@
 //! # How it works
 //! 1. One [`Gpu`] = one wgpu `Instance` + `Adapter` + `Device` + `Queue`, created once and reused for
 //!    every frame (device creation costs tens of milliseconds on lavapipe).
-//! 2. No surface is involved: the adapter is requested without a window. A hardware adapter is
+//! 2. Headless, no surface is involved: the adapter is requested without a window (the viewer
+//!    passes its window's surface to [`Gpu::with_instance`] instead). A hardware adapter is
 //!    preferred; if there is none, the fallback (software) adapter is accepted — on Linux that is
 //!    Mesa's lavapipe from `mesa-vulkan-drivers`.
 //! 3. With no adapter at all, [`RenderError::NoAdapter`] says what to install. `WGPU_BACKEND`,
@@ -114,11 +115,20 @@ impl Gpu {
     pub fn new() -> Result<Gpu, RenderError> {
         let instance =
             wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
+        Gpu::with_instance(&instance, None)
+    }
+
+    /// As [`Gpu::new`] on a given instance; with `surface`, only adapters that can present to it
+    /// are accepted (the viewer's window).
+    pub fn with_instance(
+        instance: &wgpu::Instance,
+        surface: Option<&wgpu::Surface<'_>>,
+    ) -> Result<Gpu, RenderError> {
         let request = |force_fallback_adapter| {
             pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
                 power_preference: wgpu::PowerPreference::HighPerformance,
                 force_fallback_adapter,
-                compatible_surface: None,
+                compatible_surface: surface,
                 ..Default::default()
             }))
         };

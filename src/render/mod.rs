@@ -28,7 +28,7 @@ pub mod style;
 pub mod tess;
 pub mod video;
 
-pub use frame::{AntiAliasing, Frame, Renderer};
+pub use frame::{AntiAliasing, Frame, Renderer, ScenePipeline, SceneTarget, read_texture};
 pub use gpu::{Gpu, RenderError};
 pub use scene::{Scene, Shape, field_scene, scene, scene_with_trails};
 pub use style::{Rgba, Style, View};

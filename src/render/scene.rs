@@ -276,7 +276,8 @@ pub fn push_field(shapes: &mut Vec<Shape>, style: &Style) {
     }
 }
 
-fn push_players_and_ball(shapes: &mut Vec<Shape>, state: &MatchState, style: &Style) {
+/// Players (kickable ring when the style has one, disc, outline, body tick) and the ball.
+pub fn push_players_and_ball(shapes: &mut Vec<Shape>, state: &MatchState, style: &Style) {
     for p in &state.players {
         let fill = if p.goalie {
             style.goalie
@@ -324,7 +325,8 @@ fn push_players_and_ball(shapes: &mut Vec<Shape>, state: &MatchState, style: &St
     });
 }
 
-fn push_labels(sc: &mut Scene, state: &MatchState, style: &Style) {
+/// The cycle / trial label in the top-left corner (when `style.labels`).
+pub fn push_labels(sc: &mut Scene, state: &MatchState, style: &Style) {
     if style.labels {
         let s = style.text_scale;
         let text = format!("CYCLE {}  TRIAL {}", state.time, state.referee.trials);
@@ -345,10 +347,20 @@ pub fn scene(state: &MatchState, style: &Style) -> Scene {
 pub fn scene_with_trails(history: &[MatchState], style: &Style) -> Option<Scene> {
     let state = history.last()?;
     let mut sc = field_scene(style);
+    push_trails(&mut sc.shapes, history, style);
+    push_players_and_ball(&mut sc.shapes, state, style);
+    push_labels(&mut sc, state, style);
+    Some(sc)
+}
+
+/// Trails through the last `style.trail_len` positions in `history` of the ball and of every
+/// player of its last state.
+pub fn push_trails(shapes: &mut Vec<Shape>, history: &[MatchState], style: &Style) {
+    let Some(state) = history.last() else { return };
     let from = history.len().saturating_sub(style.trail_len + 1);
     let recent = &history[from..];
     if recent.len() > 1 {
-        sc.shapes.push(Shape::Polyline {
+        shapes.push(Shape::Polyline {
             points: recent.iter().map(|s| s.ball.pos).collect(),
             width_px: 1.5,
             color: style.trail,
@@ -359,7 +371,7 @@ pub fn scene_with_trails(history: &[MatchState], style: &Style) -> Option<Scene>
                 .iter()
                 .filter_map(|s| s.player(p.id).map(|q| q.pos))
                 .collect();
-            sc.shapes.push(Shape::Polyline {
+            shapes.push(Shape::Polyline {
                 points: pts,
                 width_px: 1.5,
                 color: style.trail,
@@ -367,7 +379,4 @@ pub fn scene_with_trails(history: &[MatchState], style: &Style) -> Option<Scene>
             });
         }
     }
-    push_players_and_ball(&mut sc.shapes, state, style);
-    push_labels(&mut sc, state, style);
-    Some(sc)
 }
