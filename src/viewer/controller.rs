@@ -282,7 +282,13 @@ impl Controller {
             Input::PrevEpisode => {
                 if let Some(t) = &mut self.timeline {
                     let (e, c) = t.locate(t.cursor);
-                    let target = if c == 0 { e.saturating_sub(1) } else { e };
+                    // At an episode's first cycle: the episode holding the cycle before it
+                    // (empty episodes have no cycles to land on).
+                    let target = if c == 0 {
+                        t.locate(t.cursor.saturating_sub(1)).0
+                    } else {
+                        e
+                    };
                     t.seek(t.episode_start(target));
                 }
             }
