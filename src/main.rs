@@ -725,7 +725,7 @@ fn cmd_view(a: ViewArgs) -> Result<()> {
     let source = match a.recording {
         Some(path) => Source::Replay(path),
         None => Source::Live {
-            task: load_task(&a.task)?,
+            task: Box::new(load_task(&a.task)?),
             offense: a.policy,
             defense: a.defense_policy,
             seed: a.seed,

@@ -207,7 +207,9 @@ impl Viewer {
                 .ok_or_else(|| ViewerError::Options(format!("unknown task `{}`", c.task)))?
         };
         let seed = self.controller.seed();
-        self.session = Session::Live(LiveSession::new(task, &c.offense, &c.defense, seed)?);
+        self.session = Session::Live(Box::new(LiveSession::new(
+            task, &c.offense, &c.defense, seed,
+        )?));
         self.agent = 0;
         Ok(())
     }

@@ -89,7 +89,7 @@ pub enum Source {
     /// A live match.
     Live {
         /// Task.
-        task: TaskConfig,
+        task: Box<TaskConfig>,
         /// Policy of the offense agents.
         offense: String,
         /// Policy of the defense agents (if the task has any).

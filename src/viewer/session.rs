@@ -440,9 +440,9 @@ impl ReplaySession {
 /// A live match or a replay.
 pub enum Session {
     /// Live.
-    Live(LiveSession),
+    Live(Box<LiveSession>),
     /// Replay.
-    Replay(ReplaySession),
+    Replay(Box<ReplaySession>),
 }
 
 impl Session {
@@ -454,8 +454,13 @@ impl Session {
                 offense,
                 defense,
                 seed,
-            } => Session::Live(LiveSession::new(task.clone(), offense, defense, *seed)?),
-            Source::Replay(path) => Session::Replay(ReplaySession::open(path)?),
+            } => Session::Live(Box::new(LiveSession::new(
+                (**task).clone(),
+                offense,
+                defense,
+                *seed,
+            )?)),
+            Source::Replay(path) => Session::Replay(Box::new(ReplaySession::open(path)?)),
         })
     }
 
