@@ -28,7 +28,7 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 use crate::agents::{self, PolicyInput};
-use crate::hfo::{Action, Env, EnvError, Status, StepMode, TaskConfig};
+use crate::hfo::{Action, EnvError, Status, StepMode, TaskConfig};
 use crate::seed::{Seed, Stream};
 use crate::sim::RefereeMessage;
 use crate::sim::command::Command;
@@ -210,7 +210,7 @@ pub fn run_episodes(
         return Err(RecordingError::NoEpisodes);
     }
     let mut pol = agents::builtin(policy).ok_or_else(|| RecordingError::Policy(policy.into()))?;
-    let mut env = Env::new(task)?;
+    let mut env = agents::make_env(task)?;
     env.set_recording(record_cycles);
     let mut rng = Seed(seed).stream(Stream::Policy, 0);
     let n = env.agent_ids().len();

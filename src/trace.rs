@@ -399,7 +399,7 @@ pub fn replay(
     features: Option<FeatureSet>,
     offset: [f64; 4],
 ) -> Result<Vec<ReplayRow>, EnvError> {
-    let mut env = Env::new(task)?;
+    let mut env = crate::agents::make_env(task)?;
     if env.agent_ids().len() != 1 || env.agent_ids()[0].side != Side::Left {
         return Err(EnvError::InvalidTask(
             "trace replays need exactly one offense agent".into(),
