@@ -285,10 +285,11 @@ impl TraceRow {
                 if let Some(o) = &self.player {
                     set(p, o);
                 }
-            } else if p.id.side == Side::Right && p.id.unum == 1 {
-                if let Some(o) = &self.goalie {
-                    set(p, o);
-                }
+            } else if p.id.side == Side::Right
+                && p.id.unum == 1
+                && let Some(o) = &self.goalie
+            {
+                set(p, o);
             }
         }
         if let Some((pos, vel)) = self.ball {
@@ -465,10 +466,11 @@ pub fn replay(
             last_ok = if rec.hidden { false } else { ok };
         }
         step_in_ep += 1;
-        if k == 0 && episode == 0 {
-            if let Some((_, r)) = starts.iter().find(|(e, _)| *e == 0) {
-                apply_start(&mut env, r, agent.unum, offset);
-            }
+        if k == 0
+            && episode == 0
+            && let Some((_, r)) = starts.iter().find(|(e, _)| *e == 0)
+        {
+            apply_start(&mut env, r, agent.unum, offset);
         }
         if ended {
             episode += 1;

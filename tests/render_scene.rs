@@ -167,7 +167,7 @@ fn scene_is_pure_and_tessellates_inside_the_frame() {
     assert_eq!(s, before);
     let v = tessellate(&a, true);
     assert_eq!(tessellate(&a, false).len() % 3, 0);
-    assert!(v.len() > 1000 && v.len() % 3 == 0);
+    assert!(v.len() > 1000 && v.len().is_multiple_of(3));
     assert!(
         v.iter()
             .all(|v| v.pos.iter().all(|c| c.is_finite() && c.abs() <= 1.05))

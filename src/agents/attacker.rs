@@ -213,12 +213,11 @@ impl Attacker {
         }
         // Kickable.
         let ball = state.ball.pos;
-        if ball.dist(goal) <= self.config.shoot_range {
-            if let Some((t, v)) = best_open_shot(state, cfg, side, me, self.config.shot_speed) {
-                if let Some((c, _)) = skills::smart_kick(state, cfg, me, t, v) {
-                    return c;
-                }
-            }
+        if ball.dist(goal) <= self.config.shoot_range
+            && let Some((t, v)) = best_open_shot(state, cfg, side, me, self.config.shot_speed)
+            && let Some((c, _)) = skills::smart_kick(state, cfg, me, t, v)
+        {
+            return c;
         }
         // Pass to a teammate clearly closer to the goal with an open lane.
         let my_d = ball.dist(goal);

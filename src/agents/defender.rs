@@ -67,10 +67,10 @@ impl Npc for Defender {
             .filter(|&i| state.players[i].id.side == side && !state.players[i].goalie)
             .min_by_key(|&i| reach(i))
             == Some(me);
-        if (first_defender && my <= opp + 1) || my <= 3 {
-            if let Some(c) = skills::intercept(state, cfg, me) {
-                return c;
-            }
+        if ((first_defender && my <= opp + 1) || my <= 3)
+            && let Some(c) = skills::intercept(state, cfg, me)
+        {
+            return c;
         }
         // 3. Mark by danger order.
         let mut defenders: Vec<usize> = (0..state.players.len())

@@ -618,23 +618,25 @@ impl Goalie {
         let tol = (0.1 * v.ball_dist).max(0.5);
         let world = |x: Vec2| Goalie::to_world(state, me, x);
         // 3. Stop at the point.
-        if v.pos.dist(m) < tol && fin.dist(m) >= tol {
-            if let Some(c) = stop_dash(p.vel, p.body, p.effort, ty.dash_power_rate, &cfg.dash) {
-                return (decision, c);
-            }
+        if v.pos.dist(m) < tol
+            && fin.dist(m) >= tol
+            && let Some(c) = stop_dash(p.vel, p.body, p.effort, ty.dash_power_rate, &cfg.dash)
+        {
+            return (decision, c);
         }
         // 4. Dangerous state: an opponent with the ball close in front of goal: step out to it.
         let next = v.ball + v.ball_vel;
-        if (m.x - v.pos.x).abs() > 0.5 && next.x < -41.5 && next.y.abs() < 8.01 {
-            if let Some(opp) = v.opps[..v.n_opps]
+        if (m.x - v.pos.x).abs() > 0.5
+            && next.x < -41.5
+            && next.y.abs() < 8.01
+            && let Some(opp) = v.opps[..v.n_opps]
                 .iter()
                 .map(|o| o.0)
                 .find(|o| o.dist(v.ball) < 2.0)
-            {
-                let k = Vec2::new((opp.x - 2.5).min(v.pos.x.max(opp.x - 2.5)), m.y);
-                if let Some(c) = skills::go_to_point(state, cfg, me, world(k), tol, 100.0) {
-                    return (decision, c);
-                }
+        {
+            let k = Vec2::new((opp.x - 2.5).min(v.pos.x.max(opp.x - 2.5)), m.y);
+            if let Some(c) = skills::go_to_point(state, cfg, me, world(k), tol, 100.0) {
+                return (decision, c);
             }
         }
         // 5. Correct x.

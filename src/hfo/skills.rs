@@ -2033,10 +2033,11 @@ pub fn dribble(state: &MatchState, cfg: &SimConfig, me: usize) -> (Command, bool
                 .first()
                 .is_some_and(|e| e.cycle <= 8)
         };
-        if mine && soon() {
-            if let Some(c) = intercept(state, cfg, me) {
-                return (c, true);
-            }
+        if mine
+            && soon()
+            && let Some(c) = intercept(state, cfg, me)
+        {
+            return (c, true);
         }
         return (Command::Turn { moment: 0.0 }, false);
     }

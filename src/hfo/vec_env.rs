@@ -903,10 +903,10 @@ mod pool {
             slot.to_caller
                 .done
                 .store(e << 1 | failed as u64, Ordering::SeqCst);
-            if shared.caller_sleeping.load(Ordering::SeqCst) {
-                if let Some(t) = lock(&shared.caller).as_ref() {
-                    t.unpark();
-                }
+            if shared.caller_sleeping.load(Ordering::SeqCst)
+                && let Some(t) = lock(&shared.caller).as_ref()
+            {
+                t.unpark();
             }
         }
     }

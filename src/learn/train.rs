@@ -603,7 +603,12 @@ pub fn train(
             trainer.checkpoint().save(&best)?;
         }
         let keep_going = progress(&last);
-        if trainer.state.updates % trainer.cfg.checkpoint_every.max(1) == 0 || !keep_going {
+        if trainer
+            .state
+            .updates
+            .is_multiple_of(trainer.cfg.checkpoint_every.max(1))
+            || !keep_going
+        {
             trainer.checkpoint().save(&latest)?;
         }
         if !keep_going {

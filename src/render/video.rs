@@ -365,7 +365,10 @@ fn strip_start_code(nal: &[u8]) -> &[u8] {
 impl Mp4Sink {
     /// Opens `path` (through its partial name). Width and height must be even (4:2:0 chroma).
     pub fn create(path: &Path, config: VideoConfig) -> Result<Mp4Sink, RenderError> {
-        if config.width % 2 != 0 || config.height % 2 != 0 || config.width > u16::MAX as u32 {
+        if !config.width.is_multiple_of(2)
+            || !config.height.is_multiple_of(2)
+            || config.width > u16::MAX as u32
+        {
             return Err(RenderError::Encode {
                 path: path.to_path_buf(),
                 reason: format!(
