@@ -736,34 +736,45 @@ pub fn reach_ball(
     cfg: &SimConfig,
 ) -> u32 {
     let ty = &cfg.player_types[0];
-    let accel = 100.0 * ty.dash_power_rate;
+    let decay = ty.player_decay;
+    let u_inf = 100.0 * ty.dash_power_rate / (1.0 - decay);
+    // Distance covered by k full dashes from rest, k = 0..=30 (built as the loop goes).
+    let mut covered = [0.0f64; 31];
+    let mut decay_k = 1.0;
+    let (mut b, mut bv) = (ball, ball_vel);
+    let (mut me, mut mv) = (pos, vel);
+    let speed0 = vel.norm();
     for n in 0..=30u32 {
-        let b = ball_at(ball, ball_vel, n);
-        let me = skills::inertia_point(pos, vel, ty.player_decay, n);
+        if n > 0 {
+            b += bv;
+            bv = bv * 0.94;
+            me += mv;
+            mv = mv * decay;
+            decay_k *= decay;
+        }
+        covered[n as usize] = u_inf * (n as f64 - decay * (1.0 - decay_k) / (1.0 - decay));
         let d = me.dist(b);
         if d <= r {
             return n;
+        }
+        // Turning first only shortens the dash: if n dashes cannot cover the gap, nothing can.
+        if covered[n as usize] < d - r {
+            continue;
         }
         let need = normalize_angle((b - pos).angle() - body).abs().to_degrees();
         let thr = 15f64.max((r / d).min(1.0).asin().to_degrees());
         let mut turns = 0;
         let mut left = need;
-        let mut speed = vel.norm();
+        let mut speed = speed0;
         while left > thr && turns < 3 {
             left -= 180.0 / (1.0 + ty.inertia_moment * speed);
-            speed *= ty.player_decay;
+            speed *= decay;
             turns += 1;
         }
         if turns > n {
             continue;
         }
-        // Distance covered by (n − turns) full dashes from rest.
-        let k = (n - turns) as i32;
-        let u_inf = accel / (1.0 - ty.player_decay);
-        let covered = u_inf
-            * (k as f64
-                - ty.player_decay * (1.0 - ty.player_decay.powi(k)) / (1.0 - ty.player_decay));
-        if covered >= d - r {
+        if covered[(n - turns) as usize] >= d - r {
             return n;
         }
     }
