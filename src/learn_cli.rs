@@ -7,7 +7,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 
 use halffield::hfo::TaskConfig;
 use halffield::learn::checkpoint::Checkpoint;
-use halffield::learn::train::{Trainer, evaluate_agent, train as run_train};
+use halffield::learn::train::{TrainSummary, Trainer, evaluate_agent_on, train as run_train};
 use halffield::learn::{Algo, Config};
 
 static STOP: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
@@ -95,6 +95,13 @@ pub fn train(a: TrainArgs) -> Result<()> {
         }
         None => Trainer::new(config(&a)?, a.task.clone())?,
     };
+    let s = train_with_progress(trainer, &a.out)?;
+    print_summary(&s);
+    Ok(())
+}
+
+/// Trains with a progress bar and Ctrl-C handling.
+fn train_with_progress(trainer: Trainer, out: &Path) -> Result<TrainSummary> {
     let total = trainer.cfg.total_steps;
     println!(
         "training {} on {} for {} steps (seed {}, lr {}, {} envs × {} horizon) → {}",
@@ -105,7 +112,7 @@ pub fn train(a: TrainArgs) -> Result<()> {
         trainer.cfg.lr,
         trainer.cfg.num_envs,
         trainer.cfg.horizon,
-        a.out.display()
+        out.display()
     );
     let pb = ProgressBar::new(total);
     pb.set_style(
@@ -115,15 +122,24 @@ pub fn train(a: TrainArgs) -> Result<()> {
         .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
     catch_ctrl_c();
-    let s = run_train(trainer, &a.out, |m| {
+    let mut announced = false;
+    let s = run_train(trainer, out, |m| {
         pb.set_position(m.steps);
         pb.set_message(format!(
             "{:.0} steps/s  success {:.2}  return {:.2}  ep len {:.0}",
             m.steps_per_sec, m.success_rate, m.ep_return, m.ep_len
         ));
+        if m.steps >= total && !announced {
+            announced = true;
+            pb.set_message("evaluating and writing the report".to_string());
+        }
         !STOP.load(std::sync::atomic::Ordering::SeqCst)
     })?;
     pb.finish_and_clear();
+    Ok(s)
+}
+
+fn print_summary(s: &TrainSummary) {
     if s.stopped {
         println!(
             "interrupted at {} steps: resumable checkpoint {} (halffield train --resume {} --out {})",
@@ -132,37 +148,114 @@ pub fn train(a: TrainArgs) -> Result<()> {
             s.out.join("latest.json").display(),
             s.out.display()
         );
-        return Ok(());
+        return;
     }
     let m = &s.last;
     println!(
         "done: {} steps in {:.1} s ({:.0} steps/s); last 100 training episodes: success {:.3}, return {:.3}",
         m.steps, m.secs, m.steps_per_sec, m.success_rate, m.ep_return
     );
-    if let Some(r) = &s.eval {
+    let Some(rep) = &s.report else {
         println!(
-            "evaluation ({} episodes, stochastic): success {:.4} wilson95 [{:.4}, {:.4}], avg steps to goal {:.1}",
-            r.episodes, r.success_rate, r.wilson95[0], r.wilson95[1], r.avg_steps_to_goal
+            "files in {}: config.toml task.toml metrics.csv metrics.jsonl latest.json best.json",
+            s.out.display()
+        );
+        return;
+    };
+    match rep.first_99 {
+        Some((steps, secs)) => println!(
+            "training success first reached 0.99 (100-episode window) at {steps} steps, {secs:.1} s"
+        ),
+        None => println!("the training success window never reached 0.99"),
+    }
+    for (r, how) in [(&rep.eval, "stochastic"), (&rep.greedy, "greedy")] {
+        if let Some(r) = r {
+            println!(
+                "evaluation ({} episodes, {how}): success {:.4} wilson95 [{:.4}, {:.4}], avg steps to goal {:.1}",
+                r.episodes, r.success_rate, r.wilson95[0], r.wilson95[1], r.avg_steps_to_goal
+            );
+        }
+    }
+    for n in &rep.notes {
+        println!("note: {n}");
+    }
+    let names: Vec<&str> = rep.files.iter().map(|(f, _)| f.as_str()).collect();
+    println!(
+        "files in {}: {} report.md",
+        s.out.display(),
+        names.join(" ")
+    );
+    println!("report: {}", s.out.join("report.md").display());
+}
+
+/// `halffield` with no subcommand: HA-PPO on `empty-goal` with the default config, into a fresh
+/// `runs/ha-ppo-empty-goal-seed0[-N]` directory (an existing run is never overwritten).
+pub fn main_job() -> Result<()> {
+    let cfg = Config::default();
+    let task = TaskConfig::preset("empty-goal")
+        .ok_or_else(|| anyhow::anyhow!("the empty-goal preset is missing"))?;
+    let base = PathBuf::from("runs").join(format!(
+        "{}-{}-seed{}",
+        cfg.algo.name(),
+        task.name,
+        cfg.seed
+    ));
+    let out = fresh_dir(&base);
+    println!(
+        "halffield main job: train {} on {} ({} steps, default config), evaluate {} episodes, write the report. \
+         `halffield --help` lists the subcommands.",
+        cfg.algo.name(),
+        task.name,
+        cfg.total_steps,
+        cfg.eval_episodes
+    );
+    if out != base {
+        println!(
+            "{} already exists: this run goes to {} (resume an interrupted run with `halffield train --resume DIR/latest.json --out DIR`)",
+            base.display(),
+            out.display()
         );
     }
-    println!(
-        "files in {}: config.toml task.toml metrics.csv metrics.jsonl latest.json best.json eval.json",
-        s.out.display()
-    );
+    let trainer = Trainer::new(cfg, task)?;
+    let s = train_with_progress(trainer, &out)?;
+    print_summary(&s);
     Ok(())
 }
 
-pub fn eval(path: &Path, episodes: u64, seed: u64, greedy: bool, json: bool) -> Result<()> {
+/// `base`, or `base-2`, `base-3`, … : the first that does not exist.
+fn fresh_dir(base: &Path) -> PathBuf {
+    if !base.exists() {
+        return base.to_path_buf();
+    }
+    let name = base
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    (2u32..)
+        .map(|i| base.with_file_name(format!("{name}-{i}")))
+        .find(|p| !p.exists())
+        .unwrap_or_else(|| base.to_path_buf())
+}
+
+pub fn eval(
+    path: &Path,
+    task: Option<TaskConfig>,
+    episodes: u64,
+    seed: u64,
+    greedy: bool,
+    json: bool,
+) -> Result<()> {
     if episodes == 0 {
         bail!("--episodes must be at least 1");
     }
     let ck = Checkpoint::load(path)?;
+    let task = task.unwrap_or_else(|| ck.task.clone());
     let pb = if json {
         ProgressBar::hidden()
     } else {
         ProgressBar::new(episodes)
     };
-    let r = evaluate_agent(&ck, episodes, seed, greedy, |n| pb.set_position(n))?;
+    let r = evaluate_agent_on(&ck, &task, episodes, seed, greedy, |n| pb.set_position(n))?;
     pb.finish_and_clear();
     if json {
         println!("{}", serde_json::to_string_pretty(&r)?);

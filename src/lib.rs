@@ -13,7 +13,9 @@
 //! - [`seed`]: one root seed split into named random streams; no global RNG.
 //! - [`sim`]: the server model. Knows nothing of the layers above it.
 //! - [`hfo`]: HFO's client side: trials, statuses, features, actions, rewards, tasks, `Env`/`VecEnv`.
-//! - `render` (feature `render`, on by default): headless wgpu frames, video, heatmaps.
+//! - `render` (feature `render`, on by default): headless wgpu frames, video, heatmaps; `plot`:
+//!   CPU-drawn learning curves.
+//! - `learn` (feature `learn`, on by default): PPO, H-PPO, PAPPO, HA-PPO, the trainer and its report.
 #![warn(missing_docs)]
 
 pub mod agents;
@@ -21,6 +23,8 @@ pub mod eval;
 pub mod hfo;
 #[cfg(feature = "learn")]
 pub mod learn;
+#[cfg(feature = "render")]
+pub mod plot;
 pub mod recording;
 #[cfg(feature = "render")]
 pub mod render;

@@ -1,7 +1,9 @@
 //! The `halffield` command line: evaluate, benchmark, list tasks, replay HFO traces.
 //!
-//! With no arguments it runs the main job on built-in defaults: an evaluation of the `chase`
-//! baseline on `empty-goal` (1,000 episodes), printing the HFO-style statistics.
+//! With no arguments it runs the main job on built-in defaults: train HA-PPO on `empty-goal`
+//! (the `learn` feature, on by default), evaluate it for 1,000 episodes and write the run report
+//! (learning curve, heatmap, video, `report.md`) into a fresh `runs/ha-ppo-empty-goal-seed0*`
+//! directory. Without `learn` it evaluates the `chase` baseline instead.
 
 use std::io::Write;
 use std::path::PathBuf;
@@ -26,7 +28,8 @@ mod media;
 #[command(
     name = "halffield",
     version,
-    about = "RoboCup 2D Half Field Offense, in process: evaluate, benchmark, replay HFO traces, record, render, heatmaps, .rcg export"
+    about = "RoboCup 2D Half Field Offense, in process: train, evaluate, benchmark, replay HFO traces, record, render, heatmaps, .rcg export",
+    long_about = "RoboCup 2D Half Field Offense, in process: train, evaluate, benchmark, replay HFO traces, record, render, heatmaps, .rcg export.\n\nWith no subcommand: the main job, which trains HA-PPO on `empty-goal` with the default config, evaluates it (1,000 episodes) and writes a report (learning curve, heatmap, video, report.md) into a fresh runs/ha-ppo-empty-goal-seed0 directory."
 )]
 struct Cli {
     #[command(subcommand)]
@@ -37,9 +40,10 @@ struct Cli {
 enum Cmd {
     /// Evaluate a policy: success rate (Wilson 95 %), steps to goal, status counts.
     Eval {
-        /// Task preset (see `halffield tasks`) or a TOML file.
-        #[arg(long, default_value = "empty-goal")]
-        task: String,
+        /// Task preset (see `halffield tasks`) or a TOML file [default: empty-goal; with
+        /// `--checkpoint`: the task it was trained on].
+        #[arg(long)]
+        task: Option<String>,
         /// Built-in policy: random, noop, chase, chase-corner, shoot-move, dribble-shoot, dribbleto-kickto, handcoded.
         #[arg(long, default_value = "chase")]
         policy: String,
@@ -655,9 +659,14 @@ fn cmd_export(
 fn main() -> Result<()> {
     let cli = Cli::parse();
     let r = match cli.command {
+        #[cfg(feature = "learn")]
+        None => learn_cli::main_job(),
+        #[cfg(not(feature = "learn"))]
         None => {
             println!(
-                "halffield: evaluating the `chase` baseline on `empty-goal` (1,000 episodes). See `halffield --help`."
+                "halffield: built without the `learn` feature, so the main job (training HA-PPO on \
+                 `empty-goal`) is not available; evaluating the `chase` baseline on `empty-goal` \
+                 (1,000 episodes) instead. See `halffield --help`."
             );
             cmd_eval("empty-goal", "chase", 1000, 0, None, false)
         }
@@ -672,7 +681,14 @@ fn main() -> Result<()> {
             greedy,
         }) => match checkpoint {
             #[cfg(feature = "learn")]
-            Some(ck) => learn_cli::eval(&ck, episodes, seed, greedy, json),
+            Some(ck) => learn_cli::eval(
+                &ck,
+                task.as_deref().map(load_task).transpose()?,
+                episodes,
+                seed,
+                greedy,
+                json,
+            ),
             #[cfg(not(feature = "learn"))]
             Some(_) => {
                 let _ = greedy;
@@ -680,7 +696,14 @@ fn main() -> Result<()> {
                     "`eval --checkpoint` needs the learning module: build with `--features learn` (cargo run --release --features learn -- eval --checkpoint …)"
                 )
             }
-            None => cmd_eval(&task, &policy, episodes, seed, step_mode, json),
+            None => cmd_eval(
+                task.as_deref().unwrap_or("empty-goal"),
+                &policy,
+                episodes,
+                seed,
+                step_mode,
+                json,
+            ),
         },
         #[cfg(feature = "learn")]
         Some(Cmd::Train {

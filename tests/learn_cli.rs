@@ -14,7 +14,8 @@ fn train_writes_its_files_and_eval_reads_the_checkpoint() {
     let cfg = dir.join("small.toml");
     std::fs::write(
         &cfg,
-        "num_envs = 4\nhorizon = 32\nminibatch = 64\nhidden = [32, 32]\neval_episodes = 3\n",
+        "num_envs = 4\nhorizon = 32\nminibatch = 64\nhidden = [32, 32]\neval_episodes = 3\n\
+         eval_greedy = true\nreport_heatmap_episodes = 1\nreport_video_episodes = 1\n",
     )
     .unwrap();
     let out = dir.join("run");
@@ -42,8 +43,25 @@ fn train_writes_its_files_and_eval_reads_the_checkpoint() {
         "metrics.jsonl",
         "latest.json",
         "eval.json",
+        "eval-greedy.json",
+        "report.md",
     ] {
         assert!(out.join(f).exists(), "missing {f}");
+    }
+    // The report lists every file it wrote; the CPU-drawn curve needs only `render`.
+    let report = std::fs::read_to_string(out.join("report.md")).unwrap();
+    for line in report.lines().filter(|l| l.starts_with("| `")) {
+        let f = line.split('`').nth(1).unwrap();
+        assert!(out.join(f).exists(), "report.md lists missing {f}");
+    }
+    #[cfg(feature = "render")]
+    {
+        assert!(out.join("learning_curve.png").exists());
+        // The GPU parts are either there or skipped with a note (never a failed training).
+        assert!(
+            out.join("heatmap.png").exists() || report.contains("skipped"),
+            "{report}"
+        );
     }
     let csv = std::fs::read_to_string(out.join("metrics.csv")).unwrap();
     assert_eq!(csv.lines().count(), 1 + 4, "{csv}");
@@ -61,6 +79,25 @@ fn train_writes_its_files_and_eval_reads_the_checkpoint() {
     let r: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(r["episodes"], 3);
     assert_eq!(r["task"], "go-to-ball");
+    // Evaluating on another task: only if the observation width matches.
+    let o = bin()
+        .args([
+            "eval",
+            "--episodes",
+            "2",
+            "--task",
+            "against-keeper",
+            "--checkpoint",
+        ])
+        .arg(out.join("latest.json"))
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("does not match task `against-keeper`"),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
     // A missing checkpoint is a clear error.
     let o = bin()
         .args(["eval", "--checkpoint"])
@@ -69,4 +106,15 @@ fn train_writes_its_files_and_eval_reads_the_checkpoint() {
         .unwrap();
     assert!(!o.status.success());
     assert!(String::from_utf8_lossy(&o.stderr).contains("does not exist"));
+}
+
+#[test]
+fn help_lists_the_subcommands_and_the_main_job() {
+    let o = bin().arg("--help").output().unwrap();
+    assert!(o.status.success());
+    let text = String::from_utf8_lossy(&o.stdout);
+    for c in ["train", "eval", "bench", "render", "heatmap"] {
+        assert!(text.contains(c), "--help lacks {c}: {text}");
+    }
+    assert!(text.contains("no subcommand"), "{text}");
 }

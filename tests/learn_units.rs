@@ -113,6 +113,14 @@ fn clipped_surrogate_hand_values() {
     // PAPPO with small ratios: the joint term is the min and moves both.
     let (l, gd, gc) = pappo::policy_loss(0.9, 0.9, 1.0, e);
     assert!(close(l, -0.81, 1e-6) && close(gd, -0.81, 1e-6) && close(gc, -0.81, 1e-6));
+    // Factored PAPPO: inside the trust region both policies move on every sample (eq. 5 would
+    // move only π^d here); outside it, on the improving side, the clipped policy stops.
+    let (l, gd, gc) = pappo::policy_loss_factored(1.1, 1.05, 1.0, e);
+    assert!(close(l, -1.155, 1e-5) && close(gd, -1.155, 1e-5) && close(gc, -1.155, 1e-5));
+    let (_, gd_eq5, gc_eq5) = pappo::policy_loss(1.1, 1.05, 1.0, e);
+    assert!(gd_eq5 == 0.0 && close(gc_eq5, -1.05, 1e-6));
+    let (l, gd, gc) = pappo::policy_loss_factored(1.3, 1.0, 1.0, e);
+    assert!(close(l, -1.2, 1e-6) && gd == 0.0 && close(gc, -1.2, 1e-6));
     // HA-PPO: the parameter policy sees Â^c.
     let (l, gd, gc) = happo::policy_loss(1.0, 1.0, 2.0, -3.0, e);
     assert!(close(l, -2.0 + 3.0, 1e-6) && close(gd, -2.0, 1e-6) && close(gc, 3.0, 1e-6));

@@ -28,8 +28,19 @@
 
 use crate::hfo::actions::Action;
 use crate::hfo::env::{Env, EnvError, StepInfo};
-use crate::hfo::tasks::{StepMode, TaskConfig};
+use crate::hfo::npc::{BasicNpcs, Npc, NpcFactory, NpcRole};
+use crate::hfo::tasks::{NpcParams, StepMode, TaskConfig};
 use crate::seed::{Seed, Stream};
+
+/// One NPC factory shared by every env of a [`VecEnv`] (and its worker threads).
+#[derive(Clone)]
+struct SharedNpcs(std::sync::Arc<dyn NpcFactory>);
+
+impl NpcFactory for SharedNpcs {
+    fn make(&self, role: NpcRole, params: &NpcParams) -> Box<dyn Npc> {
+        self.0.make(role, params)
+    }
+}
 
 /// N environments of one task.
 pub struct VecEnv {
@@ -53,9 +64,23 @@ impl VecEnv {
     /// `parallel` feature and starts `min(threads, n) − 1` worker threads, which live as long as
     /// the `VecEnv`).
     pub fn new(task: &TaskConfig, n: usize, threads: usize) -> Result<VecEnv, EnvError> {
+        VecEnv::with_npcs(task, n, threads, std::sync::Arc::new(BasicNpcs))
+    }
+
+    /// Like [`VecEnv::new`], with every env's scripted players from `npcs` (as
+    /// [`Env::with_npcs`]), e.g. the Agent2D-like players of `agents::Agent2dNpcs`.
+    pub fn with_npcs(
+        task: &TaskConfig,
+        n: usize,
+        threads: usize,
+        npcs: std::sync::Arc<dyn NpcFactory>,
+    ) -> Result<VecEnv, EnvError> {
         let n = n.max(1);
+        let npcs = SharedNpcs(npcs);
         let make = |count: usize| -> Result<Vec<Env>, EnvError> {
-            (0..count).map(|_| Env::new(task.clone())).collect()
+            (0..count)
+                .map(|_| Env::with_npcs(task.clone(), Box::new(npcs.clone())))
+                .collect()
         };
         // Blocks of `chunk` envs: block 0 for the calling thread, one worker for each other block.
         #[cfg(feature = "parallel")]
@@ -75,7 +100,7 @@ impl VecEnv {
         #[cfg(feature = "parallel")]
         let (chunk, pool) = match n.div_ceil(chunk) - 1 {
             0 => (n, None),
-            workers => match pool::Pool::new(workers, agents, obs_per_env, task, chunk, n) {
+            workers => match pool::Pool::new(workers, agents, obs_per_env, task, &npcs, chunk, n) {
                 Some((p, blocks)) => {
                     for b in blocks {
                         envs.extend(b?);
@@ -651,6 +676,7 @@ mod pool {
             agents: usize,
             obs_per_env: usize,
             task: &TaskConfig,
+            npcs: &super::SharedNpcs,
             chunk: usize,
             n: usize,
         ) -> Option<(Pool, Vec<BuiltEnvs>)> {
@@ -692,14 +718,16 @@ mod pool {
             let (tx, rx) = std::sync::mpsc::channel();
             for w in 0..workers {
                 let shared = Arc::clone(&pool.shared);
-                let (tx, task) = (tx.clone(), task.clone());
+                let (tx, task, npcs) = (tx.clone(), task.clone(), npcs.clone());
                 let count = chunk.min(n - (w + 1) * chunk);
                 let h = thread::Builder::new()
                     .name(format!("vec-env-{}", w + 1))
                     .spawn(move || {
-                        let envs: BuiltEnvs = (0..count).map(|_| Env::new(task.clone())).collect();
+                        let envs: BuiltEnvs = (0..count)
+                            .map(|_| Env::with_npcs(task.clone(), Box::new(npcs.clone())))
+                            .collect();
                         let _ = tx.send((w, envs));
-                        drop((tx, task));
+                        drop((tx, task, npcs));
                         run(&shared, w)
                     })
                     .ok()?; // dropping `pool` stops the workers started so far

@@ -33,6 +33,7 @@
 //! - [`ppo`], [`hppo`], [`pappo`], [`happo`]: the per-sample objectives.
 //! - [`agent`]: networks + normaliser; acting; the `agents::Policy` adapter for evaluation.
 //! - [`train`]: the trainer loop, metrics, checkpoints.
+//! - [`report`]: the run report (evaluation, learning curve, heatmap, video, `report.md`).
 
 pub mod agent;
 pub mod buffer;
@@ -45,6 +46,7 @@ pub mod nn;
 pub mod normalize;
 pub mod pappo;
 pub mod ppo;
+pub mod report;
 pub mod train;
 
 use serde::{Deserialize, Serialize};
@@ -89,6 +91,17 @@ impl Algo {
             Algo::HaPpo => "ha-ppo",
         }
     }
+}
+
+/// PAPPO's clip form.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum PappoClip {
+    /// Seed 000 eq. 5 as printed: `min(r^d r^c A, clip(r^d) A, clip(r^c) A)`.
+    #[default]
+    Eq5,
+    /// `min(r^d r^c A, clip(r^d) r^c A, r^d clip(r^c) A)` (see [`pappo::policy_loss_factored`]).
+    Factored,
 }
 
 /// Training configuration (TOML; fields not given keep [`Config::default`], the fast preset).
@@ -143,8 +156,16 @@ pub struct Config {
     pub reward_scale: f32,
     /// Initial Gaussian std (unit parameter space).
     pub init_std: f32,
-    /// Episodes of the final evaluation (0 = none).
+    /// PAPPO's clip form (only used by `pappo`).
+    pub pappo_clip: PappoClip,
+    /// Episodes of the final evaluation (0 = none, and no report).
     pub eval_episodes: u64,
+    /// Also evaluate the greedy policy (`eval-greedy.json`).
+    pub eval_greedy: bool,
+    /// Episodes of the final policy in the report's heatmap (0 = no heatmap).
+    pub report_heatmap_episodes: u64,
+    /// Episodes of the final policy in the report's video (0 = no video).
+    pub report_video_episodes: u64,
     /// Write `latest.json` every this many updates.
     pub checkpoint_every: u64,
 }
@@ -179,7 +200,11 @@ impl Default for Config {
             norm_obs: true,
             reward_scale: 1.0,
             init_std: 0.5,
-            eval_episodes: 200,
+            pappo_clip: PappoClip::Eq5,
+            eval_episodes: 1000,
+            eval_greedy: false,
+            report_heatmap_episodes: 200,
+            report_video_episodes: 3,
             checkpoint_every: 10,
         }
     }

@@ -23,3 +23,22 @@ pub fn policy_loss(ratio_d: f32, ratio_c: f32, adv: f32, eps: f32) -> (f32, f32,
         (-tc, 0.0, if inside(ratio_c) { -tc } else { 0.0 })
     }
 }
+
+/// The factored variant (`pappo_clip = "factored"`): each clip keeps the other policy's ratio,
+/// `L = −min(r^d r^c A, clip(r^d) r^c A, r^d clip(r^c) A)`. Inside the trust region all three
+/// terms are the joint term, so every sample moves both policies (as in H-PPO and PPO); a policy
+/// whose ratio left [1 − ε, 1 + ε] on the improving side stops moving on that sample, as in PPO.
+/// With r^c = 1 (r^d = 1) it is eq. 5's second (third) term.
+pub fn policy_loss_factored(ratio_d: f32, ratio_c: f32, adv: f32, eps: f32) -> (f32, f32, f32) {
+    let inside = |r: f32| r > 1.0 - eps && r < 1.0 + eps;
+    let joint = ratio_d * ratio_c * adv;
+    let td = ratio_d.clamp(1.0 - eps, 1.0 + eps) * ratio_c * adv;
+    let tc = ratio_d * ratio_c.clamp(1.0 - eps, 1.0 + eps) * adv;
+    if joint <= td && joint <= tc {
+        (-joint, -joint, -joint)
+    } else if td <= tc {
+        (-td, if inside(ratio_d) { -td } else { 0.0 }, -td)
+    } else {
+        (-tc, -tc, if inside(ratio_c) { -tc } else { 0.0 })
+    }
+}

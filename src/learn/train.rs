@@ -29,9 +29,9 @@ use crate::learn::buffer::RolloutBuffer;
 use crate::learn::checkpoint::{Checkpoint, CheckpointError, TrainState, VERSION};
 use crate::learn::dist::{Coefs, ParamDist};
 use crate::learn::gae::{GaeInput, compute_gae};
-use crate::learn::nn::{Adam, Cache, clip_global_norm};
+use crate::learn::nn::{Adam, Cache, Grads, clip_global_norm};
 use crate::learn::ppo::value_loss;
-use crate::learn::{Algo, Config, happo, hppo, pappo, ppo};
+use crate::learn::{Algo, Config, PappoClip, happo, hppo, pappo, ppo};
 use crate::seed::{Seed, Stream};
 
 /// Learner errors.
@@ -98,16 +98,47 @@ pub struct Metrics {
     pub rollout_secs: f64,
     /// Seconds of this update's optimisation (GAE + epochs).
     pub learn_secs: f64,
+    /// Mean approximate KL of the discrete policy's ratio r^d.
+    pub kl_d: f64,
+    /// Mean approximate KL of the parameter policy's ratio r^c.
+    pub kl_c: f64,
+    /// Fraction of samples whose policy loss has a non-zero gradient for π^d.
+    pub active_d: f64,
+    /// Fraction of samples whose policy loss has a non-zero gradient for π^c.
+    pub active_c: f64,
+    /// Mean cosine between consecutive minibatch gradients of π^d's network (before clipping
+    /// and L2): near 0 or below means the steps cancel under Adam's momentum.
+    pub cos_d: f64,
+    /// The same for π^c's network.
+    pub cos_c: f64,
+}
+
+/// Cosine similarity of two gradients of one network.
+fn cosine(a: &Grads, b: &Grads) -> f64 {
+    let (mut ab, mut aa, mut bb) = (0f64, 0f64, 0f64);
+    for ((wa, ba), (wb, bb_)) in a.layers.iter().zip(&b.layers) {
+        for (x, y) in wa.iter().chain(ba).zip(wb.iter().chain(bb_)) {
+            let (x, y) = (*x as f64, *y as f64);
+            ab += x * y;
+            aa += x * x;
+            bb += y * y;
+        }
+    }
+    if aa > 0.0 && bb > 0.0 {
+        ab / (aa * bb).sqrt()
+    } else {
+        0.0
+    }
 }
 
 impl Metrics {
     /// CSV header.
-    pub const CSV_HEADER: &'static str = "update,steps,episodes,ep_return,success_rate,ep_len,policy_loss,value_loss,qd_loss,entropy,approx_kl,clip_frac,grad_norm,lr,steps_per_sec,secs,rollout_secs,learn_secs";
+    pub const CSV_HEADER: &'static str = "update,steps,episodes,ep_return,success_rate,ep_len,policy_loss,value_loss,qd_loss,entropy,approx_kl,clip_frac,grad_norm,lr,steps_per_sec,secs,rollout_secs,learn_secs,kl_d,kl_c,active_d,active_c,cos_d,cos_c";
 
     /// One CSV row.
     pub fn csv(&self) -> String {
         format!(
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
             self.update,
             self.steps,
             self.episodes,
@@ -125,9 +156,26 @@ impl Metrics {
             self.steps_per_sec,
             self.secs,
             self.rollout_secs,
-            self.learn_secs
+            self.learn_secs,
+            self.kl_d,
+            self.kl_c,
+            self.active_d,
+            self.active_c,
+            self.cos_d,
+            self.cos_c
         )
     }
+}
+
+/// The training envs: the same Agent2D-like scripted players as the evaluation
+/// ([`crate::agents::make_env`]), so a policy is evaluated against the goalie it trained with.
+pub fn make_vec_env(task: &TaskConfig, n: usize, threads: usize) -> Result<VecEnv> {
+    Ok(VecEnv::with_npcs(
+        task,
+        n,
+        threads,
+        std::sync::Arc::new(crate::agents::Agent2dNpcs),
+    )?)
 }
 
 /// The training loop state.
@@ -155,7 +203,7 @@ impl Trainer {
     /// A fresh trainer.
     pub fn new(cfg: Config, task: TaskConfig) -> Result<Trainer> {
         cfg.validate().map_err(LearnError::Config)?;
-        let venv = VecEnv::new(&task, cfg.num_envs, cfg.env_threads)?;
+        let venv = make_vec_env(&task, cfg.num_envs, cfg.env_threads)?;
         if venv.env(0).agent_ids().len() != 1 {
             return Err(LearnError::Config(format!(
                 "task `{}` has {} learning agents; the learners control exactly one",
@@ -185,7 +233,7 @@ impl Trainer {
         let state = ck.train.ok_or_else(|| {
             LearnError::Config("checkpoint has no training state to resume".into())
         })?;
-        let venv = VecEnv::new(&ck.task, ck.config.num_envs, ck.config.env_threads)?;
+        let venv = make_vec_env(&ck.task, ck.config.num_envs, ck.config.env_threads)?;
         if venv.obs_per_env() != ck.agent.obs_dim() {
             return Err(LearnError::Config(format!(
                 "checkpoint observation width {} does not match task `{}` ({})",
@@ -401,6 +449,8 @@ impl Trainer {
         let mut acc = Metrics::default();
         let mut samples = 0f64;
         let mut mbs = 0f64;
+        let mut prev: Option<(Grads, Grads)> = None;
+        let mut pairs = 0f64;
         let mut x = Vec::new();
         for _ in 0..cfg.epochs {
             self.state.rng.shuffle(&mut idx);
@@ -444,7 +494,12 @@ impl Trainer {
                     let (pl, g_d, g_c) = match cfg.algo {
                         Algo::Ppo => ppo::policy_loss(rd, rc, a[r], cfg.clip),
                         Algo::HPpo => hppo::policy_loss(rd, rc, a[r], cfg.clip),
-                        Algo::Pappo => pappo::policy_loss(rd, rc, a[r], cfg.clip),
+                        Algo::Pappo => match cfg.pappo_clip {
+                            PappoClip::Eq5 => pappo::policy_loss(rd, rc, a[r], cfg.clip),
+                            PappoClip::Factored => {
+                                pappo::policy_loss_factored(rd, rc, a[r], cfg.clip)
+                            }
+                        },
                         Algo::HaPpo => happo::policy_loss(rd, rc, a[r], ac[r], cfg.clip),
                     };
                     let coefs = Coefs {
@@ -476,6 +531,10 @@ impl Trainer {
                     acc.entropy += (dist.entropy_d() + dist.entropy_c(k)) as f64;
                     acc.approx_kl += ((rj - 1.0) - lr_joint) as f64;
                     acc.clip_frac += f64::from(u8::from((rj - 1.0).abs() > cfg.clip));
+                    acc.kl_d += ((rd - 1.0) - dd) as f64;
+                    acc.kl_c += ((rc - 1.0) - dc) as f64;
+                    acc.active_d += f64::from(u8::from(g_d != 0.0));
+                    acc.active_c += f64::from(u8::from(g_c != 0.0));
                     samples += 1.0;
                 }
                 gd.zero();
@@ -483,6 +542,12 @@ impl Trainer {
                 gv.zero();
                 self.agent.pol_d.backward(&cd, &dlog, &mut gd);
                 self.agent.pol_c.backward(&cc, &dhead, &mut gc);
+                if let Some((pd, pc)) = &prev {
+                    acc.cos_d += cosine(pd, &gd);
+                    acc.cos_c += cosine(pc, &gc);
+                    pairs += 1.0;
+                }
+                prev = Some((gd.clone(), gc.clone()));
                 self.agent.val.backward(&cv, &dval, &mut gv);
                 self.agent.pol_d.add_l2(cfg.l2, &mut gd);
                 self.agent.pol_c.add_l2(cfg.l2, &mut gc);
@@ -503,6 +568,12 @@ impl Trainer {
         acc.entropy /= s;
         acc.approx_kl /= s;
         acc.clip_frac /= s;
+        acc.kl_d /= s;
+        acc.kl_c /= s;
+        acc.active_d /= s;
+        acc.active_c /= s;
+        acc.cos_d /= pairs.max(1.0);
+        acc.cos_c /= pairs.max(1.0);
         acc.grad_norm /= mbs.max(1.0);
         acc
     }
@@ -517,6 +588,8 @@ pub struct TrainSummary {
     pub last: Metrics,
     /// Final evaluation (if `eval_episodes > 0` and the run was not stopped early).
     pub eval: Option<EvalReport>,
+    /// The report (`report.md` and the files it lists), when the run was evaluated.
+    pub report: Option<crate::learn::report::Report>,
     /// The run was stopped by `progress` before its budget (resume from `latest.json`).
     pub stopped: bool,
 }
@@ -536,12 +609,26 @@ pub fn evaluate_agent(
     greedy: bool,
     progress: impl FnMut(u64),
 ) -> Result<EvalReport> {
-    let mut env = crate::agents::make_env(ck.task.clone())?;
-    if env.obs_dim() != ck.agent.obs_dim() {
+    evaluate_agent_on(ck, &ck.task, episodes, seed, greedy, progress)
+}
+
+/// Evaluates a checkpointed agent on `task` (e.g. trained on `against-keeper-easy`, evaluated on
+/// `against-keeper`); the observation widths must match.
+pub fn evaluate_agent_on(
+    ck: &Checkpoint,
+    task: &TaskConfig,
+    episodes: u64,
+    seed: u64,
+    greedy: bool,
+    progress: impl FnMut(u64),
+) -> Result<EvalReport> {
+    let mut env = crate::agents::make_env(task.clone())?;
+    if env.obs_dim() != ck.agent.obs_dim() || env.agent_ids().len() != 1 {
         return Err(LearnError::Config(format!(
-            "checkpoint observation width {} does not match task `{}` ({})",
+            "checkpoint observation width {} (one agent) does not match task `{}` ({} agent(s) of width {})",
             ck.agent.obs_dim(),
-            ck.task.name,
+            task.name,
+            env.agent_ids().len(),
             env.obs_dim()
         )));
     }
@@ -613,26 +700,16 @@ pub fn train(
     }
     let ck = trainer.checkpoint();
     ck.save(&latest)?;
-    let eval = if trainer.cfg.eval_episodes > 0 && !stopped {
-        let r = evaluate_agent(
-            &ck,
-            trainer.cfg.eval_episodes,
-            trainer.cfg.seed.wrapping_add(1_000_003),
-            false,
-            |_| {},
-        )?;
-        let p = out.join("eval.json");
-        let text =
-            serde_json::to_string_pretty(&r).map_err(|e| LearnError::Config(e.to_string()))?;
-        std::fs::write(&p, text).map_err(io_err(&p))?;
-        Some(r)
+    let report = if trainer.cfg.eval_episodes > 0 && !stopped {
+        Some(crate::learn::report::write_report(out, &ck)?)
     } else {
         None
     };
     Ok(TrainSummary {
         out: out.to_path_buf(),
         last,
-        eval,
+        eval: report.as_ref().and_then(|r| r.eval.clone()),
+        report,
         stopped,
     })
 }
