@@ -20,7 +20,7 @@
 //! and the run takes a few seconds:
 //!
 //! ```sh
-//! cargo run --release --example own_learner                      # 40 generations → runs/own-learner/
+//! cargo run --release --example own_learner                      # 100 generations → runs/own-learner/
 //! cargo run --release --example own_learner -- --generations 5 --out /tmp/cem
 //! ```
 
@@ -120,7 +120,7 @@ pub struct Settings {
 impl Default for Settings {
     fn default() -> Settings {
         Settings {
-            generations: 40,
+            generations: 100,
             population: 32,
             elites: 6,
             episodes: 2,

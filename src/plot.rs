@@ -71,9 +71,9 @@ impl Canvas {
             return;
         }
         let i = ((y as u32 * self.w + x as u32) * 4) as usize;
-        for k in 0..3 {
-            let old = self.px[i + k] as f32;
-            self.px[i + k] = (old + (c[k] as f32 - old) * a).round() as u8;
+        for (p, &want) in self.px[i..i + 3].iter_mut().zip(&c) {
+            let old = *p as f32;
+            *p = (old + (want as f32 - old) * a).round() as u8;
         }
     }
 
