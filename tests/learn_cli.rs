@@ -56,7 +56,11 @@ fn train_writes_its_files_and_eval_reads_the_checkpoint() {
     }
     #[cfg(feature = "render")]
     {
-        assert!(out.join("learning_curve.png").exists());
+        // (512 steps of go-to-ball may end no episode: then the curve is skipped with a note.)
+        assert!(
+            out.join("learning_curve.png").exists() || report.contains("learning curve skipped"),
+            "{report}"
+        );
         // The GPU parts are either there or skipped with a note (never a failed training).
         assert!(
             out.join("heatmap.png").exists() || report.contains("skipped"),
