@@ -28,15 +28,21 @@ if [ ! -x "$BIN" ]; then
 fi
 mkdir -p "$OUT"
 # The final evaluation is done below with 1,000 episodes, so the trainer's own is switched off.
-printf 'eval_episodes = 0\n' > "$OUT/no-eval.toml"
+# `pappo-factored` is PAPPO with `pappo_clip = "factored"` (see src/learn/pappo.rs).
+config_for() { # config_for ALGO → path of its config file
+    local f="$OUT/$1.toml"
+    printf 'eval_episodes = 0\n' > "$f"
+    if [ "$1" = pappo-factored ]; then printf 'pappo_clip = "factored"\n' >> "$f"; fi
+    echo "$f"
+}
 
 run() { # run TRAIN_TASK EVAL_TASK ALGO SEED STEPS DIR
     local train_task=$1 eval_task=$2 algo=$3 seed=$4 steps=$5 dir=$6
     if [ ! -f "$dir/done" ]; then
         rm -rf "$dir"; mkdir -p "$(dirname "$dir")"
         echo "$(date +%T) train $algo $train_task seed $seed, $steps steps → $dir"
-        nice -n 10 "$BIN" train --algo "$algo" --task "$train_task" --steps "$steps" --seed "$seed" \
-            --config "$OUT/no-eval.toml" --out "$dir" > "$dir.log" 2>&1
+        nice -n 10 "$BIN" train --algo "${algo%-factored}" --task "$train_task" --steps "$steps" \
+            --seed "$seed" --config "$(config_for "$algo")" --out "$dir" > "$dir.log" 2>&1
         touch "$dir/done"
     fi
     if [ ! -f "$dir/eval1000.json" ]; then

@@ -269,3 +269,63 @@ pub fn eval(
     }
     Ok(())
 }
+
+/// `halffield curves`: the learning curves of several runs in one figure (seed 000 Fig. 4 style).
+/// Runs with the same label (algorithm, plus the PAPPO clip form when not eq. 5) are pooled: at
+/// each update the success rate is the mean over the runs, and the band the Wilson 95 % interval
+/// of the pooled last-100-episode windows.
+#[cfg(feature = "render")]
+pub fn curves(runs: &[PathBuf], out: &Path, title: &str) -> Result<()> {
+    use halffield::learn::PappoClip;
+    use halffield::learn::report::read_metrics;
+    use halffield::plot::{CurvePoint, Series, learning_curve};
+    if runs.is_empty() {
+        bail!("give at least one run directory");
+    }
+    let mut groups: Vec<(String, Vec<Vec<halffield::learn::train::Metrics>>)> = Vec::new();
+    for r in runs {
+        let cfg_path = r.join("config.toml");
+        let text = std::fs::read_to_string(&cfg_path)
+            .with_context(|| format!("{} is not a run directory", r.display()))?;
+        let cfg: Config = toml::from_str(&text)
+            .map_err(|e| anyhow::anyhow!("invalid {}: {e}", cfg_path.display()))?;
+        let mut label = cfg.algo.name().to_string();
+        if cfg.algo == Algo::Pappo && cfg.pappo_clip == PappoClip::Factored {
+            label.push_str(" factored");
+        }
+        let m = read_metrics(&r.join("metrics.jsonl"))?;
+        match groups.iter_mut().find(|g| g.0 == label) {
+            Some(g) => g.1.push(m),
+            None => groups.push((label, vec![m])),
+        }
+    }
+    let series: Vec<Series> = groups
+        .iter()
+        .map(|(label, ms)| {
+            let len = ms.iter().map(|m| m.len()).min().unwrap_or(0);
+            let points = (0..len)
+                .filter_map(|i| {
+                    let (mut k, mut n) = (0u64, 0u64);
+                    for m in ms {
+                        let w = m[i].episodes.min(100);
+                        k += (m[i].success_rate * w as f64).round() as u64;
+                        n += w;
+                    }
+                    (n > 0).then(|| CurvePoint::wilson(ms[0][i].steps as f64, k, n))
+                })
+                .collect();
+            Series {
+                label: format!("{label} ({})", ms.len()),
+                points,
+            }
+        })
+        .collect();
+    learning_curve(&series, title, 900, 540).save_png(out)?;
+    println!(
+        "{} runs in {} curves → {}",
+        runs.len(),
+        series.len(),
+        out.display()
+    );
+    Ok(())
+}

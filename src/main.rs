@@ -94,6 +94,19 @@ enum Cmd {
         #[arg(long)]
         out: PathBuf,
     },
+    /// Learning curves of several `train` runs in one PNG (runs of one algorithm are pooled:
+    /// mean success, Wilson 95 % band); needs the `learn` and `render` features.
+    Curves {
+        /// Run directories (each with config.toml and metrics.jsonl).
+        #[arg(required = true)]
+        runs: Vec<PathBuf>,
+        /// Output PNG.
+        #[arg(long)]
+        out: PathBuf,
+        /// Title.
+        #[arg(long, default_value = "SUCCESS RATE DURING TRAINING")]
+        title: String,
+    },
     /// List the task presets and their settings.
     Tasks {
         /// Print one task as TOML (a starting point for `--task FILE.toml`).
@@ -729,6 +742,12 @@ fn main() -> Result<()> {
         Some(Cmd::Train { .. }) => bail!(
             "`train` needs the learning module: build with `--features learn` (cargo run --release --features learn -- train …)"
         ),
+        #[cfg(all(feature = "learn", feature = "render"))]
+        Some(Cmd::Curves { runs, out, title }) => learn_cli::curves(&runs, &out, &title),
+        #[cfg(not(all(feature = "learn", feature = "render")))]
+        Some(Cmd::Curves { .. }) => {
+            bail!("`curves` needs the `learn` and `render` features (both on by default)")
+        }
         Some(Cmd::Tasks {
             toml,
             features,

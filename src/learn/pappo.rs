@@ -3,11 +3,27 @@
 //! The gradient is that of the selected term: the joint term moves both log-probs; a clip term
 //! moves only its own policy, and only while its ratio is inside [1 − ε, 1 + ε].
 //!
-//! Observed here (fast preset, 1v0): taken literally, the three-way min acts as a penalty on any
-//! mismatch between r^d and r^c (for A > 0 it scores min(r^d, r^c), for A < 0 max(r^d, r^c)), so the
-//! mean surrogate becomes slightly *positive* after the first minibatch and the policies barely move
-//! (approx-KL ≈ 2e-4 in the first update against ≈ 1e-2 for H-PPO from the same start, falling to
-//! ≈ 4e-6 by the third). The paper's 0.9947 came with 5M steps; here PAPPO does not reach 0.9 in 1M.
+//! # Why eq. 5 as printed barely learns (inherent, not a bug in this code)
+//! Write u = Δ log π^d(a^d|s) and v = Δ log π^c(a^c|a^d, s) for one sample. At the start of every
+//! update (u = v = 0) the objective is, to first order, `A · min(u + v, u, v)` for A > 0 and
+//! `A · max(u + v, u, v)` for A < 0: the clip terms `clip(r^d) A` and `clip(r^c) A` hold the *other*
+//! policy's ratio at its old value 1, so they cap each policy's gain at what the other policy
+//! delivers on the same sample. A step that moves one policy alone can only lower it
+//! (v = 0 gives `−|A|·max(−u, 0)` or `−|A|·max(u, 0)`), and a joint step gains only
+//! `min(u, v)` where PPO and H-PPO gain `u + v`, and only on samples where the two separate
+//! networks happen to move the same way. The old policy is therefore close to a local maximum of
+//! the surrogate. Measured on `empty-goal`, seed 0, first 75 updates (`metrics.csv`, columns
+//! `policy_loss`, `approx_kl`, `entropy`): eq. 5 mean policy loss +3e-4 (the surrogate ends each
+//! update *below* its starting value) against −1.2e-2 for the factored form and −1.0e-2 for H-PPO;
+//! approx-KL 7.8e-6 against 6.4e-3 and 5.6e-3; entropy still at its initial 2.31 after 150k steps
+//! against 0.88 and 0.95. What moves the networks is the entropy bonus and L2, which is why the
+//! consecutive-minibatch gradient cosine (`cos_d`, `cos_c`) is *higher* for eq. 5 (0.19–0.23)
+//! than for the others (≈ 0.0–0.03).
+//!
+//! [`policy_loss_factored`] keeps the other ratio inside each clip term; inside the trust region
+//! it is the joint PPO surrogate `r^d r^c A`, which is what "update both policies with the whole
+//! advantage estimator" needs. It is selected with `pappo_clip = "factored"` in the config; the
+//! default stays eq. 5 as printed.
 
 /// Per-sample policy loss: `(loss, dL/dlog π^d, dL/dlog π^c)`.
 pub fn policy_loss(ratio_d: f32, ratio_c: f32, adv: f32, eps: f32) -> (f32, f32, f32) {
