@@ -83,6 +83,28 @@ fn train_writes_its_files_and_eval_reads_the_checkpoint() {
     let r: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(r["episodes"], 3);
     assert_eq!(r["task"], "go-to-ball");
+    // `curves` draws runs into one figure; a directory that is not a run is a clear error.
+    #[cfg(feature = "render")]
+    {
+        let o = bin()
+            .arg("curves")
+            .arg(&out)
+            .arg("--out")
+            .arg(dir.join("curves.png"))
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        assert!(dir.join("curves.png").exists());
+        let o = bin()
+            .arg("curves")
+            .arg(&dir)
+            .arg("--out")
+            .arg(dir.join("x.png"))
+            .output()
+            .unwrap();
+        assert!(!o.status.success());
+        assert!(String::from_utf8_lossy(&o.stderr).contains("is not a run directory"));
+    }
     // Evaluating on another task: only if the observation width matches.
     let o = bin()
         .args([

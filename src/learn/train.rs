@@ -59,8 +59,10 @@ pub enum LearnError {
 /// Result alias.
 pub type Result<T> = std::result::Result<T, LearnError>;
 
-/// One row of `metrics.csv` / `metrics.jsonl` (one per update).
+/// One row of `metrics.csv` / `metrics.jsonl` (one per update). Missing fields read as 0, so rows
+/// written before a column existed still load.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
 pub struct Metrics {
     /// Updates done.
     pub update: u64,
