@@ -62,7 +62,7 @@ def main(root):
                         break
             print(
                 f"{algo} | {len(runs)} | {fmt(succ, 4)} | {fmt(stg, 1)} | {reached}/{len(runs)} | "
-                f"{fmt([s / 1e3 for s in s99], 0)}k | {fmt(t99, 0)} | {fmt(wall, 0)} | {fmt(sps, 0)}"
+                f"{fmt([s / 1e3 for s in s99], 0)}{'k' if s99 else ''} | {fmt(t99, 0)} | {fmt(wall, 0)} | {fmt(sps, 0)}"
             )
             per = ", ".join(
                 f"{os.path.basename(r)}: {json.load(open(os.path.join(r, 'eval1000.json')))['success_rate']:.3f}"
