@@ -329,3 +329,23 @@ pub fn curves(runs: &[PathBuf], out: &Path, title: &str) -> Result<()> {
     );
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::fresh_dir;
+
+    #[test]
+    fn the_main_job_never_reuses_an_existing_run_directory() {
+        let tmp = tempfile::tempdir().unwrap();
+        let base = tmp.path().join("ha-ppo-empty-goal-seed0");
+        assert_eq!(fresh_dir(&base), base);
+        std::fs::create_dir(&base).unwrap();
+        let second = tmp.path().join("ha-ppo-empty-goal-seed0-2");
+        assert_eq!(fresh_dir(&base), second);
+        std::fs::create_dir(&second).unwrap();
+        assert_eq!(
+            fresh_dir(&base),
+            tmp.path().join("ha-ppo-empty-goal-seed0-3")
+        );
+    }
+}
