@@ -647,7 +647,9 @@ pub fn evaluate_agent_on(
 
 /// Trains `trainer` to its budget, writing into `out`: `config.toml`, `task.toml`, `metrics.csv`,
 /// `metrics.jsonl`, `latest.json` (every `checkpoint_every` updates and at the end), `best.json`
-/// (best 100-episode success rate) and `eval.json`. `progress` sees every update's metrics; it
+/// (best 100-episode success rate) and, when `eval_episodes > 0`, the report of
+/// [`crate::learn::report::write_report`] (`eval.json`, learning curve, heatmap, video,
+/// `report.md`). `progress` sees every update's metrics; it
 /// returns false to stop early (the latest checkpoint is written first).
 pub fn train(
     mut trainer: Trainer,
