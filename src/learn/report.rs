@@ -255,9 +255,7 @@ fn gpu_media(
                         &format!("{} EPISODE {episode}", ck.config.algo.name()),
                     );
                     if err.is_none() {
-                        if let Err(e) = renderer.render(&sc).and_then(|f| sink.push(&f)) {
-                            err = Some(e);
-                        }
+                        err = renderer.render(&sc).and_then(|f| sink.push(&f)).err();
                     }
                 }
             }
