@@ -5,7 +5,9 @@
 # script can be stopped and started again.
 #
 #   scripts/tables.sh 1v0        # 4 algorithms × seeds 0–4 on empty-goal
-#   scripts/tables.sh 1v1        # HA-PPO × seeds 0–2: train on against-keeper-easy, evaluate on against-keeper
+#   scripts/tables.sh 1v1        # HA-PPO × seeds 0–2, 1.5M steps: train on against-keeper-easy,
+#                                # evaluate on against-keeper (and on the training task)
+#   OUT=runs/tables-3m STEPS_1V1=3000000 scripts/tables.sh 1v1   # the 3M-step row
 #   scripts/tables.sh summary    # the tables (mean ± std over seeds) from the run directories
 #   scripts/tables.sh            # all three
 #
@@ -15,7 +17,7 @@ cd "$(dirname "$0")/.."
 BIN=${BIN:-target/release/halffield}
 OUT=${OUT:-runs/tables}
 STEPS_1V0=${STEPS_1V0:-1000000}
-STEPS_1V1=${STEPS_1V1:-2000000}
+STEPS_1V1=${STEPS_1V1:-1500000}
 ALGOS=${ALGOS:-"ha-ppo h-ppo ppo pappo"}
 SEEDS_1V0=${SEEDS_1V0:-"0 1 2 3 4"}
 ALGOS_1V1=${ALGOS_1V1:-"ha-ppo"}
@@ -50,6 +52,11 @@ run() { # run TRAIN_TASK EVAL_TASK ALGO SEED STEPS DIR
         nice -n 10 "$BIN" eval --checkpoint "$dir/latest.json" --task "$eval_task" --episodes 1000 \
             --seed 7 --json > "$dir/eval1000.json.partial"
         mv "$dir/eval1000.json.partial" "$dir/eval1000.json"
+    fi
+    if [ "$train_task" != "$eval_task" ] && [ ! -f "$dir/eval1000-train.json" ]; then
+        nice -n 10 "$BIN" eval --checkpoint "$dir/latest.json" --episodes 1000 --seed 7 --json \
+            > "$dir/eval1000-train.json.partial"
+        mv "$dir/eval1000-train.json.partial" "$dir/eval1000-train.json"
     fi
 }
 

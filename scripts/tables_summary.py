@@ -70,6 +70,18 @@ def main(root):
                 if os.path.exists(os.path.join(r, "eval1000.json"))
             )
             print(f"    per agent: {per}")
+            train = [
+                json.load(open(os.path.join(r, "eval1000-train.json")))["success_rate"]
+                for r in runs
+                if os.path.exists(os.path.join(r, "eval1000-train.json"))
+            ]
+            if train:
+                print(f"    on the training task: {fmt(train, 3)} ({', '.join(f'{x:.3f}' for x in train)})")
+            best = []
+            for r in runs:
+                rows = list(csv.DictReader(open(os.path.join(r, "metrics.csv"))))
+                best.append(max((float(x["success_rate"]) for x in rows), default=0.0))
+            print(f"    best training window: {', '.join(f'{b:.2f}' for b in best)}")
 
 
 if __name__ == "__main__":
