@@ -267,41 +267,7 @@ enum Cmd {
     },
     /// Watch a live match (`--task`, `--policy`) or a recording (`--recording`) in a window;
     /// needs the `viewer` feature. Press H in the window for the keyboard shortcuts.
-    View {
-        /// Recording to replay (else a live match of `--task` and `--policy`).
-        #[arg(long)]
-        recording: Option<PathBuf>,
-        /// Task preset or TOML file (live).
-        #[arg(long, default_value = "against-keeper")]
-        task: String,
-        /// Policy of the offense agents (live): chase, chase-corner, handcoded, shoot-move, dribble-shoot, dribbleto-kickto, random, noop.
-        #[arg(long, default_value = "handcoded")]
-        policy: String,
-        /// Policy of the defense agents, if the task has any (live).
-        #[arg(long, default_value = "chase")]
-        defense_policy: String,
-        /// Root seed (live); R in the window starts the next one.
-        #[arg(long, default_value_t = 0)]
-        seed: u64,
-        /// Initial speed: 0.25, 0.5, 1 (real time, 10 cycles/s), 2, 4, 8, 16, 32 or max.
-        #[arg(long, default_value = "1")]
-        speed: String,
-        /// Window size WIDTHxHEIGHT (logical pixels).
-        #[arg(long, default_value = "1280x800")]
-        size: String,
-        /// Save the last frame drawn as PNG (with --exit-after-frames).
-        #[arg(long)]
-        screenshot: Option<PathBuf>,
-        /// Close the window after this many frames.
-        #[arg(long)]
-        exit_after_frames: Option<u64>,
-        /// Print frame-time statistics when the window closes.
-        #[arg(long)]
-        stats: bool,
-        /// Do not wait for the display refresh (measures the frame time at full speed).
-        #[arg(long)]
-        no_vsync: bool,
-    },
+    View(ViewArgs),
     /// Export a recording as rcssserver's text game log (v5), for rcssmonitor / soccerwindow2.
     Export {
         /// Recording.
@@ -707,18 +673,41 @@ fn cmd_export(
 }
 
 /// The arguments of `halffield view`.
-#[cfg(feature = "viewer")]
+#[derive(clap::Args)]
+#[cfg_attr(not(feature = "viewer"), allow(dead_code))]
 struct ViewArgs {
+    /// Recording to replay (else a live match of `--task` and `--policy`).
+    #[arg(long)]
     recording: Option<PathBuf>,
+    /// Task preset or TOML file (live).
+    #[arg(long, default_value = "against-keeper")]
     task: String,
+    /// Policy of the offense agents (live): chase, chase-corner, handcoded, shoot-move, dribble-shoot, dribbleto-kickto, random, noop.
+    #[arg(long, default_value = "handcoded")]
     policy: String,
+    /// Policy of the defense agents, if the task has any (live).
+    #[arg(long, default_value = "chase")]
     defense_policy: String,
+    /// Root seed (live); R in the window starts the next one.
+    #[arg(long, default_value_t = 0)]
     seed: u64,
+    /// Initial speed: 0.25, 0.5, 1 (real time, 10 cycles/s), 2, 4, 8, 16, 32 or max.
+    #[arg(long, default_value = "1")]
     speed: String,
+    /// Window size WIDTHxHEIGHT (logical pixels).
+    #[arg(long, default_value = "1280x800")]
     size: String,
+    /// Save the last frame drawn as PNG (with --exit-after-frames).
+    #[arg(long)]
     screenshot: Option<PathBuf>,
+    /// Close the window after this many frames.
+    #[arg(long)]
     exit_after_frames: Option<u64>,
+    /// Print frame-time statistics when the window closes.
+    #[arg(long)]
     stats: bool,
+    /// Do not wait for the display refresh (measures the frame time at full speed).
+    #[arg(long)]
     no_vsync: bool,
 }
 
@@ -937,33 +926,9 @@ fn main() -> Result<()> {
             header,
         }) => cmd_export(&recording, &out, header.as_deref()),
         #[cfg(feature = "viewer")]
-        Some(Cmd::View {
-            recording,
-            task,
-            policy,
-            defense_policy,
-            seed,
-            speed,
-            size,
-            screenshot,
-            exit_after_frames,
-            stats,
-            no_vsync,
-        }) => cmd_view(ViewArgs {
-            recording,
-            task,
-            policy,
-            defense_policy,
-            seed,
-            speed,
-            size,
-            screenshot,
-            exit_after_frames,
-            stats,
-            no_vsync,
-        }),
+        Some(Cmd::View(args)) => cmd_view(args),
         #[cfg(not(feature = "viewer"))]
-        Some(Cmd::View { .. }) => bail!(
+        Some(Cmd::View(_)) => bail!(
             "built without the viewer feature: cargo run --release --features viewer -- view …"
         ),
     };

@@ -230,6 +230,7 @@ fn golden_known_state_320x208() {
     }
 }
 
+#[cfg(feature = "video")]
 fn episode_scenes(n: usize, style: &Style) -> Vec<halffield::render::Scene> {
     let rec = record(
         TaskConfig::preset("empty-goal").unwrap(),
