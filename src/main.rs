@@ -682,7 +682,7 @@ struct ViewArgs {
     /// Task preset or TOML file (live).
     #[arg(long, default_value = "against-keeper")]
     task: String,
-    /// Policy of the offense agents (live): chase, chase-corner, handcoded, shoot-move, dribble-shoot, dribbleto-kickto, random, noop.
+    /// Policy of the offense agents (live): chase, chase-corner, handcoded, shoot-move, dribble-shoot, dribbleto-kickto, random, noop, or checkpoint:PATH (a `train` checkpoint, `learn` feature).
     #[arg(long, default_value = "handcoded")]
     policy: String,
     /// Policy of the defense agents, if the task has any (live).

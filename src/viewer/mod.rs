@@ -70,8 +70,11 @@ pub enum ViewerError {
     #[error(transparent)]
     Env(#[from] EnvError),
     /// Unknown policy name.
-    #[error("unknown policy `{0}`: built-in policies are {list}", list = POLICIES.join(", "))]
+    #[error("unknown policy `{0}`: built-in policies are {list}, or `checkpoint:PATH` (a `train` checkpoint, with the `learn` feature)", list = POLICIES.join(", "))]
     Policy(String),
+    /// A `checkpoint:PATH` policy that cannot be used.
+    #[error("policy `checkpoint:{0}`: {1}")]
+    Checkpoint(String, String),
     /// The recording file is not there.
     #[error(
         "recording `{}` does not exist (make one with `halffield record --out FILE`)",

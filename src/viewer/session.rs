@@ -89,7 +89,35 @@ fn agent_label(id: PlayerId) -> String {
     format!("{side} {}", id.unum)
 }
 
-fn builtin(name: &str) -> Result<Box<dyn Policy>, ViewerError> {
+/// A built-in policy by name, or a trained agent from `checkpoint:PATH` (stochastic, its
+/// observation normaliser frozen), which must see observations `obs_dim` wide.
+fn builtin(name: &str, obs_dim: usize) -> Result<Box<dyn Policy>, ViewerError> {
+    if let Some(path) = name.strip_prefix("checkpoint:") {
+        #[cfg(feature = "learn")]
+        {
+            let bad = |e: String| ViewerError::Checkpoint(path.to_string(), e);
+            let ck = crate::learn::checkpoint::Checkpoint::load(std::path::Path::new(path))
+                .map_err(|e| bad(e.to_string()))?;
+            if ck.agent.obs_dim() != obs_dim {
+                return Err(bad(format!(
+                    "trained on observations {} wide, this task's are {obs_dim} (task `{}`)",
+                    ck.agent.obs_dim(),
+                    ck.task.name
+                )));
+            }
+            return Ok(Box::new(crate::learn::agent::LearnedPolicy::new(
+                ck.agent, false,
+            )));
+        }
+        #[cfg(not(feature = "learn"))]
+        {
+            let _ = obs_dim;
+            return Err(ViewerError::Checkpoint(
+                path.to_string(),
+                "built without the `learn` feature".into(),
+            ));
+        }
+    }
     agents::builtin(name).ok_or_else(|| ViewerError::Policy(name.to_string()))
 }
 
@@ -124,11 +152,14 @@ impl LiveSession {
             .agent_ids()
             .iter()
             .map(|id| {
-                builtin(if id.side == Side::Left {
-                    offense
-                } else {
-                    defense
-                })
+                builtin(
+                    if id.side == Side::Left {
+                        offense
+                    } else {
+                        defense
+                    },
+                    env.obs_dim(),
+                )
             })
             .collect::<Result<Vec<_>, _>>()?;
         let spec = env.observation_spec();
@@ -580,5 +611,20 @@ mod tests {
             .err()
             .expect("error");
         assert!(e.to_string().contains("/nonexistent/rec.jsonl"), "{e}");
+    }
+
+    /// `checkpoint:PATH` policies: a missing file is a clear error naming it, not a panic.
+    #[test]
+    fn a_checkpoint_policy_that_cannot_load_is_a_clear_error() {
+        let e = LiveSession::new(
+            TaskConfig::empty_goal(),
+            "checkpoint:/nonexistent/latest.json",
+            "chase",
+            0,
+        )
+        .err()
+        .expect("error");
+        assert!(matches!(e, ViewerError::Checkpoint(..)), "{e}");
+        assert!(e.to_string().contains("/nonexistent/latest.json"), "{e}");
     }
 }
