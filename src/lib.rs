@@ -31,6 +31,7 @@ pub mod recording;
 pub mod render;
 pub mod seed;
 pub mod sim;
+pub mod skills;
 pub mod trace;
 #[cfg(feature = "viewer")]
 pub mod viewer;

@@ -24,11 +24,11 @@ use crate::agents::goalie::reach_ball;
 use crate::agents::{Policy, PolicyInput};
 use crate::hfo::Action;
 use crate::hfo::npc::Npc;
-use crate::hfo::skills;
 use crate::seed::Rng;
 use crate::sim::Command;
 use crate::sim::config::SimConfig;
 use crate::sim::state::{MatchState, Side, Vec2, normalize_angle};
+use crate::skills;
 
 /// Attacker settings.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -18,11 +18,11 @@
 
 use crate::agents::goalie::reach_ball;
 use crate::hfo::npc::Npc;
-use crate::hfo::skills;
 use crate::seed::Rng;
 use crate::sim::Command;
 use crate::sim::config::SimConfig;
 use crate::sim::state::{MatchState, Side, Vec2, normalize_angle};
+use crate::skills;
 
 /// The field defender.
 #[derive(Clone, Copy, Debug, Default)]

@@ -39,11 +39,11 @@ use std::f64::consts::PI;
 use serde::{Deserialize, Serialize};
 
 use crate::hfo::npc::Npc;
-use crate::hfo::skills;
 use crate::seed::Rng;
 use crate::sim::Command;
 use crate::sim::config::SimConfig;
 use crate::sim::state::{MatchState, Side, Vec2, normalize_angle};
+use crate::skills;
 
 /// How the no-op weakening is drawn.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -309,7 +309,7 @@ impl Goalie {
         let r_self = if in_own_box(ball) {
             CATCHABLE - 0.15
         } else {
-            ka - 0.055
+            skills::kickable_radius(cfg, &cfg.player_types[p.player_type])
         };
         let self_min = reach_ball(pos, f(p.vel), body, ball, ball_vel, r_self, cfg);
         View {

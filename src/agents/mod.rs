@@ -11,10 +11,10 @@ pub mod attacker;
 pub mod defender;
 pub mod goalie;
 
-use crate::hfo::skills;
 use crate::seed::Rng;
 use crate::sim::config::SimConfig;
 use crate::sim::state::{MatchState, Side, Vec2, normalize_angle};
+use crate::skills;
 
 /// What a policy sees each step.
 pub struct PolicyInput<'a> {

@@ -24,10 +24,10 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::hfo::skills;
 use crate::sim::Command;
 use crate::sim::config::SimConfig;
 use crate::sim::state::{MatchState, Side, Vec2, normalize_angle};
+use crate::skills;
 
 /// One HFO action with its parameters.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, Default)]
@@ -298,58 +298,6 @@ pub fn denormalize_target(x: f64, y: f64, side: Side) -> Vec2 {
     }
 }
 
-/// librcsc's `conserve_dash_power`: cut the power to the stamina available (stamina + extra), then
-/// so that the next speed does not exceed the type's maximum; rounded to 0.001.
-pub fn conserve_dash_power(
-    state: &MatchState,
-    cfg: &SimConfig,
-    me: usize,
-    power: f64,
-    dir_deg: f64,
-) -> f64 {
-    let p = &state.players[me];
-    let ty = &cfg.player_types[p.player_type];
-    let available = p.stamina + ty.extra_stamina;
-    let mut power = if power < 0.0 {
-        power.max(-available / 2.0)
-    } else {
-        power.min(available)
-    };
-    let d = &cfg.dash;
-    let dir = if d.dash_angle_step >= 1e-10 {
-        d.dash_angle_step * (dir_deg / d.dash_angle_step).round_ties_even()
-    } else {
-        dir_deg
-    };
-    let a = dir.abs();
-    let dir_rate = if a > 90.0 {
-        d.back_dash_rate - (d.back_dash_rate - d.side_dash_rate) * (1.0 - (a - 90.0) / 90.0)
-    } else {
-        d.side_dash_rate + (1.0 - d.side_dash_rate) * (1.0 - a / 90.0)
-    };
-    let heading = p.body
-        + dir.to_radians()
-        + if power < 0.0 {
-            std::f64::consts::PI
-        } else {
-            0.0
-        };
-    let rate = p.effort * ty.dash_power_rate * dir_rate;
-    let accel = Vec2::polar(power.abs() * rate, heading);
-    let next = p.vel + accel;
-    if next.norm() > ty.player_speed_max && rate > 0.0 {
-        // Largest |power| with |v + k·u| ≤ speed_max along the dash heading.
-        let u = Vec2::polar(1.0, heading);
-        let uv = u.dot(p.vel);
-        let disc = ty.player_speed_max * ty.player_speed_max - p.vel.norm2() + uv * uv;
-        if disc >= 0.0 {
-            let k = (-uv + disc.sqrt()).max(0.0);
-            power = power.signum() * (k / rate).min(power.abs());
-        }
-    }
-    (power * 1000.0).round() / 1000.0
-}
-
 /// The command player `me` sends for `action` this cycle and HFO's last-action status.
 ///
 /// `action` must be validated ([`Action::validate`]). While frozen by a tackle every action sends
@@ -376,7 +324,7 @@ pub fn to_command(
         Action::NoOp => (Command::Turn { moment: 0.0 }, false),
         Action::Quit => (Command::NoOp, false),
         Action::Dash { power, direction } => {
-            let power = conserve_dash_power(state, cfg, me, power, direction);
+            let power = skills::conserve_dash_power(state, cfg, me, power, direction);
             let dir = 45.0 * (direction / 45.0).round_ties_even();
             (Command::Dash { power, dir }, true)
         }

@@ -28,13 +28,13 @@ use crate::hfo::actions::{self, Action, ActionError};
 use crate::hfo::features::{self, FeatureSet};
 use crate::hfo::npc::{BasicNpcs, Npc, NpcFactory, NpcRole};
 use crate::hfo::rewards::{self, Potentials, RewardMemory, RewardTerms};
-use crate::hfo::skills;
 use crate::hfo::spec::{ActionSpec, ObservationSpec};
 use crate::hfo::tasks::{StepMode, SuccessRule, TaskConfig};
 use crate::seed::{Rng, Seed, Stream};
 use crate::sim::{
     Command, Event, Match, MatchState, PlayerId, RefereeMessage, Roster, Side, SimError, Slot,
 };
+use crate::skills;
 
 /// Errors of the environment.
 #[derive(Debug, thiserror::Error)]

@@ -108,8 +108,7 @@ pub const PLAYER_SPEED_MAX: f64 = 0.75;
 pub const BALL_SPEED_MAX: f64 = 5.0;
 /// Stamina normaliser.
 pub const STAMINA_MAX: f64 = 8000.0;
-/// librcsc's safety buffer on the kickable radius in its own kickable test, m.
-pub const KICKABLE_BUFFER: f64 = 0.055;
+pub use crate::skills::KICKABLE_BUFFER;
 /// The open-goal-angle search's distance limit (HFO passes 99999).
 const GOAL_ANGLE_MAX_DIST: f64 = 99_999.0;
 /// Gap capacity of the open-angle search: at most one gap more than the opponents processed.
@@ -176,14 +175,9 @@ pub fn slot_counts(state: &MatchState, me: usize) -> (usize, usize) {
     (own - 1, state.players.len() - own)
 }
 
-/// librcsc's kickable test in full state: the ball centre within `kickable_area − 0.055` m
-/// (1.03 m for type 0) of the player's centre — stricter than the server's 1.085 m (§3.4).
+/// HFO's `kickable` feature: librcsc's full-state test, [`crate::skills::ball_kickable`].
 pub fn kickable(player: &PlayerState, ball: &BallState, cfg: &SimConfig) -> bool {
-    let ty = cfg
-        .player_types
-        .get(player.player_type)
-        .unwrap_or(&cfg.player_types[0]);
-    player.pos.dist(ball.pos) < cfg.kickable_area(ty) - KICKABLE_BUFFER
+    crate::skills::ball_kickable(player, ball.pos, cfg)
 }
 
 /// The low-level feature vector of player `me` (index into `state.players`), §3.2.

@@ -3,8 +3,8 @@
 //! # How it works
 //! 1. [`tasks`]: a [`TaskConfig`] names the teams, features, reward, step semantics and server
 //!    parameters of a scenario; presets cover the literature's tasks.
-//! 2. [`actions`] turns HFO actions into the server commands librcsc would send; [`skills`] are the
-//!    behaviours behind the mid- and high-level actions (and the scripted players).
+//! 2. [`actions`] turns HFO actions into the server commands librcsc would send, through the body
+//!    skills of [`crate::skills`] for the mid- and high-level actions.
 //! 3. [`features`] computes HFO's low- and high-level state features as pure functions of the state.
 //! 4. [`rewards`] computes named reward terms as a pure function of the transition.
 //! 5. [`Env`] and [`VecEnv`] run the match: reset/step with `terminated` and `truncated` kept apart.
@@ -14,7 +14,6 @@ pub mod env;
 pub mod features;
 pub mod npc;
 pub mod rewards;
-pub mod skills;
 pub mod spec;
 pub mod tasks;
 pub mod vec_env;

@@ -12,12 +12,12 @@
 //!    placeholders the scripted-agents work replaces with the Agent2D-like goalie, defenders and
 //!    attacker; they are simple on purpose and documented as such.
 
-use crate::hfo::skills;
 use crate::hfo::tasks::NpcParams;
 use crate::seed::Rng;
 use crate::sim::Command;
 use crate::sim::config::SimConfig;
 use crate::sim::state::{MatchState, Side, Vec2, normalize_angle};
+use crate::skills;
 
 /// The role of an NPC slot.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -26,9 +26,9 @@
 use serde::{Deserialize, Serialize};
 
 use crate::hfo::Status;
-use crate::hfo::skills;
 use crate::sim::config::SimConfig;
 use crate::sim::state::{Holder, MatchState, Side, Vec2};
+use crate::skills;
 
 /// HFO's `maxHFODist`, m: √(52.5² + 68²).
 pub const MAX_HFO_DIST: f64 = 85.908_404_246_417_3;

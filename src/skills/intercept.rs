@@ -1,0 +1,474 @@
+//! `Body_Intercept2009` and its self-intercept table: the dash tables, the reach-cycle estimate
+//! and the fastest reachable interception.
+
+use super::*;
+
+/// Cumulative full-power dash distances from rest of one player type (`PlayerType`'s dash
+/// distance table), for `cyclesToReachDistance`.
+#[derive(Clone, Copy)]
+pub(super) struct DashTable {
+    cum: [f64; 33],
+    vmax: f64,
+}
+
+/// The dash tables of the player types met during one skill call (HFO uses type 0 only), so
+/// that the per-course and per-candidate reach checks do not rebuild them.
+pub(super) struct DashTables {
+    ty: [usize; 4],
+    tab: [DashTable; 4],
+    n: usize,
+}
+
+impl DashTables {
+    pub(super) fn new() -> DashTables {
+        DashTables {
+            ty: [0; 4],
+            tab: [DashTable {
+                cum: [0.0; 33],
+                vmax: 1.0,
+            }; 4],
+            n: 0,
+        }
+    }
+
+    pub(super) fn get(&mut self, cfg: &SimConfig, player_type: usize) -> DashTable {
+        if let Some(k) = self.ty[..self.n].iter().position(|&t| t == player_type) {
+            return self.tab[k];
+        }
+        let t = DashTable::new(cfg, &cfg.player_types[player_type]);
+        if self.n < self.ty.len() {
+            self.ty[self.n] = player_type;
+            self.tab[self.n] = t;
+            self.n += 1;
+        }
+        t
+    }
+}
+
+impl DashTable {
+    pub(super) fn new(cfg: &SimConfig, ty: &PlayerType) -> DashTable {
+        let accel = (cfg.dash.max_dash_power * ty.dash_power_rate * ty.effort_max)
+            .min(cfg.player.player_accel_max);
+        let mut cum = [0.0; 33];
+        let (mut v, mut x) = (0.0, 0.0);
+        for c in cum.iter_mut().skip(1) {
+            v = (v + accel).min(ty.player_speed_max);
+            x += v;
+            *c = x;
+            v *= ty.player_decay;
+        }
+        DashTable {
+            cum,
+            vmax: real_speed_max(cfg, ty).max(1e-3),
+        }
+    }
+
+    /// `cycles(dist) > c`, in O(1) for short horizons.
+    #[inline]
+    pub(super) fn needs_more_than(&self, dist: f64, c: u32) -> bool {
+        match self.cum.get(c as usize) {
+            Some(&reach) => dist > 1e-9 && dist > reach,
+            None => self.cycles(dist) > c,
+        }
+    }
+
+    /// Cycles of full-power dashing from rest to cover `dist`.
+    pub(super) fn cycles(&self, dist: f64) -> u32 {
+        if dist <= 1e-9 {
+            return 0;
+        }
+        let last = self.cum.len() - 1;
+        if dist > self.cum[last] {
+            return last as u32 + ((dist - self.cum[last]) / self.vmax).ceil() as u32;
+        }
+        self.cum.partition_point(|&c| c < dist) as u32
+    }
+}
+
+/// `FieldAnalyzer::predict_player_turn_cycle`: turns a player needs before dashing toward a
+/// target `target_dist` away in direction `target_angle` (radians), with a turn margin of
+/// max(15°, asin(dist_thr/dist)) and (if `back`) a backward dash for targets closer than 5 m.
+#[allow(clippy::too_many_arguments)]
+pub(super) fn predict_turn_cycles(
+    cfg: &SimConfig,
+    ty: &PlayerType,
+    body: f64,
+    speed: f64,
+    target_dist: f64,
+    target_angle: f64,
+    dist_thr: f64,
+    back: bool,
+) -> u32 {
+    let mut diff = normalize_angle(target_angle - body).abs() / DEG;
+    if back
+        && target_dist < 5.0
+        && diff > 90.0
+        && cfg.dash.min_dash_power < -cfg.dash.max_dash_power + 1.0
+    {
+        diff = (diff - 180.0).abs();
+    }
+    let margin = if dist_thr < target_dist {
+        (dist_thr / target_dist).asin().max(15.0 * DEG) / DEG
+    } else {
+        180.0
+    };
+    let mut n = 0;
+    let mut sp = speed;
+    while diff > margin && n < 16 {
+        diff -= max_turn_deg(cfg, ty, sp);
+        sp *= ty.player_decay;
+        n += 1;
+    }
+    n
+}
+
+/// Cycles a player needs to get within `margin` of `target`: librcsc-style turn count (turn
+/// margin max(15°, asin(margin/dist))) plus full-power dashes from rest, +1 when it turns (the
+/// estimate HFO's generators use).
+pub fn reach_cycles(cfg: &SimConfig, p: &PlayerState, target: Vec2, margin: f64) -> u32 {
+    let ty = ptype(cfg, p);
+    let rel = target - p.pos;
+    let dist = rel.norm();
+    if dist <= margin {
+        return 0;
+    }
+    let turns = predict_turn_cycles(
+        cfg,
+        ty,
+        p.body,
+        p.vel.norm(),
+        dist,
+        rel.angle(),
+        margin,
+        true,
+    );
+    let dashes = DashTable::new(cfg, ty).cycles(dist - margin);
+    dashes + if turns > 0 { turns + 1 } else { 0 }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Self-intercept table and Body_Intercept
+// ---------------------------------------------------------------------------------------------
+
+/// One entry of the self-intercept table: how this player gets the ball within control range at
+/// cycle [`InterceptStep::cycle`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct InterceptStep {
+    /// The future cycle (1 = after the next server step).
+    pub cycle: u32,
+    /// Turn cycles first.
+    pub turns: u32,
+    /// Dash cycles after the turns (0: the ball comes within reach while coasting).
+    pub dashes: u32,
+    /// Dash direction relative to the body, degrees (0, ±45, ±90).
+    pub dash_dir: f64,
+    /// Backward dashes (negative power) after turning the back toward the ball.
+    pub back: bool,
+    /// Power of the first dash, ≥ 0 (negated when `back`).
+    pub power: f64,
+    /// Global body direction to turn to before dashing (radians); the body when `turns == 0`.
+    pub face: f64,
+    /// The ball's predicted position at `cycle`.
+    pub ball: Vec2,
+}
+
+impl InterceptStep {
+    /// Turn plus dash cycles.
+    pub fn steps(&self) -> u32 {
+        self.turns + self.dashes
+    }
+}
+
+/// librcsc's self-intercept table (`intercept_table.cpp`, `self_intercept_v13.cpp`, simplified):
+/// for each future cycle n = 1..=100 of the ball's predicted (noise-free) path, the minimal turn +
+/// dash cycles with which this player, using its real dash model (effort, dash power rate,
+/// direction rates, decay, turn inertia), brings the ball within
+/// kickable_area − [`KICKABLE_BUFFER`] − [`INTERCEPT_BUFFER`] by cycle n.
+///
+/// Modes per cycle: coasting (0 dashes); turns then forward dashes; turns then backward dashes
+/// (negative power, only when the ball point is within 5 m and stamina is above the recovery
+/// threshold + 500); 45°/90° side dashes without turning (only for n ≤ 3). Among the modes the
+/// fewest steps win (ties: forward, side, back, then the lower first-dash power). The dash displacement uses the closed form
+/// Σ (1 − decayᵏ)/(1 − decay) per full-power dash, which is exact while the speed caps do not bind.
+/// The prediction stops when the ball is more than 5 m outside the pitch.
+#[derive(Clone, Debug)]
+pub struct InterceptTable {
+    steps: [Option<InterceptStep>; INTERCEPT_MAX_CYCLE + 1],
+    computed: usize,
+    first: Option<usize>,
+}
+
+impl InterceptTable {
+    /// The whole table (all cycles up to the horizon).
+    pub fn new(state: &MatchState, cfg: &SimConfig, me: usize) -> InterceptTable {
+        InterceptTable::compute(state, cfg, me, true)
+    }
+
+    /// Computes the table; with `full == false` it stops at the first reachable cycle.
+    pub fn compute(state: &MatchState, cfg: &SimConfig, me: usize, full: bool) -> InterceptTable {
+        let mut t = InterceptTable {
+            steps: [None; INTERCEPT_MAX_CYCLE + 1],
+            computed: 0,
+            first: None,
+        };
+        let p = &state.players[me];
+        let ty = ptype(cfg, p);
+        let d = ty.player_decay;
+        let bd = cfg.ball.decay;
+        let r = cfg.kickable_area(ty) - KICKABLE_BUFFER - INTERCEPT_BUFFER;
+        let per_power = p.effort * ty.dash_power_rate;
+        let a_full = (cfg.dash.max_dash_power * per_power).min(cfg.player.player_accel_max);
+        // Cumulative turn capacity (degrees) after k turn cycles.
+        let mut cum_turn = [0.0; 9];
+        let mut sp = p.vel.norm();
+        for k in 1..cum_turn.len() {
+            cum_turn[k] = cum_turn[k - 1] + max_turn_deg(cfg, ty, sp);
+            sp *= d;
+        }
+        let back_ok = p.stamina > recover_thr_value(cfg) + 500.0;
+        // g[m] = Σ_{q=1..m} (1 − dᵠ)/(1 − d): displacement of m full dashes ending at cycle n.
+        let mut g = [0.0; INTERCEPT_MAX_CYCLE + 1];
+        let mut dk = 1.0;
+        let (mut bp, mut bv) = (state.ball.pos, state.ball.vel);
+        let (mut cp, mut cv) = (p.pos, p.vel);
+        for n in 1..=INTERCEPT_MAX_CYCLE {
+            bp += bv;
+            bv = bv * bd;
+            cp += cv;
+            cv = cv * d;
+            dk *= d;
+            g[n] = g[n - 1] + (1.0 - dk) / (1.0 - d);
+            t.computed = n;
+            if bp.x.abs() > HALF_LENGTH + 5.0 || bp.y.abs() > crate::sim::field::HALF_WIDTH + 5.0 {
+                break;
+            }
+            let w = bp - cp;
+            let dist = w.norm();
+            let step = if dist <= r {
+                Some(InterceptStep {
+                    cycle: n as u32,
+                    turns: 0,
+                    dashes: 0,
+                    dash_dir: 0.0,
+                    back: false,
+                    power: 0.0,
+                    face: p.body,
+                    ball: bp,
+                })
+            } else if dist - r > a_full * g[n] + 1e-12 {
+                None
+            } else {
+                let mode = Mode {
+                    n,
+                    w,
+                    dist,
+                    r,
+                    g: &g,
+                    cum_turn: &cum_turn,
+                };
+                let mut best: Option<(u32, u32, InterceptStep)> = None;
+                let mut consider = |cand: Option<InterceptStep>, rank: u32| {
+                    if let Some(c) = cand {
+                        let key = (c.steps(), rank);
+                        let better = best.is_none_or(|(s, k, b)| {
+                            key < (s, k) || (key == (s, k) && c.power < b.power - 1e-9)
+                        });
+                        if better {
+                            best = Some((key.0, key.1, c));
+                        }
+                    }
+                };
+                consider(
+                    mode.plan(p.body, a_full, per_power, 0.0, true, false, bp),
+                    0,
+                );
+                if n <= 3 {
+                    for dir in [45.0, -45.0, 90.0, -90.0] {
+                        let rate = dash_dir_rate(cfg, dir);
+                        consider(
+                            mode.plan(
+                                p.body + dir * DEG,
+                                a_full * rate,
+                                per_power * rate,
+                                dir,
+                                false,
+                                false,
+                                bp,
+                            ),
+                            1,
+                        );
+                    }
+                }
+                if back_ok && dist < 5.0 {
+                    consider(
+                        mode.plan(p.body + PI, a_full, per_power, 0.0, true, true, bp),
+                        2,
+                    );
+                }
+                best.map(|(_, _, s)| s)
+            };
+            if let Some(s) = step {
+                t.steps[n] = Some(s);
+                if t.first.is_none() {
+                    t.first = Some(n);
+                    if !full {
+                        break;
+                    }
+                }
+            }
+        }
+        t
+    }
+
+    /// The entry for cycle `n` (1..=100), `None` if unreachable or not computed.
+    pub fn at(&self, n: usize) -> Option<&InterceptStep> {
+        self.steps.get(n).and_then(|s| s.as_ref())
+    }
+
+    /// The fastest reachable cycle, if any within the horizon.
+    pub fn first(&self) -> Option<&InterceptStep> {
+        self.first.and_then(|n| self.at(n))
+    }
+
+    /// Cycles the table covers (the prediction stops early for a ball leaving the pitch).
+    pub fn len(&self) -> usize {
+        self.computed
+    }
+
+    /// `true` when no cycle was computed.
+    pub fn is_empty(&self) -> bool {
+        self.computed == 0
+    }
+}
+
+/// One cycle's geometry for the intercept modes.
+struct Mode<'a> {
+    n: usize,
+    w: Vec2,
+    dist: f64,
+    r: f64,
+    g: &'a [f64; INTERCEPT_MAX_CYCLE + 1],
+    cum_turn: &'a [f64; 9],
+}
+
+impl Mode<'_> {
+    /// Dashing with heading `heading` (after optional turns toward the ball point), with full-power
+    /// acceleration `a_full` and acceleration `per_power` per power unit.
+    #[allow(clippy::too_many_arguments)]
+    fn plan(
+        &self,
+        heading: f64,
+        a_full: f64,
+        per_power: f64,
+        dash_dir: f64,
+        allow_turn: bool,
+        back: bool,
+        ball: Vec2,
+    ) -> Option<InterceptStep> {
+        if a_full <= 0.0 {
+            return None;
+        }
+        let phi = normalize_angle(self.w.angle() - heading).abs();
+        let tol = (self.r / self.dist).min(1.0).asin();
+        let turns = if phi <= tol {
+            0
+        } else if !allow_turn {
+            return None;
+        } else {
+            let need = (phi - tol) / DEG;
+            (1..self.cum_turn.len()).find(|&k| self.cum_turn[k] >= need)?
+        };
+        if turns >= self.n {
+            return None;
+        }
+        let rho = if turns == 0 {
+            phi
+        } else {
+            (phi - self.cum_turn[turns] * DEG).max(0.0)
+        };
+        let lat = self.dist * rho.sin();
+        let along = self.dist * rho.cos() - (self.r * self.r - lat * lat).max(0.0).sqrt();
+        let need = along.max(0.0);
+        let m = self.n - turns;
+        let g = self.g;
+        if a_full * g[m] < need - 1e-12 {
+            return None;
+        }
+        // Fewest dashes (done first, then coasting): a·(g[m] − g[m − k]) ≥ need.
+        let (mut lo, mut hi) = (1usize, m);
+        while lo < hi {
+            let k = (lo + hi) / 2;
+            if a_full * (g[m] - g[m - k]) >= need - 1e-12 {
+                hi = k;
+            } else {
+                lo = k + 1;
+            }
+        }
+        let k = lo;
+        let cover = g[m] - g[m - k];
+        let power = if cover > 0.0 {
+            (need / (per_power * cover)).min(a_full / per_power)
+        } else {
+            a_full / per_power
+        };
+        let face = if turns == 0 {
+            normalize_angle(heading - if back { PI } else { 0.0 } - dash_dir * DEG)
+        } else if back {
+            normalize_angle(self.w.angle() + PI)
+        } else {
+            self.w.angle()
+        };
+        Some(InterceptStep {
+            cycle: self.n as u32,
+            turns: turns as u32,
+            dashes: k as u32,
+            dash_dir,
+            back,
+            power,
+            face,
+            ball,
+        })
+    }
+}
+
+/// Body_Intercept2009 (simplified, see the module doc). `None` when the ball is already kickable.
+///
+/// * No cycle reachable within 100: go to the ball's resting point (`go_to_point`, thr 2 m,
+///   power 100).
+/// * The fastest entry needs no dash (the ball comes to the player): turn toward (50.5, 0.75·y)
+///   in the own frame (upfield).
+/// * It needs turns: turn toward the intercept point (the back toward it in back mode).
+/// * Otherwise dash with the entry's power and direction, limited so that stamina stays above the
+///   recovery threshold (a `turn 0` when nothing is left).
+pub fn intercept(state: &MatchState, cfg: &SimConfig, me: usize) -> Option<Command> {
+    if is_kickable(state, cfg, me) {
+        return None;
+    }
+    let p = &state.players[me];
+    let ty = ptype(cfg, p);
+    let table = InterceptTable::compute(state, cfg, me, false);
+    let Some(e) = table.first() else {
+        let rest = inertia_point(state.ball.pos, state.ball.vel, cfg.ball.decay, 100);
+        return Some(
+            go_to_point(state, cfg, me, rest, 2.0, 100.0).unwrap_or(Command::Turn { moment: 0.0 }),
+        );
+    };
+    if e.steps() == 0 {
+        let s = side_sign(p.id.side);
+        let face = Vec2::new(s * 50.5, 0.75 * p.pos.y);
+        return Some(turn_to_point(p, ty, face));
+    }
+    if e.turns > 0 {
+        let deg = normalize_angle(e.face - p.body) / DEG;
+        return Some(turn_command(p, ty, deg));
+    }
+    let power = safety_dash_power(p, cfg, if e.back { -e.power } else { e.power });
+    if power.abs() < 1e-3 {
+        return Some(Command::Turn { moment: 0.0 });
+    }
+    Some(dash_command(state, cfg, me, power, e.dash_dir))
+}
+
+// ---------------------------------------------------------------------------------------------
+// Kicks: single kicks, the kick table (Body_SmartKick), hold
+// ---------------------------------------------------------------------------------------------

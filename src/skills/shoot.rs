@@ -1,0 +1,396 @@
+//! HFO's `ShootGenerator`: shot courses, their scores, and SHOOT.
+
+use super::*;
+
+/// One shot course of the shoot generator.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ShotCourse {
+    /// Index of the target among the 25 (0 = the −y post side in the own frame).
+    pub index: usize,
+    /// Target point on the goal line (global frame).
+    pub target: Vec2,
+    /// First ball speed, m/cycle.
+    pub speed: f64,
+    /// Cycles the ball needs to reach the target.
+    pub ball_steps: u32,
+    /// One kick reaches `speed`.
+    pub one_kick: bool,
+    /// The goalie can never get near the course.
+    pub goalie_never_reach: bool,
+    /// No field opponent can ever get near the course.
+    pub opponent_never_reach: bool,
+    /// `evaluateCourses` score.
+    pub score: f64,
+}
+
+/// HFO's `ShootGenerator` (`hfo.md` §5.4, `npc.md` §4.2): the best-scoring shot course, or `None`
+/// when the ball is not kickable, there is no course, or (`limit_30m`, the NPC's strict shoot)
+/// the player is more than 30 m from the goal centre. HFO's SHOOT action uses `limit_30m = false`.
+///
+/// 25 targets between the posts inset by min(1.5, 0.6 + 0.042·dist); for each, first speeds from
+/// max((d + 5)·0.06, one-kick maximum, 1.5) in steps of 0.3 up to 3.0 until a course is safe from
+/// the goalie and every opponent for good; courses are rejected when the goalie (inertia point +
+/// dash/turn cycles, catch area 1.30 m in the penalty area, 2 % distance noise allowance) or a
+/// field opponent can get there before the ball (a course the ball can never complete, from more
+/// than 50 m out, counts as a one-step course without checks, as in librcsc). Score (1 + 50·one
+/// kick + 100·goalie never + 100·opponents never) · goalie_rate · y_rate; ties go to the first
+/// generated course.
+pub fn best_shot_course(
+    state: &MatchState,
+    cfg: &SimConfig,
+    me: usize,
+    limit_30m: bool,
+) -> Option<ShotCourse> {
+    if !is_kickable(state, cfg, me) {
+        return None;
+    }
+    let p = &state.players[me];
+    let ty = ptype(cfg, p);
+    let s = side_sign(p.id.side);
+    let goal = Vec2::new(s * HALF_LENGTH, 0.0);
+    if limit_30m && p.pos.dist(goal) > 30.0 {
+        return None;
+    }
+    let (b0, vb0) = (state.ball.pos, state.ball.vel);
+    let bd = cfg.ball.decay;
+    let s_max = cfg.ball.speed_max;
+    let rate0 = kick_rate(cfg, ty, p.pos, p.body, b0);
+    let a0 = max_kick_accel(cfg, rate0);
+    // Targets in the own frame.
+    let b0_own = b0 * s;
+    let self_own = p.pos * s;
+    let inset = |y: f64| (0.6 + 0.042 * Vec2::new(HALF_LENGTH, y).dist(b0_own)).min(1.5);
+    let y_lo = -GOAL_HALF_WIDTH + inset(-GOAL_HALF_WIDTH);
+    let y_hi = GOAL_HALF_WIDTH - inset(GOAL_HALF_WIDTH);
+    let x_own = if self_own.x > HALF_LENGTH - 1.0 && self_own.y.abs() < GOAL_HALF_WIDTH {
+        self_own.x + 1.5
+    } else {
+        HALF_LENGTH
+    };
+    let goalie = opponents(state, me).find(|o| o.goalie);
+    let goalie_angle = goalie.map(|g| (g.pos - b0).angle());
+    let mut tables = DashTables::new();
+    let mut best: Option<ShotCourse> = None;
+    for i in 0..25 {
+        let y_own = y_lo + (y_hi - y_lo) * i as f64 / 24.0;
+        let target = Vec2::new(x_own, y_own) * s;
+        let mv = target - b0;
+        let dist = mv.norm();
+        let Some(u) = unit(mv) else { continue };
+        let one_max = max_speed_along(u, vb0, a0, s_max);
+        let mut v = ((dist + 5.0) * (1.0 - bd)).max(one_max.max(1.5));
+        loop {
+            let over = v > s_max - 0.001;
+            if over {
+                v = s_max;
+            }
+            if let Some(mut c) = create_course(state, cfg, me, &mut tables, b0, u, dist, v) {
+                c.index = i;
+                c.target = target;
+                c.one_kick = v <= one_max + 0.001;
+                c.score = score_course(&c, u, goalie_angle, dist, y_own);
+                if best.is_none_or(|b| c.score > b.score) {
+                    best = Some(c);
+                }
+                if c.goalie_never_reach && c.opponent_never_reach {
+                    break;
+                }
+            }
+            if over {
+                break;
+            }
+            v += 0.3;
+        }
+    }
+    best
+}
+
+/// `evaluateCourses` for one course.
+fn score_course(c: &ShotCourse, u: Vec2, goalie_angle: Option<f64>, dist: f64, y_own: f64) -> f64 {
+    let mut score = 1.0;
+    if c.one_kick {
+        score += 50.0;
+    }
+    if c.goalie_never_reach {
+        score += 100.0;
+    }
+    if c.opponent_never_reach {
+        score += 100.0;
+    }
+    if let Some(ga) = goalie_angle {
+        let var = if c.goalie_never_reach { 1.0 } else { 100.0 };
+        let diff = normalize_angle(u.angle() - ga).abs() / DEG;
+        score *= 1.0 - (-diff * diff / (2.0 * var)).exp();
+    }
+    if dist * dist > 64.0 {
+        let yd = (y_own.abs() - 4.0).max(0.0);
+        let w = GOAL_HALF_WIDTH - 1.5;
+        score *= (-yd * yd / (2.0 * w * w)).exp();
+    }
+    score
+}
+
+/// `createShoot`: the course at first speed `v`, or `None` if an opponent gets there first.
+#[allow(clippy::too_many_arguments)]
+fn create_course(
+    state: &MatchState,
+    cfg: &SimConfig,
+    me: usize,
+    tables: &mut DashTables,
+    b0: Vec2,
+    u: Vec2,
+    dist: f64,
+    v: f64,
+) -> Option<ShotCourse> {
+    let p = &state.players[me];
+    let s = side_sign(p.id.side);
+    // As in librcsc, a speed too low to ever reach the target (travel length −1) counts as a
+    // one-step course, which skips the opponent checks (it happens from more than 50 m out).
+    let steps = ball_travel_cycles(v, dist, cfg.ball.decay).map_or(0, |n| n.ceil().max(0.0) as u32);
+    let mut c = ShotCourse {
+        index: 0,
+        target: Vec2::ZERO,
+        speed: v,
+        ball_steps: steps.max(1),
+        one_kick: false,
+        goalie_never_reach: true,
+        opponent_never_reach: true,
+        score: 0.0,
+    };
+    if steps <= 1 {
+        return Some(c);
+    }
+    let move_angle = u.angle();
+    for o in opponents(state, me) {
+        if o.tackle_cycles > 0 {
+            continue;
+        }
+        let own = o.pos * s;
+        if own.x < HALF_LENGTH - PENALTY_AREA_LENGTH - 30.0
+            || own.y.abs() > PENALTY_AREA_WIDTH * 0.5
+        {
+            continue;
+        }
+        if normalize_angle(move_angle - (o.pos - p.pos).angle()).abs() > PI / 2.0 {
+            continue;
+        }
+        let table = tables.get(cfg, o.player_type);
+        let reached = if o.goalie {
+            goalie_can_catch(state, cfg, me, o, &table, b0, u, v, steps, &mut c)
+        } else {
+            opponent_can_reach(cfg, o, &table, b0, u, v, steps, &mut c)
+        };
+        if reached {
+            return None;
+        }
+    }
+    Some(c)
+}
+
+/// `FieldAnalyzer::estimate_min_reach_cycle`: the first cycle worth testing, or `None` ("never")
+/// when the player is more than 1 m behind the ball's start along the course.
+#[inline]
+fn min_reach_cycle(pos: Vec2, speed_max: f64, b0: Vec2, u: Vec2) -> Option<u32> {
+    let rel = pos - b0;
+    let along = rel.dot(u);
+    let lateral = (rel.x * u.y - rel.y * u.x).abs();
+    (along >= -1.0).then(|| ((lateral / speed_max).floor() as u32).max(1))
+}
+
+/// `maybeGoalieCatch` with full-state knowledge (position counts 0).
+#[allow(clippy::too_many_arguments)]
+fn goalie_can_catch(
+    state: &MatchState,
+    cfg: &SimConfig,
+    me: usize,
+    g: &PlayerState,
+    table: &DashTable,
+    b0: Vec2,
+    u: Vec2,
+    v: f64,
+    steps: u32,
+    course: &mut ShotCourse,
+) -> bool {
+    let gty = ptype(cfg, g);
+    let Some(c0) = min_reach_cycle(g.pos, real_speed_max(cfg, gty), b0, u) else {
+        return false;
+    };
+    let s = side_sign(state.players[me].id.side);
+    let speed = g.vel.norm();
+    let noise = g.pos.dist(state.players[me].pos) * 0.02;
+    let bd = cfg.ball.decay;
+    let gd = gty.player_decay;
+    let catch = catchable_area(cfg);
+    let (mut bdc, mut gdc) = (bd.powi(c0 as i32), gd.powi(c0 as i32));
+    for c in c0..steps {
+        let ball = b0 + u * (v * (1.0 - bdc) / (1.0 - bd));
+        let gi = g.pos + g.vel * ((1.0 - gdc) / (1.0 - gd));
+        bdc *= bd;
+        gdc *= gd;
+        let own = ball * s;
+        if own.x > HALF_LENGTH {
+            break;
+        }
+        let in_box = in_their_penalty_area(own);
+        let control = if in_box {
+            catch
+        } else {
+            cfg.kickable_area(gty)
+        };
+        let mut td = gi.dist(ball);
+        if in_box {
+            td -= noise;
+        }
+        if td - control - 0.15 < 0.001 {
+            return true;
+        }
+        let mut dash_dist = td;
+        if c > 1 {
+            dash_dist -= control * 0.9;
+            dash_dist *= 0.999;
+        }
+        if table.needs_more_than(dash_dist, c) {
+            continue;
+        }
+        let n_dash = table.cycles(dash_dist);
+        let n_turn = predict_turn_cycles(
+            cfg,
+            gty,
+            g.body,
+            speed,
+            td,
+            (ball - gi).angle(),
+            control + 0.1,
+            true,
+        );
+        let n_step = if n_turn == 0 {
+            n_dash
+        } else {
+            n_turn + n_dash + 1
+        };
+        let bonus: i64 = if in_box { 0 } else { -1 };
+        if (n_step as i64) <= c as i64 + bonus {
+            return true;
+        }
+        if in_box && n_step <= c + 1 {
+            course.goalie_never_reach = false;
+        }
+    }
+    false
+}
+
+/// `opponentCanReach` with full-state knowledge.
+#[allow(clippy::too_many_arguments)]
+fn opponent_can_reach(
+    cfg: &SimConfig,
+    o: &PlayerState,
+    table: &DashTable,
+    b0: Vec2,
+    u: Vec2,
+    v: f64,
+    steps: u32,
+    course: &mut ShotCourse,
+) -> bool {
+    let oty = ptype(cfg, o);
+    let Some(c0) = min_reach_cycle(o.pos, real_speed_max(cfg, oty), b0, u) else {
+        return false;
+    };
+    let control = cfg.kickable_area(oty);
+    let speed = o.vel.norm();
+    let bd = cfg.ball.decay;
+    let od = oty.player_decay;
+    let (mut bdc, mut odc) = (bd.powi(c0 as i32), od.powi(c0 as i32));
+    let mut maybe = false;
+    for c in c0..steps {
+        let ball = b0 + u * (v * (1.0 - bdc) / (1.0 - bd));
+        let oi = o.pos + o.vel * ((1.0 - odc) / (1.0 - od));
+        bdc *= bd;
+        odc *= od;
+        let td = oi.dist(ball);
+        if td - control < 0.001 {
+            return true;
+        }
+        let mut dash_dist = td;
+        if c > 1 {
+            dash_dist -= control * 0.8;
+        }
+        if table.needs_more_than(dash_dist, c) {
+            continue;
+        }
+        let n_dash = table.cycles(dash_dist);
+        let n_turn = predict_turn_cycles(
+            cfg,
+            oty,
+            o.body,
+            speed,
+            td,
+            (ball - oi).angle(),
+            control,
+            true,
+        );
+        let n_step = if n_turn == 0 {
+            n_dash
+        } else {
+            n_turn + n_dash + 1
+        };
+        if n_step < c {
+            return true;
+        }
+        if n_step <= c + 1 {
+            maybe = true;
+        }
+    }
+    if maybe {
+        course.opponent_never_reach = false;
+    }
+    false
+}
+
+/// HFO's SHOOT: Body_SmartKick(best course target, speed, 0.99·speed, 3) of
+/// [`best_shot_course`] without the 30 m limit. Not kickable: no command, `false`. No course:
+/// `turn 0` and `false` (defined behaviour where HFO dereferences an empty list).
+pub fn shoot(state: &MatchState, cfg: &SimConfig, me: usize) -> (Command, bool) {
+    if !is_kickable(state, cfg, me) {
+        return (Command::NoOp, false);
+    }
+    match best_shot_course(state, cfg, me, false) {
+        Some(c) => smart_kick_with(state, cfg, me, c.target, c.speed, 0.99 * c.speed, 3)
+            .unwrap_or((Command::Turn { moment: 0.0 }, false)),
+        None => (Command::Turn { moment: 0.0 }, false),
+    }
+}
+
+/// The shot target of a quick heuristic (the placeholder NPCs' fallback): 25 targets between the
+/// inset posts, the one with the largest angular clearance from every opponent ahead of `from`,
+/// ties to the one nearest the goal centre.
+pub fn best_shot_target(state: &MatchState, from: Vec2, my_side_left: bool) -> Vec2 {
+    let sign = if my_side_left { 1.0 } else { -1.0 };
+    let gx = sign * HALF_LENGTH;
+    let inset = |p: Vec2| (0.6 + 0.042 * p.dist(from)).min(1.5);
+    let lo = -GOAL_HALF_WIDTH + inset(Vec2::new(gx, -GOAL_HALF_WIDTH));
+    let hi = GOAL_HALF_WIDTH - inset(Vec2::new(gx, GOAL_HALF_WIDTH));
+    let mut best = (f64::NEG_INFINITY, Vec2::new(gx, 0.0));
+    for k in 0..25 {
+        let y = lo + (hi - lo) * k as f64 / 24.0;
+        let t = Vec2::new(gx, y);
+        let dir = (t - from).angle();
+        let mut clearance = PI;
+        for o in &state.players {
+            let is_opp = (o.id.side == Side::Right) == my_side_left;
+            if !is_opp || (o.pos.x - from.x) * sign < -1.0 {
+                continue;
+            }
+            let c = normalize_angle((o.pos - from).angle() - dir).abs();
+            clearance = clearance.min(c);
+        }
+        let score = clearance - 1e-3 * y.abs();
+        if score > best.0 {
+            best = (score, t);
+        }
+    }
+    best.1
+}
+
+// ---------------------------------------------------------------------------------------------
+// DRIBBLE: HFO's short-dribble generator; DRIBBLE_TO: Body_Dribble2008
+// ---------------------------------------------------------------------------------------------
