@@ -37,7 +37,7 @@ fn bench_vec_env(c: &mut Criterion) {
     g.throughput(Throughput::Elements(ENVS as u64));
     for threads in [1usize, 2] {
         let mut v = VecEnv::new(&task, ENVS, threads).expect("VecEnv");
-        v.reset(0).expect("reset");
+        v.reset(Some(0)).expect("reset");
         let mut k = 0usize;
         g.bench_function(BenchmarkId::new("empty-goal-64", threads), |b| {
             b.iter(|| {

@@ -26,8 +26,8 @@
 
 use std::path::{Path, PathBuf};
 
+use halffield::agents::eval::{EvalReport, evaluate, wilson95};
 use halffield::agents::{Policy, PolicyInput};
-use halffield::eval::{EvalReport, evaluate, wilson95};
 use halffield::hfo::spec::ActionSpec;
 use halffield::hfo::{Action, TaskConfig, VecEnv};
 use halffield::seed::{Rng, Seed, Stream};
@@ -148,7 +148,7 @@ pub fn run(s: &Settings) -> Result<(Vec<Generation>, EvalReport), Box<dyn std::e
     let mut std = vec![0.5f32; d];
     let mut history = Vec::new();
     let mut steps = 0u64;
-    let mut obs = venv.reset(s.seed)?.to_vec();
+    let mut obs = venv.reset(Some(s.seed))?.to_vec();
     for g in 0..s.generations {
         // Sample the population around the mean.
         let cands: Vec<Linear> = (0..s.population)
@@ -207,7 +207,7 @@ pub fn run(s: &Settings) -> Result<(Vec<Generation>, EvalReport), Box<dyn std::e
         );
     }
     // The final policy (the CEM mean), judged by halffield's evaluation protocol.
-    let mut env = halffield::agents::make_env(task)?;
+    let mut env = halffield::hfo::Env::new(task)?;
     let mut policy = Linear::new(mean, dim);
     let report = evaluate(
         &mut env,

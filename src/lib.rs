@@ -20,7 +20,6 @@
 #![warn(missing_docs)]
 
 pub mod agents;
-pub mod eval;
 pub mod hfo;
 #[cfg(feature = "learn")]
 pub mod learn;

@@ -13,8 +13,8 @@ use anyhow::{Context, Result, bail};
 use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 
+use halffield::agents::eval::{EvalReport, evaluate};
 use halffield::agents::{self, PolicyInput};
-use halffield::eval::{EvalReport, evaluate};
 use halffield::hfo::features::feature_names;
 use halffield::hfo::tasks::PRESETS;
 use halffield::hfo::{Action, Env, StepMode, TaskConfig, VecEnv};
@@ -303,7 +303,7 @@ fn policy(name: &str) -> Result<Box<dyn agents::Policy>> {
     agents::builtin(name).ok_or_else(|| {
         anyhow::anyhow!(
             "unknown policy `{name}`: built-in policies are {}",
-            agents::BUILTIN.join(", ")
+            agents::builtin_names()
         )
     })
 }
@@ -358,7 +358,7 @@ fn cmd_eval(
         };
     }
     let mut p = policy(policy_name)?;
-    let mut env = agents::make_env(t)?;
+    let mut env = Env::new(t)?;
     let pb = if json {
         ProgressBar::hidden()
     } else {
@@ -481,14 +481,14 @@ fn cmd_bench(
         );
     }
     let t = load_task(task)?;
-    let mut v = agents::make_vec_env(&t, envs, threads)?;
+    let mut v = VecEnv::new(&t, envs, threads)?;
     let mut policies: Vec<Box<dyn agents::Policy>> = (0..envs)
         .map(|_| policy(policy_name))
         .collect::<Result<_>>()?;
     let mut rngs: Vec<_> = (0..envs)
         .map(|i| Seed(seed).stream(Stream::Policy, i as u64))
         .collect();
-    v.reset(seed)?;
+    v.reset(Some(seed))?;
     let agents_per_env = v.envs()[0].agent_ids().len();
     let dim = v.envs()[0].obs_dim();
     let mut actions = vec![Action::NoOp; envs * agents_per_env];

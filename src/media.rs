@@ -208,7 +208,7 @@ pub fn cmd_heatmap(a: HeatmapArgs) -> Result<()> {
             for c in &v.cycles {
                 h.add(&c.state_before, entity);
             }
-            if v.done {
+            if v.done() {
                 episodes += 1;
                 pb.set_position(episodes);
             }

@@ -10,7 +10,7 @@
 //!    a legend, all text in the 5×7 font of [`crate::render::font`]. No GPU is involved.
 //! 3. [`Frame::save_png`] writes it.
 
-use crate::eval::wilson95;
+use crate::agents::eval::wilson95;
 use crate::render::Frame;
 use crate::render::font;
 

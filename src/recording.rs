@@ -27,9 +27,8 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use crate::agents::{self, PolicyInput};
-use crate::hfo::{Action, EnvError, Status, StepMode, TaskConfig};
-use crate::seed::{Seed, Stream};
+use crate::agents::{self, Controls, StepView};
+use crate::hfo::{Action, Env, EnvError, Status, TaskConfig};
 use crate::sim::RefereeMessage;
 use crate::sim::command::Command;
 use crate::sim::state::{MatchState, Side};
@@ -46,7 +45,7 @@ pub enum RecordingError {
     #[error(transparent)]
     Env(#[from] EnvError),
     /// Unknown policy name.
-    #[error("unknown policy `{0}`: built-in policies are {list}", list = agents::BUILTIN.join(", "))]
+    #[error("unknown policy `{0}`: built-in policies are {list}", list = agents::builtin_names())]
     Policy(String),
     /// Zero episodes asked for or found.
     #[error("a recording needs at least one episode")]
@@ -176,98 +175,31 @@ enum Line {
     },
 }
 
-/// What [`run_episodes`] reports after each step.
-pub struct StepView<'a> {
-    /// 0-based episode index.
-    pub episode: u64,
-    /// The cycles run in this step (empty unless recording is on).
-    pub cycles: Vec<crate::hfo::CycleRecord>,
-    /// The actions.
-    pub actions: &'a [Action],
-    /// Status after the step.
-    pub status: Status,
-    /// Rewards.
-    pub rewards: &'a [f32],
-    /// The episode ended (terminated or truncated) with this step.
-    pub done: bool,
-    /// Task success (meaningful when `done`).
-    pub success: bool,
-    /// The state after the step (the next episode's first state after an `hfo` autoreset).
-    pub state: Option<&'a MatchState>,
-}
-
-/// Runs `episodes` episodes of a built-in policy (every controlled agent uses it), calling `f`
-/// after every step. `record_cycles` turns on the env's per-cycle log.
+/// Runs `episodes` episodes of a built-in policy (every controlled agent uses it) through the
+/// [`agents::rollout`] loop, calling `f` after every step. `record_cycles` turns on the env's
+/// per-cycle log.
 pub fn run_episodes(
     task: TaskConfig,
     policy: &str,
     episodes: u64,
     seed: u64,
     record_cycles: bool,
-    mut f: impl FnMut(StepView<'_>),
+    f: impl FnMut(StepView<'_>),
 ) -> Result<Vec<crate::sim::state::PlayerId>, RecordingError> {
     if episodes == 0 {
         return Err(RecordingError::NoEpisodes);
     }
     let mut pol = agents::builtin(policy).ok_or_else(|| RecordingError::Policy(policy.into()))?;
-    let mut env = agents::make_env(task)?;
-    env.set_recording(record_cycles);
-    let mut rng = Seed(seed).stream(Stream::Policy, 0);
-    let n = env.agent_ids().len();
-    let dim = env.obs_dim();
-    let mut actions = vec![Action::NoOp; n];
-    let mut obs = vec![0.0f32; dim * n];
-    obs.copy_from_slice(env.reset(Some(seed))?.0);
-    let mut done = 0u64;
-    while done < episodes {
-        {
-            let m = env.sim().ok_or(EnvError::NeedsReset)?;
-            for (k, a) in actions.iter_mut().enumerate() {
-                let me = m.state().index_of(env.agent_ids()[k]).unwrap_or(0);
-                let input = PolicyInput {
-                    obs: &obs[k * dim..(k + 1) * dim],
-                    state: m.state(),
-                    config: m.config(),
-                    me,
-                };
-                *a = pol.act(&input, &mut rng);
-            }
-        }
-        let (end, status, success, rewards) = {
-            let s = env.step(&actions)?;
-            obs.copy_from_slice(s.obs);
-            (
-                s.terminated || s.truncated,
-                s.info.status,
-                s.info.success,
-                s.rewards.to_vec(),
-            )
-        };
-        let cycles = if record_cycles {
-            env.take_cycle_log()
-        } else {
-            Vec::new()
-        };
-        f(StepView {
-            episode: done,
-            cycles,
-            actions: &actions,
-            status,
-            rewards: &rewards,
-            done: end,
-            success,
-            state: env.state(),
-        });
-        if end {
-            done += 1;
-            if status == Status::ServerDown {
-                break;
-            }
-            if env.task().step_mode == StepMode::Clean && done < episodes {
-                obs.copy_from_slice(env.reset(None)?.0);
-            }
-        }
-    }
+    let mut env = Env::new(task)?;
+    agents::rollout(
+        &mut env,
+        pol.as_mut(),
+        Controls::AllAgents,
+        episodes,
+        seed,
+        record_cycles,
+        f,
+    )?;
     Ok(env.agent_ids().to_vec())
 }
 
@@ -290,6 +222,7 @@ pub fn record(
     let mut eps: Vec<EpisodeRecord> = Vec::new();
     let mut cur = EpisodeRecord::default();
     run_episodes(task, policy, episodes, seed, true, |v| {
+        let done = v.done();
         cur.cycles.extend(v.cycles.into_iter().map(|c| CycleEntry {
             state: c.state_before,
             commands: c.commands,
@@ -298,12 +231,12 @@ pub fn record(
         }));
         cur.steps.push(StepEntry {
             actions: v.actions.to_vec(),
-            status: v.status,
+            status: v.info.status,
             rewards: v.rewards.to_vec(),
         });
-        if v.done {
-            cur.status = v.status;
-            cur.success = v.success;
+        if done {
+            cur.status = v.info.status;
+            cur.success = v.info.success;
             eps.push(std::mem::take(&mut cur));
             progress(eps.len() as u64);
         }

@@ -400,7 +400,7 @@ pub fn replay(
     features: Option<FeatureSet>,
     offset: [f64; 4],
 ) -> Result<Vec<ReplayRow>, EnvError> {
-    let mut env = crate::agents::make_env(task)?;
+    let mut env = crate::hfo::Env::new(task)?;
     if env.agent_ids().len() != 1 || env.agent_ids()[0].side != Side::Left {
         return Err(EnvError::InvalidTask(
             "trace replays need exactly one offense agent".into(),

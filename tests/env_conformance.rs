@@ -3,7 +3,7 @@
 //! the autoreset table honoured in both step modes, bad actions rejected with typed errors.
 
 use halffield::agents;
-use halffield::eval::evaluate;
+use halffield::agents::eval::evaluate;
 use halffield::hfo::{Action, Env, EnvError, Status, StepMode, TaskConfig, VecEnv};
 use halffield::seed::{Seed, Stream};
 
@@ -183,7 +183,7 @@ fn vec_env_is_bit_identical_and_autoresets() {
     let t = TaskConfig::preset("empty-goal").unwrap();
     let run = |threads: usize| {
         let mut v = VecEnv::new(&t, 4, threads).unwrap();
-        v.reset(3).unwrap();
+        v.reset(Some(3)).unwrap();
         let mut r = Seed(1).stream(Stream::Policy, 0);
         let mut bits = Vec::new();
         let mut ends = 0;
@@ -250,7 +250,7 @@ fn agent_play_goalie_makes_the_defense_agent_the_goalie() {
     t.defense_npcs = 1;
     t.defense_agents = 1;
     t.agent_play_goalie = true;
-    let mut env = agents::make_env(t.clone()).unwrap();
+    let mut env = Env::new(t.clone()).unwrap();
     let ids = env.agent_ids().to_vec();
     assert_eq!((ids[1].side, ids[1].unum), (halffield::sim::Side::Right, 1));
     env.reset(Some(3)).unwrap();
@@ -273,7 +273,7 @@ fn agent_play_goalie_makes_the_defense_agent_the_goalie() {
     );
     t.defense_agents = 0;
     assert!(matches!(
-        agents::make_env(t),
+        Env::new(t),
         Err(EnvError::InvalidTask(m)) if m.contains("agent_play_goalie")
     ));
 }

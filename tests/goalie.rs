@@ -1,9 +1,10 @@
 //! The Agent2D-like goalie: one scenario per branch of its decision tree, and statistics over
 //! seeded episodes with Wilson intervals in the assertions.
 
-use halffield::agents::goalie::{Goalie, GoalieConfig, GoalieDecision, NoopRule};
-use halffield::agents::{self, make_env};
-use halffield::eval::{evaluate, wilson95};
+use halffield::agents;
+use halffield::agents::eval::{evaluate, wilson95};
+use halffield::agents::npcs::goalie::{Goalie, GoalieConfig, GoalieDecision, NoopRule};
+use halffield::hfo::Env;
 use halffield::hfo::TaskConfig;
 use halffield::seed::{Seed, Stream};
 use halffield::sim::{Match, MatchState, Roster, SimConfig, Vec2};
@@ -148,7 +149,7 @@ fn noop_frequency_matches_the_parameter() {
 fn centre_shot_save_rate(noop: f64, episodes: u64) -> (u64, u64) {
     let mut t = TaskConfig::preset("against-keeper").unwrap();
     t.npc.goalie_noop_prob = noop;
-    let mut env = make_env(t).unwrap();
+    let mut env = Env::new(t).unwrap();
     let mut p = agents::builtin("chase").unwrap();
     let r = evaluate(&mut env, p.as_mut(), "chase", episodes, 21, |_| {}).unwrap();
     (r.episodes - r.goals, r.episodes)
@@ -171,7 +172,7 @@ fn the_stock_goalie_stops_most_centre_shots_and_the_noop_goalie_fewer() {
 #[test]
 fn the_handcoded_attacker_beats_the_goalie_far_more_often_than_chase() {
     let rate = |policy: &str| {
-        let mut env = make_env(TaskConfig::preset("against-keeper").unwrap()).unwrap();
+        let mut env = Env::new(TaskConfig::preset("against-keeper").unwrap()).unwrap();
         let mut p = agents::builtin(policy).unwrap();
         let r = evaluate(&mut env, p.as_mut(), policy, 200, 5, |_| {}).unwrap();
         (r.goals, r.episodes)
@@ -208,7 +209,7 @@ fn z_against(k: u64, n: u64, p_ref: f64, n_ref: f64) -> f64 {
 fn all_scripted_games_end_as_hfos_npc_only_games() {
     let n = 3000;
     for (task, goal_ref, captured_ref) in HFO_NPC_GAMES {
-        let mut env = make_env(TaskConfig::preset(task).unwrap()).unwrap();
+        let mut env = Env::new(TaskConfig::preset(task).unwrap()).unwrap();
         let mut p = agents::builtin("handcoded").unwrap();
         let r = evaluate(&mut env, p.as_mut(), "handcoded", n, 0, |_| {}).unwrap();
         let z = z_against(r.goals, r.episodes, goal_ref, 3000.0);

@@ -387,7 +387,7 @@ fn go_to_ball_agent_mass_sits_near_the_ball_start() {
             h.add(&c.state_before, Entity::Player(me));
             all.add(&c.state_before, Entity::Player(me));
         }
-        if v.done {
+        if v.done() {
             per_episode.push((std::mem::replace(&mut h, Heatmap::new(1.0)), start.take()));
         }
     })

@@ -90,10 +90,10 @@ fn assert_same(what: &str, a: &[Record], b: &[Record]) {
 /// `steps` random steps of `n` envs of `task` on `threads` threads, with the Agent2D-like scripted
 /// players (stateful NPCs: the goalie's ball belief, its no-op counter).
 fn run(task: &TaskConfig, n: usize, threads: usize, steps: usize) -> (Vec<Record>, Vec<u64>) {
-    let mut v = halffield::agents::make_vec_env(task, n, threads).unwrap();
+    let mut v = halffield::hfo::VecEnv::new(task, n, threads).unwrap();
     assert_eq!(v.len(), n);
     let a = v.envs()[0].agent_ids().len();
-    v.reset(17).unwrap();
+    v.reset(Some(17)).unwrap();
     let mut r = Seed(5).stream(Stream::Policy, 0);
     let mut recs = Vec::with_capacity(steps);
     for _ in 0..steps {
@@ -163,7 +163,7 @@ fn a_failing_env_is_an_err_and_the_rest_is_thread_count_independent() {
             );
         }
 
-        v.reset(4).unwrap();
+        v.reset(Some(4)).unwrap();
         for step in 0..400 {
             let mut acts: Vec<Action> = (0..n).map(|_| random_action(&mut r)).collect();
             if step % 50 == 10 {
@@ -221,7 +221,7 @@ fn dropping_mid_run_shuts_down_cleanly_from_any_thread() {
         for idle_ms in [0u64, 30] {
             let mut v = VecEnv::new(&t, 8, threads).unwrap();
             assert_eq!(v.threads(), threads);
-            v.reset(1).unwrap();
+            v.reset(Some(1)).unwrap();
             let acts = vec![Action::NoOp; 8];
             for _ in 0..20 {
                 v.step(&acts).unwrap();
@@ -254,7 +254,7 @@ fn handoffs_survive_tiny_steps_pauses_and_take_backs() {
         std::thread::spawn(move || {
             let t = TaskConfig::preset("empty-goal").unwrap();
             let mut v = VecEnv::new(&t, envs, threads).unwrap();
-            v.reset(9).unwrap();
+            v.reset(Some(9)).unwrap();
             let mut r = Seed(2).stream(Stream::Policy, 0);
             let mut h: u64 = 0xcbf2_9ce4_8422_2325;
             for step in 0..12_000u32 {

@@ -6,10 +6,15 @@
 //! [`Action`]. Randomness comes from the `&mut Rng` it is handed (the `Policy` stream), never from a
 //! global generator. [`builtin`] makes the policies `halffield eval` knows by name.
 
-use crate::hfo::Action;
-pub mod attacker;
-pub mod defender;
-pub mod goalie;
+pub mod eval;
+pub mod npcs;
+pub mod rollout;
+
+pub use eval::{EvalReport, evaluate, wilson95};
+pub use npcs::Agent2dNpcs;
+pub use rollout::{Controls, Rollout, StepView, rollout};
+
+use crate::hfo::{Action, Env, EnvError};
 
 use crate::seed::Rng;
 use crate::sim::config::SimConfig;
@@ -28,79 +33,92 @@ pub struct PolicyInput<'a> {
     pub me: usize,
 }
 
+impl<'a> PolicyInput<'a> {
+    /// The input of `env`'s controlled agent `k`, whose observation is `obs`.
+    pub fn for_agent(env: &'a Env, k: usize, obs: &'a [f32]) -> Result<PolicyInput<'a>, EnvError> {
+        let m = env.sim().ok_or(EnvError::NeedsReset)?;
+        Ok(PolicyInput {
+            obs,
+            state: m.state(),
+            config: m.config(),
+            me: env.agent_index(k).ok_or(EnvError::NeedsReset)?,
+        })
+    }
+}
+
 /// A policy.
 pub trait Policy: Send {
     /// The action for this step.
     fn act(&mut self, input: &PolicyInput<'_>, rng: &mut Rng) -> Action;
 }
 
-/// The scripted players of HFO's "base" team for an [`crate::hfo::Env`]: the Agent2D-like
-/// [`goalie::Goalie`] (with the task's no-op probability), [`defender::Defender`]s and
-/// [`attacker::Attacker`] teammates.
-#[derive(Clone, Copy, Debug, Default)]
-pub struct Agent2dNpcs;
-
-impl crate::hfo::npc::NpcFactory for Agent2dNpcs {
-    fn make(
-        &self,
-        role: crate::hfo::npc::NpcRole,
-        params: &crate::hfo::tasks::NpcParams,
-    ) -> Box<dyn crate::hfo::npc::Npc> {
-        use crate::hfo::npc::NpcRole;
-        match role {
-            NpcRole::Goalie => Box::new(goalie::Goalie::new(goalie::GoalieConfig {
-                noop: if params.goalie_noop_seed_code {
-                    goalie::NoopRule::SeedCode
-                } else {
-                    goalie::NoopRule::Probability(params.goalie_noop_prob)
-                },
-                ball_noise: params.goalie_ball_noise,
-                view_prob: params.goalie_view_prob,
-            })),
-            NpcRole::Defender => Box::new(defender::Defender),
-            NpcRole::Attacker => Box::new(attacker::Attacker::default()),
-        }
-    }
+/// A built-in policy: the name `halffield eval --policy` and the viewer know it by, what it does,
+/// and how to make one.
+pub struct BuiltinPolicy {
+    /// The name.
+    pub name: &'static str,
+    /// One line on what it does.
+    pub about: &'static str,
+    /// A fresh instance.
+    pub make: fn() -> Box<dyn Policy>,
 }
 
-/// An env of `task` with the Agent2D-like scripted players: what the CLI and the evaluation use.
-pub fn make_env(task: crate::hfo::TaskConfig) -> Result<crate::hfo::Env, crate::hfo::EnvError> {
-    crate::hfo::Env::with_npcs(task, Box::new(Agent2dNpcs))
-}
-
-/// A [`crate::hfo::VecEnv`] of `n` envs of `task` on `threads` threads with the Agent2D-like
-/// scripted players (what `bench` and `train` use).
-pub fn make_vec_env(
-    task: &crate::hfo::TaskConfig,
-    n: usize,
-    threads: usize,
-) -> Result<crate::hfo::VecEnv, crate::hfo::EnvError> {
-    crate::hfo::VecEnv::with_npcs(task, n, threads, std::sync::Arc::new(Agent2dNpcs))
-}
-
-/// Names of the built-in policies.
-pub const BUILTIN: [&str; 6] = [
-    "random",
-    "noop",
-    "chase",
-    "shoot-move",
-    "dribble-shoot",
-    "dribbleto-kickto",
+/// The one registry of built-in policies (every list of names and every lookup reads it).
+pub const BUILTIN: &[BuiltinPolicy] = &[
+    BuiltinPolicy {
+        name: "random",
+        about: "uniformly random DASH / TURN / KICK",
+        make: || Box::new(RandomLowLevel),
+    },
+    BuiltinPolicy {
+        name: "noop",
+        about: "always NOOP",
+        make: || Box::new(NoOp),
+    },
+    BuiltinPolicy {
+        name: "chase",
+        about: "dash at the ball, kick 100 at the goal centre",
+        make: || Box::new(Chase),
+    },
+    BuiltinPolicy {
+        name: "chase-corner",
+        about: "dash at the ball, kick 100 at the goal corner away from the goalie",
+        make: || Box::new(ChaseCorner),
+    },
+    BuiltinPolicy {
+        name: "handcoded",
+        about: "the Agent2D-like hand-coded attacker (HFO's offense NPC)",
+        make: || Box::new(npcs::Attacker::default()),
+    },
+    BuiltinPolicy {
+        name: "shoot-move",
+        about: "high level: SHOOT when kickable, else MOVE",
+        make: || Box::new(ShootMove),
+    },
+    BuiltinPolicy {
+        name: "dribble-shoot",
+        about: "high level: SHOOT in range, DRIBBLE when kickable, else MOVE",
+        make: || Box::new(DribbleShoot),
+    },
+    BuiltinPolicy {
+        name: "dribbleto-kickto",
+        about: "mid level: DRIBBLE_TO / KICK_TO the far corner, else INTERCEPT",
+        make: || Box::new(DribbleToKickTo),
+    },
 ];
+
+/// The names of the built-in policies, comma-separated (for error messages and help).
+pub fn builtin_names() -> String {
+    BUILTIN
+        .iter()
+        .map(|p| p.name)
+        .collect::<Vec<_>>()
+        .join(", ")
+}
 
 /// A built-in policy by name, or `None`.
 pub fn builtin(name: &str) -> Option<Box<dyn Policy>> {
-    Some(match name {
-        "random" => Box::new(RandomLowLevel),
-        "noop" => Box::new(NoOp),
-        "chase" => Box::new(Chase),
-        "chase-corner" => Box::new(ChaseCorner),
-        "handcoded" => Box::new(attacker::Attacker::default()),
-        "shoot-move" => Box::new(ShootMove),
-        "dribble-shoot" => Box::new(DribbleShoot),
-        "dribbleto-kickto" => Box::new(DribbleToKickTo),
-        _ => return None,
-    })
+    BUILTIN.iter().find(|p| p.name == name).map(|p| (p.make)())
 }
 
 /// Uniformly random low-level actions (DASH/TURN/KICK with uniform parameters).

@@ -26,7 +26,7 @@
 use crate::hfo::Status;
 use crate::hfo::actions::{self, Action, ActionError};
 use crate::hfo::features::{self, FeatureSet};
-use crate::hfo::npc::{BasicNpcs, Npc, NpcFactory, NpcRole};
+use crate::hfo::npc::{Npc, NpcFactory, NpcRole};
 use crate::hfo::rewards::{self, Potentials, RewardMemory, RewardTerms};
 use crate::hfo::spec::{ActionSpec, ObservationSpec};
 use crate::hfo::tasks::{StepMode, SuccessRule, TaskConfig};
@@ -173,11 +173,6 @@ pub struct Env {
 }
 
 impl Env {
-    /// An environment with the built-in NPCs.
-    pub fn new(task: TaskConfig) -> Result<Env, EnvError> {
-        Env::with_npcs(task, Box::new(BasicNpcs))
-    }
-
     /// An environment whose scripted players come from `factory`.
     pub fn with_npcs(task: TaskConfig, factory: Box<dyn NpcFactory>) -> Result<Env, EnvError> {
         task.validate().map_err(EnvError::InvalidTask)?;

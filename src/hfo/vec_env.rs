@@ -28,7 +28,7 @@
 
 use crate::hfo::actions::Action;
 use crate::hfo::env::{Env, EnvError, StepInfo};
-use crate::hfo::npc::{BasicNpcs, NpcFactory};
+use crate::hfo::npc::NpcFactory;
 use crate::hfo::tasks::{StepMode, TaskConfig};
 use crate::seed::{Seed, Stream};
 use std::sync::Arc;
@@ -51,16 +51,6 @@ pub struct VecEnv {
 }
 
 impl VecEnv {
-    /// `n` envs of `task`; `threads` threads in all (1 = the calling thread only; more needs the
-    /// `parallel` feature and starts `min(threads, n) − 1` worker threads, which live as long as
-    /// the `VecEnv`).
-    ///
-    /// The scripted players are `hfo`'s minimal [`BasicNpcs`]; the Agent2D-like goalie, defenders
-    /// and attackers come with [`VecEnv::with_npcs`] (`agents::make_vec_env` does that).
-    pub fn new(task: &TaskConfig, n: usize, threads: usize) -> Result<VecEnv, EnvError> {
-        VecEnv::with_npcs(task, n, threads, Arc::new(BasicNpcs))
-    }
-
     /// As [`VecEnv::new`], with every env's scripted players built by `npcs`.
     pub fn with_npcs(
         task: &TaskConfig,
@@ -156,10 +146,11 @@ impl VecEnv {
         self.obs_per_env
     }
 
-    /// Resets every env from the root seed.
+    /// Resets every env, as [`Env::reset`] does one: `Some(root)` starts env `i` on a new match
+    /// from the `i`-th child seed of `root` (stream `Env`); `None` starts every env's next trial.
     /// (Each block on its own thread, like `step`; every env is reset even if one fails, and the
     /// first failing env's error is returned.)
-    pub fn reset(&mut self, seed: u64) -> Result<&[f32], EnvError> {
+    pub fn reset(&mut self, seed: Option<u64>) -> Result<&[f32], EnvError> {
         let all = BlockMut {
             first: 0,
             envs: &mut self.envs,
@@ -265,8 +256,8 @@ struct Failed {
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Job {
     Step,
-    /// `reset(Some(..))` of every env from this root seed.
-    Reset(u64),
+    /// `reset` of every env: `Some(root)` from the root seed's per-env seeds, `None` the next trial.
+    Reset(Option<u64>),
 }
 
 impl BlockMut<'_> {
@@ -277,13 +268,13 @@ impl BlockMut<'_> {
         }
     }
 
-    /// Resets every env from `root`'s per-env seeds, even after a failure.
-    fn reset(self, root: u64, ope: usize) -> Result<(), Failed> {
-        let root = Seed(root);
+    /// Resets every env (from `root`'s per-env seeds, or to its next trial), even after a failure.
+    fn reset(self, root: Option<u64>, ope: usize) -> Result<(), Failed> {
+        let root = root.map(Seed);
         let mut failed: Option<Failed> = None;
         for (k, env) in self.envs.iter_mut().enumerate() {
             let i = (self.first + k) as u64;
-            match env.reset(Some(root.child(Stream::Env, i).0)) {
+            match env.reset(root.map(|r| r.child(Stream::Env, i).0)) {
                 Ok((obs, info)) => {
                     self.out.obs[k * ope..(k + 1) * ope].copy_from_slice(obs);
                     self.out.infos[k].clone_from(info);
@@ -554,7 +545,8 @@ mod pool {
             let t = &self.to_worker;
             let (kind, seed) = match job {
                 Job::Step => (0, 0),
-                Job::Reset(seed) => (1, seed),
+                Job::Reset(Some(seed)) => (1, seed),
+                Job::Reset(None) => (2, 0),
             };
             t.kind.store(kind, Ordering::Relaxed);
             t.seed.store(seed, Ordering::Relaxed);
@@ -586,7 +578,8 @@ mod pool {
             let t = &self.to_worker;
             let job = match t.kind.load(Ordering::Relaxed) {
                 0 => Job::Step,
-                _ => Job::Reset(t.seed.load(Ordering::Relaxed)),
+                1 => Job::Reset(Some(t.seed.load(Ordering::Relaxed))),
+                _ => Job::Reset(None),
             };
             let raw = RawBlock {
                 first: t.first.load(Ordering::Relaxed),
@@ -953,7 +946,7 @@ mod tests {
             let mut v = VecEnv::new(&t, 6, 3).unwrap();
             assert_eq!(v.threads(), 3);
             let weak = pool::shared_weak(v.pool.as_ref().unwrap());
-            v.reset(1).unwrap();
+            v.reset(Some(1)).unwrap();
             let acts = noops(&v);
             for _ in 0..50 {
                 v.step(&acts).unwrap();
@@ -974,7 +967,7 @@ mod tests {
             let mut v = VecEnv::new(&t, 4, threads).unwrap();
             // Env 3 (in the last worker's block) gets NPCs that panic on their first command.
             v.envs[3] = Env::with_npcs(t.clone(), Box::new(PanicNpcs)).unwrap();
-            v.reset(2).unwrap();
+            v.reset(Some(2)).unwrap();
             let acts = noops(&v);
             for _ in 0..3 {
                 let r = panic::catch_unwind(AssertUnwindSafe(|| v.step(&acts)));

@@ -155,7 +155,7 @@ impl Agent {
 }
 
 /// A trained agent as an [`agents::Policy`](crate::agents::Policy) (normaliser frozen), for
-/// [`crate::eval::evaluate`].
+/// [`crate::agents::eval::evaluate`].
 pub struct LearnedPolicy {
     /// The agent.
     pub agent: Agent,

@@ -16,7 +16,7 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use crate::eval::EvalReport;
+use crate::agents::eval::EvalReport;
 use crate::learn::checkpoint::Checkpoint;
 use crate::learn::train::{LearnError, Metrics, Result, evaluate_agent};
 
@@ -209,9 +209,9 @@ fn gpu_media(
     if heat_eps > 0 {
         let mut h = Heatmap::new(1.0);
         let mut agent = None;
-        run_policy(ck, heat_eps, seed, true, |env, cycles, _| {
-            let id = *agent.get_or_insert_with(|| env.agent_ids()[0]);
-            for c in &cycles {
+        run_policy(ck, heat_eps, seed, true, |v| {
+            let id = *agent.get_or_insert_with(|| v.env.agent_ids()[0]);
+            for c in &v.cycles {
                 h.add(&c.state_before, Entity::Player(id));
             }
         })?;
@@ -244,8 +244,9 @@ fn gpu_media(
         let mut history = Vec::new();
         let mut episode = 0u64;
         let mut err = None;
-        run_policy(ck, video_eps, seed, true, |_, cycles, done| {
-            for c in cycles {
+        run_policy(ck, video_eps, seed, true, |v| {
+            let done = v.done();
+            for c in v.cycles {
                 history.push(c.state_before);
                 let from = history.len().saturating_sub(style.trail_len + 1);
                 if let Some(sc) = scene_with_trails(&history[from..], &style) {
@@ -284,52 +285,27 @@ fn gpu_media(
     Ok(())
 }
 
-/// Runs `episodes` episodes of the checkpoint's stochastic policy on its task, calling
-/// `f(env, cycles, done)` after every step (`cycles` is the step's cycle log when `record`).
+/// Runs `episodes` episodes of the checkpoint's stochastic policy on its task through the
+/// [`crate::agents::rollout`] loop, calling `f` after every step (with the step's cycle log when
+/// `record`).
 pub fn run_policy(
     ck: &Checkpoint,
     episodes: u64,
     seed: u64,
     record: bool,
-    mut f: impl FnMut(&crate::hfo::Env, Vec<crate::hfo::CycleRecord>, bool),
+    f: impl FnMut(crate::agents::StepView<'_>),
 ) -> Result<()> {
-    use crate::agents::{Policy, PolicyInput};
-    use crate::hfo::{Action, StepMode};
-    let mut env = crate::agents::make_env(ck.task.clone())?;
-    env.set_recording(record);
+    let mut env = crate::hfo::Env::new(ck.task.clone())?;
     let mut pol = crate::learn::agent::LearnedPolicy::new(ck.agent.clone(), false);
-    let mut rng = crate::seed::Seed(seed).stream(crate::seed::Stream::Policy, 0);
-    let dim = env.obs_dim();
-    let n = env.agent_ids().len();
-    let mut actions = vec![Action::NoOp; n];
-    let mut obs = env.reset(Some(seed))?.0.to_vec();
-    let mut done = 0;
-    while done < episodes {
-        {
-            let m = env.sim().ok_or(crate::hfo::EnvError::NeedsReset)?;
-            let me = m.state().index_of(env.agent_ids()[0]).unwrap_or(0);
-            let input = PolicyInput {
-                obs: &obs[..dim],
-                state: m.state(),
-                config: m.config(),
-                me,
-            };
-            actions[0] = pol.act(&input, &mut rng);
-        }
-        let end = {
-            let s = env.step(&actions)?;
-            obs.copy_from_slice(s.obs);
-            s.terminated || s.truncated
-        };
-        let cycles = env.take_cycle_log();
-        f(&env, cycles, end);
-        if end {
-            done += 1;
-            if env.task().step_mode == StepMode::Clean && done < episodes {
-                obs.copy_from_slice(env.reset(None)?.0);
-            }
-        }
-    }
+    crate::agents::rollout(
+        &mut env,
+        &mut pol,
+        crate::agents::Controls::FirstAgent,
+        episodes,
+        seed,
+        record,
+        f,
+    )?;
     Ok(())
 }
 

@@ -21,7 +21,7 @@ use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
 
-use crate::eval::{EvalReport, evaluate};
+use crate::agents::eval::{EvalReport, evaluate};
 use crate::hfo::spec::ActionSpec;
 use crate::hfo::{EnvError, TaskConfig, VecEnv};
 use crate::learn::agent::{Agent, LearnedPolicy};
@@ -169,17 +169,6 @@ impl Metrics {
     }
 }
 
-/// The training envs: the same Agent2D-like scripted players as the evaluation
-/// ([`crate::agents::make_env`]), so a policy is evaluated against the goalie it trained with.
-pub fn make_vec_env(task: &TaskConfig, n: usize, threads: usize) -> Result<VecEnv> {
-    Ok(VecEnv::with_npcs(
-        task,
-        n,
-        threads,
-        std::sync::Arc::new(crate::agents::Agent2dNpcs),
-    )?)
-}
-
 /// The training loop state.
 pub struct Trainer {
     /// Configuration.
@@ -205,7 +194,9 @@ impl Trainer {
     /// A fresh trainer.
     pub fn new(cfg: Config, task: TaskConfig) -> Result<Trainer> {
         cfg.validate().map_err(LearnError::Config)?;
-        let venv = make_vec_env(&task, cfg.num_envs, cfg.env_threads)?;
+        // The same Agent2D-like scripted players as the evaluation (`Env::new`), so a policy is
+        // evaluated against the goalie it trained with.
+        let venv = VecEnv::new(&task, cfg.num_envs, cfg.env_threads)?;
         if venv.env(0).agent_ids().len() != 1 {
             return Err(LearnError::Config(format!(
                 "task `{}` has {} learning agents; the learners control exactly one",
@@ -235,7 +226,7 @@ impl Trainer {
         let state = ck.train.ok_or_else(|| {
             LearnError::Config("checkpoint has no training state to resume".into())
         })?;
-        let venv = make_vec_env(&ck.task, ck.config.num_envs, ck.config.env_threads)?;
+        let venv = VecEnv::new(&ck.task, ck.config.num_envs, ck.config.env_threads)?;
         if venv.obs_per_env() != ck.agent.obs_dim() {
             return Err(LearnError::Config(format!(
                 "checkpoint observation width {} does not match task `{}` ({})",
@@ -257,7 +248,9 @@ impl Trainer {
         agent.norm.training = true;
         let b = cfg.num_envs;
         let obs = venv
-            .reset(cfg.seed.wrapping_add(state.updates.wrapping_mul(7919)))?
+            .reset(Some(
+                cfg.seed.wrapping_add(state.updates.wrapping_mul(7919)),
+            ))?
             .to_vec();
         let buf = RolloutBuffer::new(cfg.horizon, b, agent.obs_dim(), agent.n_params());
         Ok(Trainer {
@@ -624,7 +617,7 @@ pub fn evaluate_agent_on(
     greedy: bool,
     progress: impl FnMut(u64),
 ) -> Result<EvalReport> {
-    let mut env = crate::agents::make_env(task.clone())?;
+    let mut env = crate::hfo::Env::new(task.clone())?;
     if env.obs_dim() != ck.agent.obs_dim() || env.agent_ids().len() != 1 {
         return Err(LearnError::Config(format!(
             "checkpoint observation width {} (one agent) does not match task `{}` ({} agent(s) of width {})",

@@ -187,7 +187,7 @@ mod tests {
 
     fn state() -> (MatchState, SimConfig) {
         let task = TaskConfig::preset("against-keeper").expect("preset");
-        let mut env = crate::agents::make_env(task.clone()).expect("env");
+        let mut env = crate::hfo::Env::new(task.clone()).expect("env");
         env.reset(Some(3)).expect("reset");
         (env.state().expect("state").clone(), task.sim)
     }

@@ -1,7 +1,7 @@
 //! What the viewer shows: a live match (env + policies) or a recording, behind one interface.
 //!
 //! # How it works
-//! 1. [`LiveSession`] runs an [`Env`] with the Agent2D-like NPCs ([`agents::make_env`]) and one
+//! 1. [`LiveSession`] runs an [`Env`] with the Agent2D-like NPCs ([`Env::new`]) and one
 //!    built-in policy per side, stepping like `halffield record` does (one policy RNG stream,
 //!    HFO's autoreset, a clean reset in `clean` step mode), and keeps the last step's info for
 //!    the panels and a [`ScoreTally`].
@@ -147,7 +147,7 @@ impl LiveSession {
         defense: &str,
         seed: u64,
     ) -> Result<LiveSession, ViewerError> {
-        let env = agents::make_env(task.clone())?;
+        let env = Env::new(task.clone())?;
         let policies = env
             .agent_ids()
             .iter()

@@ -20,7 +20,7 @@
 //! The same logic is both an [`Npc`] (the teammates of NvM tasks) and a [`crate::agents::Policy`]
 //! (`halffield eval --policy handcoded`), the latter through [`command_to_action`].
 
-use crate::agents::goalie::reach_ball;
+use crate::agents::npcs::goalie::reach_ball;
 use crate::agents::{Policy, PolicyInput};
 use crate::hfo::Action;
 use crate::hfo::npc::Npc;

@@ -12,9 +12,8 @@ use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
 
-use crate::agents::{Policy, PolicyInput};
+use crate::agents::{Controls, Policy, rollout};
 use crate::hfo::{Env, EnvError, Status};
-use crate::seed::{Seed, Stream};
 
 /// Wilson score interval for `k` successes in `n` trials at z = 1.96.
 pub fn wilson95(k: u64, n: u64) -> [f64; 2] {
@@ -56,7 +55,8 @@ pub struct EvalReport {
     pub steps_per_second: f64,
 }
 
-/// Runs `episodes` episodes of `policy` (controlling agent 0; other agents, if any, NOOP).
+/// Runs `episodes` episodes of `policy` (controlling agent 0; other agents, if any, NOOP) through
+/// the [`crate::agents::rollout`] loop, calling `progress` with the number of episodes ended.
 pub fn evaluate(
     env: &mut Env,
     policy: &mut dyn Policy,
@@ -65,12 +65,6 @@ pub fn evaluate(
     seed: u64,
     mut progress: impl FnMut(u64),
 ) -> Result<EvalReport, EnvError> {
-    let mut rng = Seed(seed).stream(Stream::Policy, 0);
-    let n_agents = env.agent_ids().len();
-    let dim = env.obs_dim();
-    let mut actions = vec![crate::hfo::Action::NoOp; n_agents];
-    let mut obs: Vec<f32> = vec![0.0; dim * n_agents];
-    obs.copy_from_slice(env.reset(Some(seed))?.0);
     let (mut done, mut goals, mut steps_total, mut goal_steps, mut total_steps) =
         (0u64, 0u64, 0u64, 0u64, 0u64);
     let mut counts: BTreeMap<String, u64> = Status::ALL
@@ -79,50 +73,33 @@ pub fn evaluate(
         .map(|s| (s.hfo_name().to_string(), 0))
         .collect();
     counts.insert("TASK_SUCCESS".into(), 0);
-    let mut ep_steps = 0u64;
     let t0 = Instant::now();
-    while done < episodes {
-        {
-            let m = env.sim().ok_or(EnvError::NeedsReset)?;
-            let me = m.state().index_of(env.agent_ids()[0]).unwrap_or(0);
-            let input = PolicyInput {
-                obs: &obs[..dim],
-                state: m.state(),
-                config: m.config(),
-                me,
-            };
-            actions[0] = policy.act(&input, &mut rng);
-        }
-        let (term, trunc, status, success) = {
-            let s = env.step(&actions)?;
-            obs.copy_from_slice(s.obs);
-            (s.terminated, s.truncated, s.info.status, s.info.success)
-        };
-        ep_steps += 1;
-        total_steps += 1;
-        if term || trunc {
-            done += 1;
-            steps_total += ep_steps;
-            if success {
-                goals += 1;
-                goal_steps += ep_steps;
+    rollout(
+        env,
+        policy,
+        Controls::FirstAgent,
+        episodes,
+        seed,
+        false,
+        |v| {
+            total_steps += 1;
+            if v.done() {
+                done += 1;
+                steps_total += v.episode_step;
+                if v.info.success {
+                    goals += 1;
+                    goal_steps += v.episode_step;
+                }
+                let key = if v.info.status.is_terminal() {
+                    v.info.status.hfo_name()
+                } else {
+                    "TASK_SUCCESS"
+                };
+                *counts.entry(key.to_string()).or_insert(0) += 1;
+                progress(done);
             }
-            let key = if status.is_terminal() {
-                status.hfo_name()
-            } else {
-                "TASK_SUCCESS"
-            };
-            *counts.entry(key.to_string()).or_insert(0) += 1;
-            ep_steps = 0;
-            progress(done);
-            if status == Status::ServerDown {
-                break;
-            }
-            if env.task().step_mode == crate::hfo::StepMode::Clean {
-                obs.copy_from_slice(env.reset(None)?.0);
-            }
-        }
-    }
+        },
+    )?;
     counts.retain(|k, v| *v > 0 || k != "TASK_SUCCESS");
     let secs = t0.elapsed().as_secs_f64().max(1e-9);
     Ok(EvalReport {

@@ -16,7 +16,7 @@
 //! Reach times use the goalie module's estimate. This is the "defense NPC" of HFO's base team in
 //! simplified form: no formation, no offside line, no chain search.
 
-use crate::agents::goalie::reach_ball;
+use crate::agents::npcs::goalie::reach_ball;
 use crate::hfo::npc::Npc;
 use crate::seed::Rng;
 use crate::sim::Command;
