@@ -30,19 +30,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut rng = Seed(7).stream(Stream::Policy, 0);
     let mut obs = env.reset(Some(7))?.0.to_vec();
     for _ in 0..25 {
-        let action = {
-            let m = env.sim().ok_or("env not reset")?;
-            let me = m.state().index_of(env.agent_ids()[0]).unwrap_or(0);
-            policy.act(
-                &PolicyInput {
-                    obs: &obs,
-                    state: m.state(),
-                    config: m.config(),
-                    me,
-                },
-                &mut rng,
-            )
-        };
+        let action = policy.act(&PolicyInput::for_agent(&env, 0, &obs)?, &mut rng);
         let step = env.step(&[action])?;
         obs.copy_from_slice(step.obs);
         if step.terminated || step.truncated {

@@ -498,17 +498,10 @@ fn cmd_bench(
     // policies read the state and run between the steps on the calling thread.
     let table: Vec<Action> = if policy_name == "random" {
         let n = 4096usize.max(envs) * agents_per_env;
-        let dummy = halffield::sim::MatchState::clone(v.envs()[0].state().expect("reset"));
-        let cfg = v.envs()[0].sim().expect("reset").config().clone();
+        let input = PolicyInput::for_agent(&v.envs()[0], 0, &[])?;
         (0..n)
             .map(|k| {
                 let e = k % envs;
-                let input = PolicyInput {
-                    obs: &[],
-                    state: &dummy,
-                    config: &cfg,
-                    me: 0,
-                };
                 policies[e].act(&input, &mut rngs[e])
             })
             .collect()
@@ -519,15 +512,8 @@ fn cmd_bench(
     for round in 0..rounds {
         if table.is_empty() {
             for (e, env) in v.envs().iter().enumerate() {
-                let m = env.sim().expect("reset");
-                let me = m.state().index_of(env.agent_ids()[0]).unwrap_or(0);
                 let obs = &v.obs()[e * v.obs_per_env()..e * v.obs_per_env() + dim];
-                let input = PolicyInput {
-                    obs,
-                    state: m.state(),
-                    config: m.config(),
-                    me,
-                };
+                let input = PolicyInput::for_agent(env, 0, obs)?;
                 actions[e * agents_per_env] = policies[e].act(&input, &mut rngs[e]);
             }
         } else {

@@ -100,13 +100,7 @@ fn checkpoint_reloads_and_reproduces_the_same_actions() {
             Seed(1).stream(Stream::Policy, 0),
         );
         for _ in 0..200 {
-            let m = env.sim().unwrap();
-            let input = PolicyInput {
-                obs: &obs,
-                state: m.state(),
-                config: m.config(),
-                me: 0,
-            };
+            let input = PolicyInput::for_agent(&env, 0, &obs).unwrap();
             let a1 = p1.act(&input, &mut r1);
             let a2 = p2.act(&input, &mut r2);
             assert_eq!(a1, a2);

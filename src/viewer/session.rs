@@ -13,12 +13,11 @@
 
 use std::path::Path;
 
-use crate::agents::{self, Policy, PolicyInput};
+use crate::agents::{self, Controls, Policy, Rollout};
 use crate::hfo::features::{self, FeatureInfo, feature_names};
-use crate::hfo::{Action, Env, EnvError, FeatureSet, Status, StepInfo, StepMode, TaskConfig};
+use crate::hfo::{Env, FeatureSet, Status, TaskConfig};
 use crate::recording::Recording;
 use crate::render::heatmap::Heatmap;
-use crate::seed::{Rng, Seed, Stream};
 use crate::sim::config::SimConfig;
 use crate::sim::state::{MatchState, PlayerId, Side};
 use crate::viewer::controller::{Controller, Tick};
@@ -128,11 +127,9 @@ pub struct LiveSession {
     defense: String,
     env: Env,
     policies: Vec<Box<dyn Policy>>,
-    rng: Rng,
-    obs: Vec<f32>,
+    /// The episode loop (observations, last actions and info, the policies' random stream).
+    rollout: Rollout,
     names: Vec<FeatureInfo>,
-    actions: Vec<Action>,
-    info: StepInfo,
     tally: ScoreTally,
     track: Track,
     seed: u64,
@@ -147,7 +144,7 @@ impl LiveSession {
         defense: &str,
         seed: u64,
     ) -> Result<LiveSession, ViewerError> {
-        let env = Env::new(task.clone())?;
+        let mut env = Env::new(task.clone())?;
         let policies = env
             .agent_ids()
             .iter()
@@ -164,7 +161,7 @@ impl LiveSession {
             .collect::<Result<Vec<_>, _>>()?;
         let spec = env.observation_spec();
         let names = feature_names(spec.set, spec.teammates, spec.opponents);
-        let n = env.agent_ids().len();
+        let rollout = Rollout::start(&mut env, seed, Controls::AllAgents, false)?;
         let mut s = LiveSession {
             track: Track::new(env.agent_ids().first().copied()),
             task,
@@ -172,11 +169,8 @@ impl LiveSession {
             defense: defense.into(),
             env,
             policies,
-            rng: Seed(seed).stream(Stream::Policy, 0),
-            obs: Vec::new(),
+            rollout,
             names,
-            actions: vec![Action::NoOp; n],
-            info: StepInfo::default(),
             tally: ScoreTally::default(),
             seed,
         };
@@ -207,11 +201,7 @@ impl LiveSession {
     /// A new match from `seed` (the tally and heatmap carry on).
     pub fn reset(&mut self, seed: u64) -> Result<(), ViewerError> {
         self.seed = seed;
-        self.rng = Seed(seed).stream(Stream::Policy, 0);
-        let (obs, info) = self.env.reset(Some(seed))?;
-        self.obs = obs.to_vec();
-        self.info = info.clone();
-        self.actions.iter_mut().for_each(|a| *a = Action::NoOp);
+        self.rollout = Rollout::start(&mut self.env, seed, Controls::AllAgents, false)?;
         self.track.cut();
         if let Some(st) = self.env.state() {
             self.track.push(st);
@@ -243,38 +233,19 @@ impl LiveSession {
     }
 
     fn step(&mut self) -> Result<(), ViewerError> {
-        let dim = self.env.obs_dim();
-        {
-            let m = self.env.sim().ok_or(EnvError::NeedsReset)?;
-            for (k, a) in self.actions.iter_mut().enumerate() {
-                let input = PolicyInput {
-                    obs: &self.obs[k * dim..(k + 1) * dim],
-                    state: m.state(),
-                    config: m.config(),
-                    me: self.env.agent_index(k).unwrap_or(0),
-                };
-                *a = self.policies[k].act(&input, &mut self.rng);
-            }
-        }
-        let done = {
-            let s = self.env.step(&self.actions)?;
-            self.obs.copy_from_slice(s.obs);
-            self.info.clone_from(s.info);
-            s.terminated || s.truncated
-        };
+        let policies = &mut self.policies;
+        let v = self.rollout.step(&mut self.env, &mut |k, input, rng| {
+            policies[k].act(input, rng)
+        })?;
+        let (done, status, success) = (v.done(), v.info.status, v.info.success);
+        let finished = v.env.state().is_some_and(|s| s.referee.finished);
         if done {
-            self.tally.record(self.info.status, self.info.success);
+            self.tally.record(status, success);
             self.track.cut();
-            let finished = self.info.status == Status::ServerDown
-                || self.env.state().is_some_and(|s| s.referee.finished);
-            if finished {
+            if status == Status::ServerDown || finished {
                 // The run's trial limit: carry on with a fresh match.
                 self.reset(self.seed.wrapping_add(1))?;
                 return Ok(());
-            }
-            if self.env.task().step_mode == StepMode::Clean {
-                let (obs, _) = self.env.reset(None)?;
-                self.obs.copy_from_slice(obs);
             }
         }
         if let Some(st) = self.env.state() {
@@ -289,19 +260,21 @@ impl LiveSession {
         let id = self.env.agent_ids().get(k).copied();
         Panel {
             cycle: self.state().map_or(0, |s| s.time),
-            episode: self.info.episode,
-            episode_step: self.info.episode_steps,
-            status: self.info.status,
+            episode: self.rollout.info().episode,
+            episode_step: self.rollout.info().episode_steps,
+            status: self.rollout.info().status,
             tally: self.tally.clone(),
             agent: id.map(agent_label),
             features: self
-                .obs
+                .rollout
+                .obs()
                 .get(k * dim..(k + 1) * dim)
                 .map(|o| feature_rows(&self.names, o))
                 .unwrap_or_default(),
-            action: id.and(self.actions.get(k)).map(ActionSummary::of),
+            action: id.and(self.rollout.actions().get(k)).map(ActionSummary::of),
             rewards: self
-                .info
+                .rollout
+                .info()
                 .reward_terms
                 .get(k)
                 .map(reward_rows)
