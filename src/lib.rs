@@ -20,6 +20,7 @@
 #![warn(missing_docs)]
 
 pub mod agents;
+pub mod fsio;
 pub mod hfo;
 #[cfg(feature = "learn")]
 pub mod learn;

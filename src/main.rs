@@ -544,23 +544,6 @@ fn cmd_bench(
     Ok(())
 }
 
-/// Writes `text` to `path` through a temporary file in the same directory, so that a failed run
-/// never leaves a partial file that looks complete.
-fn write_atomic(path: &std::path::Path, text: &str) -> Result<()> {
-    let dir = path
-        .parent()
-        .filter(|d| !d.as_os_str().is_empty())
-        .unwrap_or(std::path::Path::new("."));
-    let name = path
-        .file_name()
-        .ok_or_else(|| anyhow::anyhow!("{} is not a file path", path.display()))?;
-    let tmp = dir.join(format!(".{}.partial", name.to_string_lossy()));
-    std::fs::write(&tmp, text).with_context(|| format!("cannot write {}", tmp.display()))?;
-    std::fs::rename(&tmp, path)
-        .with_context(|| format!("cannot move the output to {}", path.display()))?;
-    Ok(())
-}
-
 fn cmd_trace(
     task: &str,
     actions: &std::path::Path,
@@ -603,7 +586,7 @@ fn cmd_trace(
     };
     let unum = Env::new(t.clone())?.agent_ids()[0].unum;
     let rows = halffield::trace::replay(t, seed, &acts, &texts, &init, set, [0.0; 4])?;
-    write_atomic(out, &halffield::trace::write_csv(&rows, unum))?;
+    halffield::fsio::write_atomic(out, halffield::trace::write_csv(&rows, unum).as_bytes())?;
     println!(
         "{} rows ({} actions) written to {}",
         rows.len(),

@@ -22,7 +22,7 @@
 //! {"kind":"end","episode":0,"status":"Goal","success":true,"steps":57}
 //! ```
 
-use std::io::{BufRead, Write};
+use std::io::BufRead;
 use std::path::Path;
 
 use serde::{Deserialize, Serialize};
@@ -260,28 +260,14 @@ fn io_err<'a>(
     }
 }
 
-/// Writes through `.NAME.partial` and renames at the end; removes the partial file on error.
-fn write_file_atomic(
-    path: &Path,
-    body: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
-) -> Result<(), RecordingError> {
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "out".into());
-    let tmp = path.with_file_name(format!(".{name}.partial"));
-    let r = (|| {
-        let f = std::fs::File::create(&tmp)?;
-        let mut w = std::io::BufWriter::new(f);
-        body(&mut w)?;
-        w.into_inner().map_err(|e| e.into_error())?.sync_all()?;
-        std::fs::rename(&tmp, path)
-    })();
-    if let Err(e) = r {
-        let _ = std::fs::remove_file(&tmp);
-        return Err(io_err("cannot write", path)(e));
+impl From<crate::fsio::WriteError> for RecordingError {
+    fn from(e: crate::fsio::WriteError) -> RecordingError {
+        RecordingError::Io {
+            what: e.what,
+            path: e.path.display().to_string(),
+            source: e.source,
+        }
     }
-    Ok(())
 }
 
 impl Recording {
@@ -294,7 +280,7 @@ impl Recording {
 
     /// Writes the JSON-lines file (atomically).
     pub fn write_jsonl(&self, path: &Path) -> Result<(), RecordingError> {
-        write_file_atomic(path, |w| {
+        Ok(crate::fsio::write_with(path, |w| {
             let mut line = |l: &Line| -> std::io::Result<()> {
                 serde_json::to_writer(&mut *w, l)?;
                 w.write_all(b"\n")
@@ -323,7 +309,7 @@ impl Recording {
                 })?;
             }
             Ok(())
-        })
+        })?)
     }
 
     /// Reads a JSON-lines recording, with a clear error for a bad header, version or line.
@@ -477,7 +463,7 @@ impl Recording {
     /// Writes [`Recording::to_rcg`] to `path` (atomically).
     pub fn write_rcg(&self, path: &Path, header_params: &str) -> Result<(), RecordingError> {
         let text = self.to_rcg(header_params);
-        write_file_atomic(path, |w| w.write_all(text.as_bytes()))
+        Ok(crate::fsio::write_atomic(path, text.as_bytes())?)
     }
 }
 

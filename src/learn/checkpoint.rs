@@ -78,9 +78,7 @@ impl Checkpoint {
             path: path.display().to_string(),
             msg: e.to_string(),
         })?;
-        let tmp = path.with_extension("json.tmp");
-        std::fs::write(&tmp, text).map_err(io)?;
-        std::fs::rename(&tmp, path).map_err(io)
+        crate::fsio::write_atomic(path, text.as_bytes()).map_err(|e| io(e.source))
     }
 
     /// Reads and checks a checkpoint.

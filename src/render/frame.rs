@@ -96,7 +96,7 @@ impl Frame {
     pub fn save_png(&self, path: impl AsRef<Path>) -> Result<(), RenderError> {
         let path = path.as_ref();
         let bytes = self.to_png()?;
-        crate::render::video::write_atomic(path, &bytes)
+        Ok(crate::fsio::write_atomic(path, &bytes)?)
     }
 }
 

@@ -98,6 +98,16 @@ pub enum RenderError {
     Empty(String),
 }
 
+impl From<crate::fsio::WriteError> for RenderError {
+    fn from(e: crate::fsio::WriteError) -> RenderError {
+        RenderError::Io {
+            what: e.what,
+            path: e.path,
+            source: e.source,
+        }
+    }
+}
+
 /// A device ready for headless rendering.
 pub struct Gpu {
     /// The adapter's description (name, backend, device type: `Cpu` for lavapipe).

@@ -195,7 +195,7 @@ impl Heatmap {
 
     /// Writes [`Heatmap::to_csv`] to `path` (atomically).
     pub fn write_csv(&self, path: &Path) -> Result<(), RenderError> {
-        crate::render::video::write_atomic(path, self.to_csv().as_bytes())
+        Ok(crate::fsio::write_atomic(path, self.to_csv().as_bytes())?)
     }
 
     /// The figure: heatmap, field lines, colour bar, title and axis labels.

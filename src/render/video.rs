@@ -60,24 +60,7 @@ fn io<'a>(what: &'static str, path: &'a Path) -> impl FnOnce(std::io::Error) -> 
     }
 }
 
-/// The hidden temporary sibling of `path`: `dir/.name.partial`.
-pub fn partial_path(path: &Path) -> PathBuf {
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "out".into());
-    path.with_file_name(format!(".{name}.partial"))
-}
-
-/// Writes `bytes` to `path` through a temporary file renamed at the end.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), RenderError> {
-    let tmp = partial_path(path);
-    std::fs::write(&tmp, bytes).map_err(io("cannot write", path))?;
-    std::fs::rename(&tmp, path).map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        io("cannot rename into", path)(e)
-    })
-}
+pub use crate::fsio::partial_path;
 
 /// Opens the sink the path's extension asks for.
 pub fn open_sink(path: &Path, config: VideoConfig) -> Result<Box<dyn FrameSink>, RenderError> {
