@@ -24,14 +24,13 @@ pub mod fsio;
 pub mod hfo;
 #[cfg(feature = "learn")]
 pub mod learn;
+pub mod logs;
 #[cfg(feature = "render")]
 pub mod plot;
-pub mod recording;
 #[cfg(feature = "render")]
 pub mod render;
 pub mod seed;
 pub mod sim;
 pub mod skills;
-pub mod trace;
 #[cfg(feature = "viewer")]
 pub mod viewer;

@@ -575,7 +575,7 @@ fn cmd_trace(
         bail!("{} holds no actions", actions.display());
     }
     let init = match init_from {
-        Some(p) => halffield::trace::read_trace(p)?,
+        Some(p) => halffield::logs::trace::read_trace(p)?,
         None => Vec::new(),
     };
     let set = match features {
@@ -585,8 +585,11 @@ fn cmd_trace(
         Some(other) => bail!("--features takes `low` or `high`, not `{other}`"),
     };
     let unum = Env::new(t.clone())?.agent_ids()[0].unum;
-    let rows = halffield::trace::replay(t, seed, &acts, &texts, &init, set, [0.0; 4])?;
-    halffield::fsio::write_atomic(out, halffield::trace::write_csv(&rows, unum).as_bytes())?;
+    let rows = halffield::logs::replay::replay(t, seed, &acts, &texts, &init, set, [0.0; 4])?;
+    halffield::fsio::write_atomic(
+        out,
+        halffield::logs::replay::write_csv(&rows, unum).as_bytes(),
+    )?;
     println!(
         "{} rows ({} actions) written to {}",
         rows.len(),
@@ -608,7 +611,8 @@ fn cmd_record(
     }
     let t = load_task(task)?;
     let pb = bar(episodes, "episodes");
-    let rec = halffield::recording::record(t, policy, episodes, seed, |n| pb.set_position(n))?;
+    let rec =
+        halffield::logs::recording::record(t, policy, episodes, seed, |n| pb.set_position(n))?;
     pb.finish_and_clear();
     rec.write_jsonl(out)?;
     let cycles: usize = rec.episodes.iter().map(|e| e.cycles.len()).sum();
@@ -625,12 +629,12 @@ fn cmd_export(
     out: &std::path::Path,
     header: Option<&std::path::Path>,
 ) -> Result<()> {
-    let rec = halffield::recording::Recording::read_jsonl(recording)?;
+    let rec = halffield::logs::recording::Recording::read_jsonl(recording)?;
     let params = match header {
         Some(p) => {
             std::fs::read_to_string(p).with_context(|| format!("cannot read {}", p.display()))?
         }
-        None => halffield::recording::DEFAULT_RCG_HEADER.to_string(),
+        None => halffield::logs::rcg::DEFAULT_RCG_HEADER.to_string(),
     };
     rec.write_rcg(out, &params)?;
     println!(

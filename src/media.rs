@@ -13,7 +13,7 @@ use std::path::PathBuf;
 use anyhow::{Result, bail};
 
 use super::{bar, load_task};
-use halffield::recording::{Recording, record, run_episodes};
+use halffield::logs::recording::{Recording, record, run_episodes};
 
 /// Arguments of `halffield render`.
 pub struct RenderArgs {

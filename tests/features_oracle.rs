@@ -20,12 +20,12 @@ use std::path::{Path, PathBuf};
 use halffield::hfo::features::{
     FeatureSet, feature_count, high_level, kickable, low_level, step0_high_level, step0_low_level,
 };
+use halffield::logs::trace::split_csv_line;
 use halffield::sim::SimConfig;
 use halffield::sim::state::{
     BallState, MatchState, PlayMode, PlayerId, PlayerState, RefereeState, Side, Vec2,
     normalize_angle,
 };
-use halffield::trace::split_csv_line;
 
 /// Half of the .rcg's rounding step for positions and velocities, m or m/cycle.
 const POS_HALF_STEP: f64 = 5e-5;

@@ -8,7 +8,7 @@
 use std::path::{Path, PathBuf};
 
 use halffield::hfo::TaskConfig;
-use halffield::recording::{Recording, RecordingError, record, run_episodes};
+use halffield::logs::recording::{Recording, RecordingError, record, run_episodes};
 use halffield::render::heatmap::{Entity, Heatmap};
 use halffield::render::{
     AntiAliasing, Frame, RenderError, Renderer, Style, VideoConfig, open_sink, scene,
@@ -494,7 +494,7 @@ fn recordings_reproduce_and_bad_recordings_are_rejected() {
         RecordingError::Corrupt { line: 1, .. }
     ));
     // .rcg export: ULG5, three header lines, one show per cycle with increasing times.
-    let rcg = rec.to_rcg(halffield::recording::DEFAULT_RCG_HEADER);
+    let rcg = rec.to_rcg(halffield::logs::rcg::DEFAULT_RCG_HEADER);
     let mut l = rcg.lines();
     assert_eq!(l.next(), Some("ULG5"));
     assert!(l.next().unwrap().starts_with("(server_param "));

@@ -12,9 +12,9 @@ mod common;
 
 use std::path::{Path, PathBuf};
 
+use halffield::logs::trace::{TraceRow, read_trace};
 use halffield::seed::Seed;
 use halffield::sim::{Command, Match, MatchState, Roster, SimConfig};
-use halffield::trace::{TraceRow, read_trace};
 
 const POS_TOL: f64 = 2e-4;
 const ANGLE_TOL_DEG: f64 = 2e-3;

@@ -10,8 +10,9 @@ mod common;
 use std::path::Path;
 
 use halffield::hfo::{Action, TaskConfig};
+use halffield::logs::replay::{ReplayRow, replay};
+use halffield::logs::trace::{TraceRow, read_trace};
 use halffield::sim::{Command, Side};
-use halffield::trace::{ReplayRow, TraceRow, read_trace, replay};
 
 fn task() -> TaskConfig {
     let mut t = TaskConfig::preset("empty-goal").unwrap();
@@ -191,8 +192,8 @@ fn replay_writes_the_trace_columns() {
         [0.0; 4],
     )
     .unwrap();
-    let csv = halffield::trace::write_csv(&rows, 11);
-    let back = halffield::trace::parse_trace(&csv, "replay").unwrap();
+    let csv = halffield::logs::replay::write_csv(&rows, 11);
+    let back = halffield::logs::trace::parse_trace(&csv, "replay").unwrap();
     assert_eq!(back.len(), want.len());
     assert_eq!(
         back[1].player.as_ref().unwrap().pos,

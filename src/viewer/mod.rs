@@ -29,7 +29,7 @@ pub mod session;
 use std::path::PathBuf;
 
 use crate::hfo::{EnvError, TaskConfig};
-use crate::recording::RecordingError;
+use crate::logs::recording::RecordingError;
 use crate::render::RenderError;
 
 /// Policies the viewer offers: the built-ins `halffield eval` knows.

@@ -16,7 +16,7 @@ use std::path::Path;
 use crate::agents::{self, Controls, Policy, Rollout};
 use crate::hfo::features::{self, FeatureInfo, feature_names};
 use crate::hfo::{Env, FeatureSet, Status, TaskConfig};
-use crate::recording::Recording;
+use crate::logs::recording::Recording;
 use crate::render::heatmap::Heatmap;
 use crate::sim::config::SimConfig;
 use crate::sim::state::{MatchState, PlayerId, Side};
@@ -559,7 +559,7 @@ mod tests {
     #[test]
     fn replay_session_follows_the_cursor() {
         let task = TaskConfig::preset("empty-goal").expect("preset");
-        let rec = crate::recording::record(task, "chase", 2, 0, |_| {}).expect("record");
+        let rec = crate::logs::recording::record(task, "chase", 2, 0, |_| {}).expect("record");
         let total: usize = rec.episodes.iter().map(|e| e.cycles.len()).sum();
         let mut r = ReplaySession::new(rec).expect("replay");
         assert_eq!(r.episode_lengths().iter().sum::<usize>(), total);
