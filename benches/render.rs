@@ -11,7 +11,7 @@
 use std::time::Instant;
 
 use halffield::hfo::TaskConfig;
-use halffield::recording::{record, run_episodes};
+use halffield::logs::recording::{record, run_episodes};
 use halffield::render::heatmap::{Entity, Heatmap};
 use halffield::render::{AntiAliasing, Renderer, Style, VideoConfig, open_sink, scene};
 

@@ -26,11 +26,12 @@
 
 use std::path::{Path, PathBuf};
 
-use halffield::agents::eval::{EvalReport, evaluate, wilson95};
+use halffield::agents::{EvalReport, evaluate};
 use halffield::agents::{Policy, PolicyInput};
 use halffield::hfo::spec::ActionSpec;
 use halffield::hfo::{Action, TaskConfig, VecEnv};
 use halffield::seed::{Rng, Seed, Stream};
+use halffield::stats::wilson95;
 
 /// A linear policy: scores = W·[obs, 1]; the action type is the arg-max of the first three
 /// scores, the parameters are tanh of the rest.
@@ -230,7 +231,7 @@ pub fn run(s: &Settings) -> Result<(Vec<Generation>, EvalReport), Box<dyn std::e
 
 #[cfg(feature = "render")]
 fn plot(history: &[Generation], out: &Path) -> Result<(), Box<dyn std::error::Error>> {
-    use halffield::plot::{CurvePoint, Series, learning_curve};
+    use halffield::render::plot::{CurvePoint, Series, learning_curve};
     let points = history
         .iter()
         .map(|&(x, k, n)| CurvePoint::wilson(x as f64, k, n))

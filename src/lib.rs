@@ -26,11 +26,10 @@ pub mod hfo;
 pub mod learn;
 pub mod logs;
 #[cfg(feature = "render")]
-pub mod plot;
-#[cfg(feature = "render")]
 pub mod render;
 pub mod seed;
 pub mod sim;
 pub mod skills;
+pub mod stats;
 #[cfg(feature = "viewer")]
 pub mod viewer;

@@ -2,12 +2,13 @@
 //! seeded episodes with Wilson intervals in the assertions.
 
 use halffield::agents;
-use halffield::agents::eval::{evaluate, wilson95};
+use halffield::agents::evaluate;
 use halffield::agents::npcs::goalie::{Goalie, GoalieConfig, GoalieDecision, NoopRule};
 use halffield::hfo::Env;
 use halffield::hfo::TaskConfig;
 use halffield::seed::{Seed, Stream};
 use halffield::sim::{Match, MatchState, Roster, SimConfig, Vec2};
+use halffield::stats::wilson95;
 
 /// A 1v1 state: attacker l11 at `att`, goalie r1 at `goalie` (server frame), ball at `ball`.
 fn state(att: Vec2, goalie: Vec2, ball: Vec2, ball_vel: Vec2) -> (MatchState, SimConfig, usize) {

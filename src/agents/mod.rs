@@ -10,7 +10,7 @@ pub mod eval;
 pub mod npcs;
 pub mod rollout;
 
-pub use eval::{EvalReport, evaluate, wilson95};
+pub use eval::{EvalReport, evaluate};
 pub use npcs::Agent2dNpcs;
 pub use rollout::{Controls, Rollout, StepView, rollout};
 

@@ -33,7 +33,6 @@
 //! - [`ppo`], [`hppo`], [`pappo`], [`happo`]: the per-sample objectives.
 //! - [`agent`]: networks + normaliser; acting; the `agents::Policy` adapter for evaluation.
 //! - [`train`]: the trainer loop, metrics, checkpoints.
-//! - [`report`]: the run report (evaluation, learning curve, heatmap, video, `report.md`).
 
 pub mod agent;
 pub mod buffer;
@@ -46,7 +45,6 @@ pub mod nn;
 pub mod normalize;
 pub mod pappo;
 pub mod ppo;
-pub mod report;
 pub mod train;
 
 use serde::{Deserialize, Serialize};

@@ -581,10 +581,8 @@ pub struct TrainSummary {
     pub out: PathBuf,
     /// Metrics of the last update.
     pub last: Metrics,
-    /// Final evaluation (if `eval_episodes > 0` and the run was not stopped early).
-    pub eval: Option<EvalReport>,
-    /// The report (`report.md` and the files it lists), when the run was evaluated.
-    pub report: Option<crate::learn::report::Report>,
+    /// The final checkpoint (also written to `latest.json`).
+    pub checkpoint: Checkpoint,
     /// The run was stopped by `progress` before its budget (resume from `latest.json`).
     pub stopped: bool,
 }
@@ -594,6 +592,19 @@ fn io_err(path: &Path) -> impl Fn(std::io::Error) -> LearnError + '_ {
         path: path.display().to_string(),
         err,
     }
+}
+
+/// Reads `metrics.jsonl` (one [`Metrics`] per line), naming the file and line of a bad one.
+pub fn read_metrics(path: &Path) -> Result<Vec<Metrics>> {
+    let text = std::fs::read_to_string(path).map_err(io_err(path))?;
+    text.lines()
+        .filter(|l| !l.trim().is_empty())
+        .enumerate()
+        .map(|(i, l)| {
+            serde_json::from_str(l)
+                .map_err(|e| LearnError::Config(format!("{}:{}: {e}", path.display(), i + 1)))
+        })
+        .collect()
 }
 
 /// Evaluates a checkpointed agent on its task with the frozen normaliser.
@@ -640,10 +651,9 @@ pub fn evaluate_agent_on(
 
 /// Trains `trainer` to its budget, writing into `out`: `config.toml`, `task.toml`, `metrics.csv`,
 /// `metrics.jsonl`, `latest.json` (every `checkpoint_every` updates and at the end), `best.json`
-/// (best 100-episode success rate) and, when `eval_episodes > 0`, the report of
-/// [`crate::learn::report::write_report`] (`eval.json`, learning curve, heatmap, video,
-/// `report.md`). `progress` sees every update's metrics; it
-/// returns false to stop early (the latest checkpoint is written first).
+/// (best 100-episode success rate). `progress` sees every update's metrics; it returns false to
+/// stop early (the latest checkpoint is written first). The run report (evaluation, learning
+/// curve, heatmap, video) is the `halffield` binary's, written from the final checkpoint.
 pub fn train(
     mut trainer: Trainer,
     out: &Path,
@@ -702,16 +712,10 @@ pub fn train(
     }
     let ck = trainer.checkpoint();
     ck.save(&latest)?;
-    let report = if trainer.cfg.eval_episodes > 0 && !stopped {
-        Some(crate::learn::report::write_report(out, &ck)?)
-    } else {
-        None
-    };
     Ok(TrainSummary {
         out: out.to_path_buf(),
         last,
-        eval: report.as_ref().and_then(|r| r.eval.clone()),
-        report,
+        checkpoint: ck,
         stopped,
     })
 }

@@ -23,6 +23,7 @@ pub mod font;
 pub mod frame;
 pub mod gpu;
 pub mod heatmap;
+pub mod plot;
 pub mod scene;
 pub mod style;
 pub mod tess;

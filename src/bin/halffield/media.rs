@@ -12,38 +12,88 @@ use std::path::PathBuf;
 
 use anyhow::{Result, bail};
 
-use super::{bar, load_task};
+use crate::util::{bar, load_task};
 use halffield::logs::recording::{Recording, record, run_episodes};
 
-/// Arguments of `halffield render`.
+/// The arguments of `halffield render`.
+#[derive(clap::Args)]
 pub struct RenderArgs {
+    /// Recording to replay (else the episodes are simulated live).
+    #[arg(long)]
     pub recording: Option<PathBuf>,
+    /// Task (live mode).
+    #[arg(long, default_value = "empty-goal")]
     pub task: String,
+    /// Policy (live mode).
+    #[arg(long, default_value = "chase")]
     pub policy: String,
+    /// Episodes (live mode).
+    #[arg(long, default_value_t = 1)]
     pub episodes: u64,
+    /// Root seed (live mode).
+    #[arg(long, default_value_t = 0)]
     pub seed: u64,
+    /// Output: a directory (PNG sequence), FILE.gif or FILE.mp4.
+    #[arg(long)]
     pub out: PathBuf,
+    /// Frames per second of the video (HFO runs 10 cycles/s).
+    #[arg(long, default_value_t = 10.0)]
     pub fps: f64,
+    /// Frame width, px.
+    #[arg(long, default_value_t = 640)]
     pub width: u32,
+    /// Frame height, px.
+    #[arg(long, default_value_t = 416)]
     pub height: u32,
+    /// Trail length in cycles (0 = none).
+    #[arg(long, default_value_t = 0)]
     pub trail: usize,
+    /// Show the whole pitch instead of the HFO half.
+    #[arg(long)]
     pub full_field: bool,
+    /// H.264 bitrate, kbit/s.
+    #[arg(long, default_value_t = 2000)]
     pub kbps: u32,
+    /// Anti-aliasing: auto (MSAA on GPUs, feathering on CPU adapters), msaa, feather, none.
+    #[arg(long, default_value = "auto")]
     pub aa: String,
 }
 
-/// Arguments of `halffield heatmap`.
+/// The arguments of `halffield heatmap`.
+#[derive(clap::Args)]
 pub struct HeatmapArgs {
+    /// Recordings to pool (else episodes are simulated live).
+    #[arg(long)]
     pub recording: Vec<PathBuf>,
+    /// Task (live mode).
+    #[arg(long, default_value = "empty-goal")]
     pub task: String,
+    /// Policy (live mode).
+    #[arg(long, default_value = "chase")]
     pub policy: String,
+    /// Episodes (live mode).
+    #[arg(long, default_value_t = 1000)]
     pub episodes: u64,
+    /// Root seed (live mode).
+    #[arg(long, default_value_t = 0)]
     pub seed: u64,
+    /// What to count: agent, ball, goalie, offense or defense.
+    #[arg(long, default_value = "agent")]
     pub entity: String,
+    /// Bin size, m.
+    #[arg(long, default_value_t = 1.0)]
     pub bin: f64,
+    /// Output PNG (the CSV goes beside it with the extension `.csv`).
+    #[arg(long)]
     pub out: PathBuf,
+    /// Figure width, px.
+    #[arg(long, default_value_t = 800)]
     pub width: u32,
+    /// Figure height, px.
+    #[arg(long, default_value_t = 640)]
     pub height: u32,
+    /// Title (default: task, policy, entity, episodes).
+    #[arg(long)]
     pub title: Option<String>,
 }
 

@@ -1,4 +1,4 @@
-//! The run report written at the end of `train`: final evaluation, learning curve, heatmap and
+//! The run report `halffield train` writes from the final checkpoint: final evaluation, learning curve, heatmap and
 //! video of the final policy, and `report.md`, an index of every file of the run directory.
 //!
 //! # How it works
@@ -6,7 +6,7 @@
 //!    policy (the papers' protocol); `eval-greedy.json` too when `eval_greedy` is set.
 //! 2. `learning_curve.png` (feature `render`): one point per update from `metrics.jsonl`, the
 //!    success rate of the last min(episodes, 100) training episodes with its Wilson 95 % band
-//!    ([`crate::plot`], drawn on the CPU).
+//!    (`halffield::render::plot`, drawn on the CPU).
 //! 3. `heatmap.png` / `heatmap.csv` (agent positions over `report_heatmap_episodes` episodes) and
 //!    `policy.mp4` (feature `video`; else the PNG frames in `policy_frames/`) of
 //!    `report_video_episodes` episodes, through the GPU renderer. Without a GPU adapter (or the
@@ -16,9 +16,9 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use crate::agents::eval::EvalReport;
-use crate::learn::checkpoint::Checkpoint;
-use crate::learn::train::{LearnError, Metrics, Result, evaluate_agent};
+use halffield::agents::EvalReport;
+use halffield::learn::checkpoint::Checkpoint;
+use halffield::learn::train::{LearnError, Metrics, Result, evaluate_agent, read_metrics};
 
 /// What the report holds.
 #[derive(Clone, Debug, Default)]
@@ -42,19 +42,6 @@ fn io_err(path: &Path) -> impl Fn(std::io::Error) -> LearnError + '_ {
     }
 }
 
-/// Reads `metrics.jsonl` (one [`Metrics`] per line).
-pub fn read_metrics(path: &Path) -> Result<Vec<Metrics>> {
-    let text = std::fs::read_to_string(path).map_err(io_err(path))?;
-    text.lines()
-        .filter(|l| !l.trim().is_empty())
-        .enumerate()
-        .map(|(i, l)| {
-            serde_json::from_str(l)
-                .map_err(|e| LearnError::Config(format!("{}:{}: {e}", path.display(), i + 1)))
-        })
-        .collect()
-}
-
 /// The first update whose training window (at least 50 episodes) had success ≥ `rate`.
 pub fn first_reaching(metrics: &[Metrics], rate: f64) -> Option<(u64, f64)> {
     metrics
@@ -66,14 +53,14 @@ pub fn first_reaching(metrics: &[Metrics], rate: f64) -> Option<(u64, f64)> {
 /// The learning curve of a run: success of the last min(episodes, 100) training episodes per
 /// update, with its Wilson 95 % band.
 #[cfg(feature = "render")]
-pub fn curve(metrics: &[Metrics]) -> Vec<crate::plot::CurvePoint> {
+pub fn curve(metrics: &[Metrics]) -> Vec<halffield::render::plot::CurvePoint> {
     metrics
         .iter()
         .filter(|m| m.episodes > 0)
         .map(|m| {
             let n = m.episodes.min(100);
             let k = (m.success_rate * n as f64).round() as u64;
-            crate::plot::CurvePoint::wilson(m.steps as f64, k, n)
+            halffield::render::plot::CurvePoint::wilson(m.steps as f64, k, n)
         })
         .collect()
 }
@@ -153,7 +140,7 @@ fn media(_out: &Path, _ck: &Checkpoint, _metrics: &[Metrics], rep: &mut Report) 
 
 #[cfg(feature = "render")]
 fn media(out: &Path, ck: &Checkpoint, metrics: &[Metrics], rep: &mut Report) {
-    use crate::plot::{Series, learning_curve};
+    use halffield::render::plot::{Series, learning_curve};
     let pts = curve(metrics);
     if pts.is_empty() {
         rep.notes
@@ -195,8 +182,8 @@ fn gpu_media(
     ck: &Checkpoint,
     rep: &mut Report,
 ) -> std::result::Result<(), Box<dyn std::error::Error>> {
-    use crate::render::heatmap::{Entity, Heatmap};
-    use crate::render::{Renderer, Style, VideoConfig, open_sink, scene_with_trails};
+    use halffield::render::heatmap::{Entity, Heatmap};
+    use halffield::render::{Renderer, Style, VideoConfig, open_sink, scene_with_trails};
     let (heat_eps, video_eps) = (
         ck.config.report_heatmap_episodes,
         ck.config.report_video_episodes,
@@ -286,21 +273,21 @@ fn gpu_media(
 }
 
 /// Runs `episodes` episodes of the checkpoint's stochastic policy on its task through the
-/// [`crate::agents::rollout`] loop, calling `f` after every step (with the step's cycle log when
+/// [`halffield::agents::rollout`] loop, calling `f` after every step (with the step's cycle log when
 /// `record`).
 pub fn run_policy(
     ck: &Checkpoint,
     episodes: u64,
     seed: u64,
     record: bool,
-    f: impl FnMut(crate::agents::StepView<'_>),
+    f: impl FnMut(halffield::agents::StepView<'_>),
 ) -> Result<()> {
-    let mut env = crate::hfo::Env::new(ck.task.clone())?;
-    let mut pol = crate::learn::agent::LearnedPolicy::new(ck.agent.clone(), false);
-    crate::agents::rollout(
+    let mut env = halffield::hfo::Env::new(ck.task.clone())?;
+    let mut pol = halffield::learn::agent::LearnedPolicy::new(ck.agent.clone(), false);
+    halffield::agents::rollout(
         &mut env,
         &mut pol,
-        crate::agents::Controls::FirstAgent,
+        halffield::agents::Controls::FirstAgent,
         episodes,
         seed,
         record,

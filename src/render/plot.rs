@@ -10,9 +10,9 @@
 //!    a legend, all text in the 5×7 font of [`crate::render::font`]. No GPU is involved.
 //! 3. [`Frame::save_png`] writes it.
 
-use crate::agents::eval::wilson95;
 use crate::render::Frame;
 use crate::render::font;
+use crate::stats::wilson95;
 
 /// One point of a curve.
 #[derive(Clone, Copy, Debug, PartialEq)]

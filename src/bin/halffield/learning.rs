@@ -1,4 +1,5 @@
-//! `halffield train` and `halffield eval --checkpoint` (the `learn` feature).
+//! `halffield train`, the main job, `halffield eval --checkpoint` and `halffield curves` (the
+//! `learn` feature): training with a progress bar and Ctrl-C handling, then the run report.
 
 use std::path::{Path, PathBuf};
 
@@ -34,17 +35,8 @@ fn catch_ctrl_c() {
     }
 }
 
-/// Parsed `train` flags.
-pub struct TrainArgs {
-    pub algo: String,
-    pub task: TaskConfig,
-    pub steps: Option<u64>,
-    pub seed: Option<u64>,
-    pub preset: String,
-    pub config: Option<PathBuf>,
-    pub resume: Option<PathBuf>,
-    pub out: PathBuf,
-}
+use crate::report::{Report, write_report};
+use crate::train::TrainArgs;
 
 fn config(a: &TrainArgs) -> Result<Config> {
     let algo = Algo::parse(&a.algo).ok_or_else(|| {
@@ -93,15 +85,16 @@ pub fn train(a: TrainArgs) -> Result<()> {
             }
             Trainer::resume(ck)?
         }
-        None => Trainer::new(config(&a)?, a.task.clone())?,
+        None => Trainer::new(config(&a)?, crate::util::load_task(&a.task)?)?,
     };
     let s = train_with_progress(trainer, &a.out)?;
-    print_summary(&s);
+    print_summary(&s.0, s.1.as_ref());
     Ok(())
 }
 
-/// Trains with a progress bar and Ctrl-C handling.
-fn train_with_progress(trainer: Trainer, out: &Path) -> Result<TrainSummary> {
+/// Trains with a progress bar and Ctrl-C handling, then writes the run report (when the run
+/// finished and its config asks for an evaluation).
+fn train_with_progress(trainer: Trainer, out: &Path) -> Result<(TrainSummary, Option<Report>)> {
     let total = trainer.cfg.total_steps;
     println!(
         "training {} on {} for {} steps (seed {}, lr {}, {} envs × {} horizon) → {}",
@@ -135,11 +128,16 @@ fn train_with_progress(trainer: Trainer, out: &Path) -> Result<TrainSummary> {
         }
         !STOP.load(std::sync::atomic::Ordering::SeqCst)
     })?;
+    let report = if s.checkpoint.config.eval_episodes > 0 && !s.stopped {
+        Some(write_report(out, &s.checkpoint)?)
+    } else {
+        None
+    };
     pb.finish_and_clear();
-    Ok(s)
+    Ok((s, report))
 }
 
-fn print_summary(s: &TrainSummary) {
+fn print_summary(s: &TrainSummary, report: Option<&Report>) {
     if s.stopped {
         println!(
             "interrupted at {} steps: resumable checkpoint {} (halffield train --resume {} --out {})",
@@ -155,7 +153,7 @@ fn print_summary(s: &TrainSummary) {
         "done: {} steps in {:.1} s ({:.0} steps/s); last 100 training episodes: success {:.3}, return {:.3}",
         m.steps, m.secs, m.steps_per_sec, m.success_rate, m.ep_return
     );
-    let Some(rep) = &s.report else {
+    let Some(rep) = report else {
         println!(
             "files in {}: config.toml task.toml metrics.csv metrics.jsonl latest.json best.json",
             s.out.display()
@@ -218,7 +216,7 @@ pub fn main_job() -> Result<()> {
     }
     let trainer = Trainer::new(cfg, task)?;
     let s = train_with_progress(trainer, &out)?;
-    print_summary(&s);
+    print_summary(&s.0, s.1.as_ref());
     Ok(())
 }
 
@@ -265,7 +263,7 @@ pub fn eval(
             path.display(),
             ck.train.as_ref().map(|t| t.steps).unwrap_or(0)
         );
-        crate::print_eval(&r);
+        crate::util::print_eval(&r);
     }
     Ok(())
 }
@@ -277,8 +275,8 @@ pub fn eval(
 #[cfg(feature = "render")]
 pub fn curves(runs: &[PathBuf], out: &Path, title: &str) -> Result<()> {
     use halffield::learn::PappoClip;
-    use halffield::learn::report::read_metrics;
-    use halffield::plot::{CurvePoint, Series, learning_curve};
+    use halffield::learn::train::read_metrics;
+    use halffield::render::plot::{CurvePoint, Series, learning_curve};
     if runs.is_empty() {
         bail!("give at least one run directory");
     }

@@ -1,0 +1,66 @@
+//! Helpers every subcommand uses: task and policy lookup, progress bars, the evaluation printout.
+
+use std::path::PathBuf;
+
+use anyhow::{Context, Result, bail};
+use indicatif::{ProgressBar, ProgressStyle};
+
+use halffield::agents::{self, EvalReport};
+use halffield::hfo::TaskConfig;
+use halffield::hfo::tasks::PRESETS;
+
+pub fn load_task(name: &str) -> Result<TaskConfig> {
+    if let Some(t) = TaskConfig::preset(name) {
+        return Ok(t);
+    }
+    let path = PathBuf::from(name);
+    if path.exists() {
+        let text = std::fs::read_to_string(&path)
+            .with_context(|| format!("reading {}", path.display()))?;
+        return TaskConfig::from_toml_str(&text)
+            .map_err(|e| anyhow::anyhow!("invalid task file {}: {e}", path.display()));
+    }
+    bail!(
+        "unknown task `{name}`: use one of {} or NvM (e.g. 2v1), or a TOML file",
+        PRESETS.join(", ")
+    )
+}
+
+pub fn policy(name: &str) -> Result<Box<dyn agents::Policy>> {
+    agents::builtin(name).ok_or_else(|| {
+        anyhow::anyhow!(
+            "unknown policy `{name}`: built-in policies are {}",
+            agents::builtin_names()
+        )
+    })
+}
+
+pub fn bar(len: u64, what: &str) -> ProgressBar {
+    let pb = ProgressBar::new(len);
+    pb.set_style(
+        ProgressStyle::with_template(&format!(
+            "{{spinner}} {what} [{{bar:40}}] {{pos}}/{{len}} ({{per_sec}}, eta {{eta}})"
+        ))
+        .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    pb
+}
+
+pub fn print_eval(r: &EvalReport) {
+    println!("task {}  policy {}  seed {}", r.task, r.policy, r.seed);
+    println!(
+        "episodes {}  goals {}  success rate {:.4}  wilson95 [{:.4}, {:.4}]",
+        r.episodes, r.goals, r.success_rate, r.wilson95[0], r.wilson95[1]
+    );
+    println!(
+        "avg steps to goal {:.1}  avg episode steps {:.1}",
+        r.avg_steps_to_goal, r.avg_episode_steps
+    );
+    let counts: Vec<String> = r
+        .status_counts
+        .iter()
+        .map(|(k, v)| format!("{k} {v}"))
+        .collect();
+    println!("statuses: {}", counts.join(", "));
+    println!("{:.0} steps/s", r.steps_per_second);
+}
