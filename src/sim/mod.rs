@@ -4,22 +4,22 @@
 //! [`Match::step`] runs one server cycle t → t+1 with the body commands the players sent during
 //! cycle t. The stages, in rcssserver's order (`stadium.cpp:834-944`, `shared/spec/physics.md` §3):
 //! 0. Clear the last cycle's per-player flags (kick, tackle, collisions).
-//! 1. **Commands**, in a shuffled receive order (the `Order` stream): at most one body command per
+//! 1. **Commands** (`command_effects.rs`), in a shuffled receive order (the `Order` stream): at most one body command per
 //!    player, refused while frozen by a tackle. Effects are immediate: a dash debits stamina and adds
 //!    to the player's acceleration; a turn computes the pending body angle (inertia, ±10 % noise);
 //!    a kick tests kickability on the current positions and adds the ball acceleration (with
 //!    direction/distance penalties and v12+ noise); a tackle freezes the tackler for 10 cycles and
 //!    rolls its success; a goalie catch teleports the goalie beside the ball and resolves collisions.
 //! 2. **resetCommandFlags**: the tackle freeze counts down.
-//! 3. **Movement** (`_inc`) of the ball, then each player: cap the acceleration, add it, cap the
+//! 3. **Movement** (`motion.rs`, rcssserver's `_inc`) of the ball, then each player: cap the acceleration, add it, cap the
 //!    speed (only when pushed), commit the pending body angle, add movement noise, add wind (off by
 //!    default), handle goal posts (push out, swept reflection) while moving `p += v`, decay `v`.
-//! 4. **Collisions**: up to 10 passes of mass-free separation of overlapping circles (each object moves
+//! 4. **Collisions** (`collisions.rs`): up to 10 passes of mass-free separation of overlapping circles (each object moves
 //!    to the average of its proposals), then `v *= −0.1` for every object that collided. The overlap
 //!    queries are answered by the collision world in [`physics`] (rapier/parry).
 //! 5. `time += 1`.
 //! 6. **Referee**: the HFO referee ([`rules::hfo_referee`]) may end the trial or start the next one.
-//! 7. **Stamina**: recovery/effort thresholds, stamina regained from capacity; the catch ban counts down.
+//! 7. **Stamina** (`stamina.rs`): recovery/effort thresholds, stamina regained from capacity; the catch ban counts down.
 //!
 //! Units: metres, cycles (100 ms), velocities in m/cycle as stored after decay, angles in radians in
 //! the state and degrees in commands. Frame: rcssserver's global (left team's) frame, +x toward the
@@ -31,11 +31,15 @@
 //! physics (`turn_neck` has no physical effect). The right team's "pending angle 0 at connect"
 //! quirk of rcssserver is not reproduced: initial bodies face each side's attack direction.
 
+mod collisions;
 pub mod command;
+mod command_effects;
 pub mod config;
 pub mod field;
+mod motion;
 pub mod physics;
 pub mod rules;
+mod stamina;
 pub mod state;
 mod world;
 

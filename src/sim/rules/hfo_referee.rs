@@ -20,8 +20,8 @@ use crate::seed::Rng;
 use crate::sim::RefereeMessage;
 use crate::sim::config::SimConfig;
 use crate::sim::field::{HALF_LENGTH, crossed_right_goal_line, in_hfo_area};
+use crate::sim::stamina::recover_all;
 use crate::sim::state::{Holder, MatchState, Side, Vec2};
-use crate::sim::world::recover_all;
 
 /// `TURNOVER_TIME` (`referee.cpp:55`).
 pub const TURNOVER_TIME: u32 = 2;
