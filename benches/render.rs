@@ -65,11 +65,9 @@ fn main() {
     let t = Instant::now();
     let mut nv = 0usize;
     for sc in &scenes {
-        nv += halffield::render::tess::tessellate(
-            sc,
-            r.antialiasing() == halffield::render::AntiAliasing::Feather,
-        )
-        .len();
+        nv += sc
+            .tessellate(r.antialiasing() == halffield::render::AntiAliasing::Feather)
+            .len();
     }
     let s = t.elapsed().as_secs_f64();
     println!(

@@ -3,7 +3,7 @@
 //! the autoreset table honoured in both step modes, bad actions rejected with typed errors.
 
 use halffield::agents;
-use halffield::agents::eval::evaluate;
+use halffield::agents::evaluate;
 use halffield::hfo::{Action, Env, EnvError, Status, StepMode, TaskConfig, VecEnv};
 use halffield::seed::{Seed, Stream};
 

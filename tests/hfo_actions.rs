@@ -1,7 +1,7 @@
 //! librcsc's command shaping of the HFO actions, one rule per test, and the trial reset
 //! distributions by sampling.
 
-use halffield::hfo::actions::{Action, to_command};
+use halffield::hfo::{Action, to_command};
 use halffield::hfo::{Env, TaskConfig};
 use halffield::seed::Seed;
 use halffield::sim::{Command, Match, MatchState, Roster, SimConfig, Vec2};

@@ -3,7 +3,6 @@
 #![cfg(feature = "render")]
 
 use halffield::render::scene::view_bounds;
-use halffield::render::tess::tessellate;
 use halffield::render::{Rgba, Shape, Style, View, scene};
 use halffield::sim::config::StaminaParams;
 use halffield::sim::state::{
@@ -165,8 +164,8 @@ fn scene_is_pure_and_tessellates_inside_the_frame() {
     let b = scene(&s, &Style::default());
     assert_eq!(a, b);
     assert_eq!(s, before);
-    let v = tessellate(&a, true);
-    assert_eq!(tessellate(&a, false).len() % 3, 0);
+    let v = a.tessellate(true);
+    assert_eq!(a.tessellate(false).len() % 3, 0);
     assert!(v.len() > 1000 && v.len().is_multiple_of(3));
     assert!(
         v.iter()

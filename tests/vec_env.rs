@@ -5,7 +5,7 @@
 use std::sync::mpsc;
 use std::time::Duration;
 
-use halffield::hfo::actions::ActionError;
+use halffield::hfo::ActionError;
 use halffield::hfo::{Action, EnvError, StepInfo, StepMode, TaskConfig, VecEnv};
 use halffield::seed::{Rng, Seed, Stream};
 

@@ -6,9 +6,9 @@
 //! [`Action`]. Randomness comes from the `&mut Rng` it is handed (the `Policy` stream), never from a
 //! global generator. [`builtin`] makes the policies `halffield eval` knows by name.
 
-pub mod eval;
+mod eval;
 pub mod npcs;
-pub mod rollout;
+mod rollout;
 
 pub use eval::{EvalReport, evaluate};
 pub use npcs::Agent2dNpcs;

@@ -341,8 +341,9 @@ impl Env {
         self.m.as_ref()
     }
 
-    /// Mutable access to the match (trace replays restore recorded states through it).
-    pub fn sim_mut(&mut self) -> Option<&mut Match> {
+    /// Mutable access to the match: crate-internal, for the trace replay that restores recorded
+    /// trial starts (a caller outside could rewrite the state behind the observation's back).
+    pub(crate) fn sim_mut(&mut self) -> Option<&mut Match> {
         self.m.as_mut()
     }
 

@@ -9,19 +9,19 @@
 //! 4. [`rewards`] computes named reward terms as a pure function of the transition.
 //! 5. [`Env`] and [`VecEnv`] run the match: reset/step with `terminated` and `truncated` kept apart.
 
-pub mod actions;
-pub mod env;
+pub(crate) mod actions;
+pub(crate) mod env;
 pub mod features;
 pub mod npc;
 pub mod rewards;
 pub mod spec;
-pub mod tasks;
-pub mod vec_env;
+pub(crate) mod tasks;
+pub(crate) mod vec_env;
 
-pub use actions::Action;
+pub use actions::{Action, ActionError, denormalize_target, to_command};
 pub use env::{CycleRecord, Env, EnvError, Step, StepInfo};
 pub use features::FeatureSet;
-pub use tasks::{StepMode, TaskConfig};
+pub use tasks::{NpcParams, PRESETS, StepMode, SuccessRule, TaskConfig};
 pub use vec_env::VecEnv;
 
 use serde::{Deserialize, Serialize};

@@ -123,7 +123,7 @@ pub struct RewardMemory {
 /// `prev`/`now`: potentials before and after the step (`prev = None` on the first step of an
 /// episode: the reward is 0, as in gym-soccer). `status`: the step's status; `scorer_is_me` /
 /// `scorer_is_mate` say who scored on GOAL; `opponent_has_ball` is the thesis' "ball with opponent".
-#[allow(
+#[expect(
     clippy::too_many_arguments,
     reason = "a pure function over the transition's named facts"
 )]

@@ -44,7 +44,10 @@ pub struct VecEnv {
     obs_per_env: usize,
     agents: usize,
     /// Envs per block: block `b` is envs `b*chunk ..`, stepped by worker `b − 1` for `b ≥ 1`.
-    #[cfg_attr(not(feature = "parallel"), allow(dead_code))]
+    #[cfg_attr(
+        not(feature = "parallel"),
+        expect(dead_code, reason = "the block size is read by the worker pool only")
+    )]
     chunk: usize,
     #[cfg(feature = "parallel")]
     pool: Option<pool::Pool>,
@@ -72,7 +75,10 @@ impl VecEnv {
             let _ = threads;
             n
         };
-        #[cfg_attr(not(feature = "parallel"), allow(unused_mut))]
+        #[cfg_attr(
+            not(feature = "parallel"),
+            expect(unused_mut, reason = "only the worker pool mutates it")
+        )]
         let mut envs = make(chunk)?;
         let agents = envs[0].agent_ids().len();
         let obs_per_env = envs[0].obs_dim() * agents;

@@ -155,7 +155,7 @@ impl Agent {
 }
 
 /// A trained agent as an [`agents::Policy`](crate::agents::Policy) (normaliser frozen), for
-/// [`crate::agents::eval::evaluate`].
+/// [`crate::agents::evaluate`].
 pub struct LearnedPolicy {
     /// The agent.
     pub agent: Agent,

@@ -25,7 +25,7 @@ pub struct Linear {
 }
 
 /// C[m×n] = alpha·A[m×k]·B[k×n] + beta·C, with explicit row/column strides.
-#[allow(clippy::too_many_arguments, reason = "the sgemm signature")]
+#[expect(clippy::too_many_arguments, reason = "the sgemm signature")]
 fn gemm(
     m: usize,
     k: usize,

@@ -21,7 +21,7 @@ use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
 
-use crate::agents::eval::{EvalReport, evaluate};
+use crate::agents::{EvalReport, evaluate};
 use crate::hfo::spec::ActionSpec;
 use crate::hfo::{EnvError, TaskConfig, VecEnv};
 use crate::learn::agent::{Agent, LearnedPolicy};

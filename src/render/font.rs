@@ -6,8 +6,6 @@
 
 /// Glyph advance in dots (5 wide + 1 gap).
 pub const ADVANCE: f32 = 6.0;
-/// Glyph height in dots.
-pub const HEIGHT: f32 = 7.0;
 
 /// The seven row masks of a character (lower case maps to upper case; unknown → blank).
 pub fn glyph(c: char) -> [u8; 7] {

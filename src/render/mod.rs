@@ -19,20 +19,21 @@
 //! # Ok(()) }
 //! ```
 
-pub mod font;
+pub(crate) mod font;
 pub mod frame;
 pub mod gpu;
 pub mod heatmap;
 pub mod plot;
 pub mod scene;
 pub mod style;
-pub mod tess;
+mod tess;
 pub mod video;
 
 pub use frame::{AntiAliasing, Frame, Renderer, ScenePipeline, SceneTarget, read_texture};
 pub use gpu::{Gpu, RenderError};
 pub use scene::{Scene, Shape, field_scene, scene, scene_with_trails};
 pub use style::{Rgba, Style, View};
+pub use tess::Vertex;
 pub use video::{FrameSink, VideoConfig, open_sink};
 
 use crate::sim::state::MatchState;

@@ -134,7 +134,7 @@ fn segments(r_px: f32) -> usize {
 /// Appends the triangles of `scene` to `out` (which is not cleared). With `feather`, discs,
 /// rings and lines get 1-px alpha fringes (anti-aliasing without MSAA); rectangles and text stay
 /// sharp (they tile: fringes would show seams between heatmap cells).
-pub fn tessellate_into(scene: &Scene, out: &mut Vec<Vertex>, feather: bool) {
+pub(crate) fn tessellate_into(scene: &Scene, out: &mut Vec<Vertex>, feather: bool) {
     let mut t = Tess {
         out,
         sx: 2.0 / scene.width.max(1) as f32,
@@ -228,8 +228,16 @@ pub fn tessellate_into(scene: &Scene, out: &mut Vec<Vertex>, feather: bool) {
     }
 }
 
+impl Scene {
+    /// The scene's triangles (three vertices each, in normalised device coordinates), as the
+    /// renderer draws them; `feather` adds the 1-px alpha fringes of the CPU-adapter path.
+    pub fn tessellate(&self, feather: bool) -> Vec<Vertex> {
+        tessellate(self, feather)
+    }
+}
+
 /// The triangles of `scene` as a fresh vector.
-pub fn tessellate(scene: &Scene, feather: bool) -> Vec<Vertex> {
+pub(crate) fn tessellate(scene: &Scene, feather: bool) -> Vec<Vertex> {
     let mut v = Vec::with_capacity(8192);
     tessellate_into(scene, &mut v, feather);
     v

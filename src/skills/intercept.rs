@@ -88,7 +88,10 @@ impl DashTable {
 /// `FieldAnalyzer::predict_player_turn_cycle`: turns a player needs before dashing toward a
 /// target `target_dist` away in direction `target_angle` (radians), with a turn margin of
 /// max(15°, asin(dist_thr/dist)) and (if `back`) a backward dash for targets closer than 5 m.
-#[allow(clippy::too_many_arguments)]
+#[expect(
+    clippy::too_many_arguments,
+    reason = "librcsc's function takes these inputs one by one"
+)]
 pub(super) fn predict_turn_cycles(
     cfg: &SimConfig,
     ty: &PlayerType,
@@ -354,7 +357,10 @@ struct Mode<'a> {
 impl Mode<'_> {
     /// Dashing with heading `heading` (after optional turns toward the ball point), with full-power
     /// acceleration `a_full` and acceleration `per_power` per power unit.
-    #[allow(clippy::too_many_arguments)]
+    #[expect(
+        clippy::too_many_arguments,
+        reason = "librcsc's function takes these inputs one by one"
+    )]
     fn plan(
         &self,
         heading: f64,

@@ -131,7 +131,10 @@ fn score_course(c: &ShotCourse, u: Vec2, goalie_angle: Option<f64>, dist: f64, y
 }
 
 /// `createShoot`: the course at first speed `v`, or `None` if an opponent gets there first.
-#[allow(clippy::too_many_arguments)]
+#[expect(
+    clippy::too_many_arguments,
+    reason = "librcsc's function takes these inputs one by one"
+)]
 fn create_course(
     state: &MatchState,
     cfg: &SimConfig,
@@ -198,7 +201,10 @@ fn min_reach_cycle(pos: Vec2, speed_max: f64, b0: Vec2, u: Vec2) -> Option<u32> 
 }
 
 /// `maybeGoalieCatch` with full-state knowledge (position counts 0).
-#[allow(clippy::too_many_arguments)]
+#[expect(
+    clippy::too_many_arguments,
+    reason = "librcsc's function takes these inputs one by one"
+)]
 fn goalie_can_catch(
     state: &MatchState,
     cfg: &SimConfig,
@@ -280,7 +286,10 @@ fn goalie_can_catch(
 }
 
 /// `opponentCanReach` with full-state knowledge.
-#[allow(clippy::too_many_arguments)]
+#[expect(
+    clippy::too_many_arguments,
+    reason = "librcsc's function takes these inputs one by one"
+)]
 fn opponent_can_reach(
     cfg: &SimConfig,
     o: &PlayerState,

@@ -21,8 +21,8 @@ use winit::event::WindowEvent;
 use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop};
 use winit::window::{Window, WindowId};
 
+use crate::hfo::PRESETS;
 use crate::hfo::TaskConfig;
-use crate::hfo::tasks::PRESETS;
 use crate::render::style::{Rgba, Style};
 use crate::render::{Gpu, ScenePipeline, SceneTarget, read_texture};
 use crate::viewer::controller::{Controller, Input, SPEEDS, Speed, Tick};

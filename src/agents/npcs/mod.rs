@@ -18,8 +18,8 @@ pub use attacker::Attacker;
 pub use defender::Defender;
 pub use goalie::{Goalie, GoalieConfig, NoopRule};
 
+use crate::hfo::NpcParams;
 use crate::hfo::npc::{Npc, NpcFactory, NpcRole};
-use crate::hfo::tasks::NpcParams;
 use crate::hfo::{Env, EnvError, TaskConfig, VecEnv};
 
 /// The scripted players of HFO's "base" team: the Agent2D-like [`Goalie`] (with the task's no-op

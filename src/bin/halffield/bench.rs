@@ -67,7 +67,7 @@ fn checksum(v: &VecEnv) -> u64 {
     h
 }
 
-#[allow(clippy::too_many_arguments, reason = "one argument per CLI flag")]
+#[expect(clippy::too_many_arguments, reason = "one argument per CLI flag")]
 fn cmd_bench(
     task: &str,
     policy_name: &str,

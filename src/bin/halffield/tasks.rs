@@ -3,8 +3,8 @@
 use anyhow::Result;
 
 use crate::util::load_task;
+use halffield::hfo::PRESETS;
 use halffield::hfo::features::feature_names;
-use halffield::hfo::tasks::PRESETS;
 use halffield::hfo::{Env, TaskConfig};
 
 /// The arguments of `halffield tasks`.

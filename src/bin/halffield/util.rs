@@ -6,8 +6,8 @@ use anyhow::{Context, Result, bail};
 use indicatif::{ProgressBar, ProgressStyle};
 
 use halffield::agents::{self, EvalReport};
+use halffield::hfo::PRESETS;
 use halffield::hfo::TaskConfig;
-use halffield::hfo::tasks::PRESETS;
 
 pub fn load_task(name: &str) -> Result<TaskConfig> {
     if let Some(t) = TaskConfig::preset(name) {
