@@ -11,25 +11,14 @@ use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use halffield::seed::{Rng, Seed, Stream};
 use halffield::sim::config::CollisionBackend;
 use halffield::sim::physics::CollisionWorld;
-use halffield::sim::{Command, Match, Roster, SimConfig, Slot, Vec2};
+use halffield::sim::{Command, Match, Roster, SimConfig, Vec2};
+
+#[path = "../tests/common/mod.rs"]
+mod common;
+use common::roster_11v11;
 
 /// Pre-generated command sets (cycled), so that the timing is the step alone.
 const CMD_SETS: usize = 4096;
-
-fn roster_11v11() -> Roster {
-    let team = || {
-        (1..=11)
-            .map(|u| Slot {
-                unum: u,
-                goalie: u == 1,
-            })
-            .collect()
-    };
-    Roster {
-        left: team(),
-        right: team(),
-    }
-}
 
 fn random_command(r: &mut Rng) -> Command {
     match r.below(20) {

@@ -8,26 +8,14 @@ use std::hint::black_box;
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use halffield::hfo::{Action, TaskConfig, VecEnv};
-use halffield::seed::{Rng, Seed, Stream};
+use halffield::seed::{Seed, Stream};
+
+#[path = "../tests/common/mod.rs"]
+mod common;
+use common::random_action;
 
 const ENVS: usize = 64;
 const SETS: usize = 4096;
-
-fn random_action(r: &mut Rng) -> Action {
-    match r.below(3) {
-        0 => Action::Dash {
-            power: r.uniform(-100.0, 100.0),
-            direction: r.uniform(-180.0, 180.0),
-        },
-        1 => Action::Turn {
-            direction: r.uniform(-180.0, 180.0),
-        },
-        _ => Action::Kick {
-            power: r.uniform(0.0, 100.0),
-            direction: r.uniform(-180.0, 180.0),
-        },
-    }
-}
 
 fn bench_vec_env(c: &mut Criterion) {
     let task = TaskConfig::preset("empty-goal").expect("preset");

@@ -32,6 +32,9 @@ mod tests {
         );
         assert_eq!(wilson95(0, 0), [0.0, 1.0]);
         let [lo, hi] = wilson95(10, 10);
-        assert!(hi == 1.0 && (lo - 0.7225).abs() < 1e-3, "{lo}");
+        assert!(
+            (hi - 1.0).abs() < 1e-12 && (lo - 0.7225).abs() < 1e-3,
+            "{lo} {hi}"
+        );
     }
 }

@@ -1,4 +1,6 @@
-//! Shared by the trace tests: the search of the log's rounding box for the initial state.
+//! Fixtures shared by the test binaries: a known match state, the 11v11 roster, a random
+//! low-level action, and (for the trace tests) the search of the log's rounding box for the
+//! initial state.
 //!
 //! The oracle logs round positions to 1e-4, so row `cycle=1` only says the true initial positions
 //! lie within ±5e-5 of the printed ones. Kicks and post reflections amplify that rounding, so the
@@ -8,6 +10,13 @@
 //! 1e-10 m (a run of post bounces needs that precision).
 
 #![allow(dead_code, reason = "each test binary uses part of this module")]
+
+use halffield::hfo::Action;
+use halffield::sim::config::StaminaParams;
+use halffield::sim::state::{
+    BallState, MatchState, PlayMode, PlayerId, PlayerState, RefereeState, Side, Vec2,
+};
+use halffield::sim::{Roster, Slot};
 
 /// Half the log's rounding step, m.
 pub const HALF_ROUNDING: f64 = 5e-5;
@@ -69,4 +78,74 @@ pub fn search_rounding_box(
 pub fn angle_diff_deg(a: f64, b: f64) -> f64 {
     let d = (a - b).rem_euclid(360.0);
     d.min(360.0 - d)
+}
+
+/// A fixed match state: one attacker, the goalie, the ball (the renderer's golden image).
+pub fn known_state() -> MatchState {
+    let st = StaminaParams::default();
+    let mut goalie = PlayerState::new(
+        PlayerId {
+            side: Side::Right,
+            unum: 1,
+        },
+        true,
+        Vec2::new(50.0, 0.0),
+        &st,
+    );
+    goalie.body = std::f64::consts::PI;
+    MatchState {
+        time: 42,
+        play_mode: PlayMode::PlayOn,
+        ball: BallState {
+            pos: Vec2::new(30.0, 10.0),
+            vel: Vec2::ZERO,
+        },
+        players: vec![
+            PlayerState::new(
+                PlayerId {
+                    side: Side::Left,
+                    unum: 7,
+                },
+                false,
+                Vec2::new(20.0, -5.0),
+                &st,
+            ),
+            goalie,
+        ],
+        referee: RefereeState::default(),
+    }
+}
+
+/// Full 11v11 teams, unum 1 the goalie on both sides.
+pub fn roster_11v11() -> Roster {
+    let team = || {
+        (1..=11)
+            .map(|u| Slot {
+                unum: u,
+                goalie: u == 1,
+            })
+            .collect()
+    };
+    Roster {
+        left: team(),
+        right: team(),
+    }
+}
+
+/// A uniformly random low-level action: DASH (power −100..100), TURN or KICK (power 0..100), each
+/// direction −180..180.
+pub fn random_action(r: &mut halffield::seed::Rng) -> Action {
+    match r.below(3) {
+        0 => Action::Dash {
+            power: r.uniform(-100.0, 100.0),
+            direction: r.uniform(-180.0, 180.0),
+        },
+        1 => Action::Turn {
+            direction: r.uniform(-180.0, 180.0),
+        },
+        _ => Action::Kick {
+            power: r.uniform(0.0, 100.0),
+            direction: r.uniform(-180.0, 180.0),
+        },
+    }
 }

@@ -61,10 +61,16 @@ fn train_writes_its_files_and_eval_reads_the_checkpoint() {
             out.join("learning_curve.png").exists() || report.contains("learning curve skipped"),
             "{report}"
         );
-        // The GPU parts are either there or skipped with a note (never a failed training).
+        // The GPU parts are either there or skipped with *their* note (never a failed training);
+        // CI has lavapipe, so there they must be there.
+        let skipped = report.contains("heatmap / video of the final policy skipped:");
         assert!(
-            out.join("heatmap.png").exists() || report.contains("skipped"),
-            "{report}"
+            out.join("heatmap.png").exists() != skipped,
+            "heatmap.png exists exactly when its skip note is absent:\n{report}"
+        );
+        assert!(
+            std::env::var_os("CI").is_none() || !skipped,
+            "CI has a (software) GPU adapter: the heatmap must be drawn:\n{report}"
         );
     }
     let csv = std::fs::read_to_string(out.join("metrics.csv")).unwrap();

@@ -5,7 +5,7 @@
 //! 2e-3°, stamina within 1e-2, the status `step()` returned and the referee message. The initial
 //! state is searched inside the log's rounding box, as in `trace_conformance.rs` (see `common`).
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 

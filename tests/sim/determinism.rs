@@ -4,10 +4,11 @@
 
 use std::f64::consts::PI;
 
+use crate::common::roster_11v11;
 use halffield::seed::{Rng, Seed, Stream};
 use halffield::sim::config::CollisionBackend;
 use halffield::sim::{
-    Command, Event, Holder, Match, MatchState, PlayMode, Roster, SimConfig, Slot, Snapshot, Vec2,
+    Command, Event, Holder, Match, MatchState, PlayMode, Roster, SimConfig, Snapshot, Vec2,
 };
 
 /// Every value of the state as raw bits, in a fixed order (f64 through `to_bits`, so −0.0 ≠ 0.0
@@ -57,21 +58,6 @@ fn bits(st: &MatchState) -> Vec<u64> {
         u64::from(r.finished),
     ]);
     out
-}
-
-fn roster_11v11() -> Roster {
-    let team = || {
-        (1..=11)
-            .map(|u| Slot {
-                unum: u,
-                goalie: u == 1,
-            })
-            .collect()
-    };
-    Roster {
-        left: team(),
-        right: team(),
-    }
 }
 
 /// A command source independent of the match's own streams: chase the ball (turn, dash, kick,

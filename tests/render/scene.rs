@@ -2,47 +2,10 @@
 //! No GPU needed; runs everywhere.
 #![cfg(feature = "render")]
 
+use crate::common::known_state;
 use halffield::render::scene::view_bounds;
 use halffield::render::{Rgba, Shape, Style, View, scene};
-use halffield::sim::config::StaminaParams;
-use halffield::sim::state::{
-    BallState, MatchState, PlayMode, PlayerId, PlayerState, RefereeState, Side, Vec2,
-};
-
-pub fn known_state() -> MatchState {
-    let st = StaminaParams::default();
-    let mut goalie = PlayerState::new(
-        PlayerId {
-            side: Side::Right,
-            unum: 1,
-        },
-        true,
-        Vec2::new(50.0, 0.0),
-        &st,
-    );
-    goalie.body = std::f64::consts::PI;
-    MatchState {
-        time: 42,
-        play_mode: PlayMode::PlayOn,
-        ball: BallState {
-            pos: Vec2::new(30.0, 10.0),
-            vel: Vec2::ZERO,
-        },
-        players: vec![
-            PlayerState::new(
-                PlayerId {
-                    side: Side::Left,
-                    unum: 7,
-                },
-                false,
-                Vec2::new(20.0, -5.0),
-                &st,
-            ),
-            goalie,
-        ],
-        referee: RefereeState::default(),
-    }
-}
+use halffield::sim::state::Vec2;
 
 fn discs(sc: &halffield::render::Scene, color: Rgba) -> Vec<(Vec2, f64)> {
     sc.shapes

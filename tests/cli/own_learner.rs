@@ -1,7 +1,7 @@
 //! The plug-in example (`examples/own_learner.rs`) runs end to end through the public API on a
 //! tiny budget, and halffield's evaluation scores its policy.
 
-#[path = "../examples/own_learner.rs"]
+#[path = "../../examples/own_learner.rs"]
 mod own_learner;
 
 #[test]

@@ -8,7 +8,7 @@
 //! message — up to the first terminal referee message. A failing row is a model bug, not a
 //! tolerance problem: the tolerances are the log's own quantisation.
 
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 

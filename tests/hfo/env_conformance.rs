@@ -2,26 +2,11 @@
 //! reset, observations inside the spec, reset(seed) repeatable, terminated/truncated never both,
 //! the autoreset table honoured in both step modes, bad actions rejected with typed errors.
 
+use crate::common::random_action;
 use halffield::agents;
 use halffield::agents::evaluate;
 use halffield::hfo::{Action, Env, EnvError, Status, StepMode, TaskConfig, VecEnv};
 use halffield::seed::{Seed, Stream};
-
-fn random_action(r: &mut halffield::seed::Rng) -> Action {
-    match r.below(3) {
-        0 => Action::Dash {
-            power: r.uniform(-100.0, 100.0),
-            direction: r.uniform(-180.0, 180.0),
-        },
-        1 => Action::Turn {
-            direction: r.uniform(-180.0, 180.0),
-        },
-        _ => Action::Kick {
-            power: r.uniform(0.0, 100.0),
-            direction: r.uniform(-180.0, 180.0),
-        },
-    }
-}
 
 #[test]
 fn readme_example_runs() {

@@ -7,16 +7,14 @@
 
 use std::path::{Path, PathBuf};
 
+use crate::common::known_state;
 use halffield::hfo::TaskConfig;
 use halffield::logs::recording::{Recording, RecordingError, record, run_episodes};
 use halffield::render::heatmap::{Entity, Heatmap};
 use halffield::render::{
     AntiAliasing, Frame, RenderError, Renderer, Style, VideoConfig, open_sink, scene,
 };
-use halffield::sim::config::StaminaParams;
-use halffield::sim::state::{
-    BallState, MatchState, PlayMode, PlayerId, PlayerState, RefereeState, Side, Vec2,
-};
+use halffield::sim::state::Vec2;
 
 fn renderer() -> Option<Renderer> {
     renderer_with(AntiAliasing::Auto)
@@ -33,41 +31,6 @@ fn renderer_with(aa: AntiAliasing) -> Option<Renderer> {
             None
         }
         Err(e) => panic!("{e}"),
-    }
-}
-
-fn known_state() -> MatchState {
-    let st = StaminaParams::default();
-    let mut goalie = PlayerState::new(
-        PlayerId {
-            side: Side::Right,
-            unum: 1,
-        },
-        true,
-        Vec2::new(50.0, 0.0),
-        &st,
-    );
-    goalie.body = std::f64::consts::PI;
-    MatchState {
-        time: 42,
-        play_mode: PlayMode::PlayOn,
-        ball: BallState {
-            pos: Vec2::new(30.0, 10.0),
-            vel: Vec2::ZERO,
-        },
-        players: vec![
-            PlayerState::new(
-                PlayerId {
-                    side: Side::Left,
-                    unum: 7,
-                },
-                false,
-                Vec2::new(20.0, -5.0),
-                &st,
-            ),
-            goalie,
-        ],
-        referee: RefereeState::default(),
     }
 }
 

@@ -5,9 +5,10 @@
 use std::sync::mpsc;
 use std::time::Duration;
 
+use crate::common::random_action;
 use halffield::hfo::ActionError;
 use halffield::hfo::{Action, EnvError, StepInfo, StepMode, TaskConfig, VecEnv};
-use halffield::seed::{Rng, Seed, Stream};
+use halffield::seed::{Seed, Stream};
 
 /// The thread counts compared: 1 (no workers) always, 2 and 3 with the `parallel` feature.
 fn thread_counts() -> Vec<usize> {
@@ -15,22 +16,6 @@ fn thread_counts() -> Vec<usize> {
         vec![1, 2, 3]
     } else {
         vec![1]
-    }
-}
-
-fn random_action(r: &mut Rng) -> Action {
-    match r.below(4) {
-        0 | 1 => Action::Dash {
-            power: r.uniform(-100.0, 100.0),
-            direction: r.uniform(-180.0, 180.0),
-        },
-        2 => Action::Turn {
-            direction: r.uniform(-180.0, 180.0),
-        },
-        _ => Action::Kick {
-            power: r.uniform(0.0, 100.0),
-            direction: r.uniform(-180.0, 180.0),
-        },
     }
 }
 

@@ -4,6 +4,7 @@
 
 use std::f64::consts::PI;
 
+use crate::common::roster_11v11;
 use halffield::seed::{Rng, Seed, Stream};
 use halffield::sim::config::SimConfig;
 use halffield::sim::field::{GOAL_POST_RADIUS, POSTS};
@@ -93,21 +94,6 @@ fn chase_command(rng: &mut Rng, st: &MatchState, i: usize) -> Command {
             power: 100.0,
             dir: 0.0,
         }
-    }
-}
-
-fn roster_11v11() -> Roster {
-    let team = |goalie: bool| {
-        (1..=11)
-            .map(|u| Slot {
-                unum: u,
-                goalie: goalie && u == 1,
-            })
-            .collect()
-    };
-    Roster {
-        left: team(true),
-        right: team(true),
     }
 }
 

@@ -1,0 +1,13 @@
+//! The command line, the learners (units, smoke runs, the CLI's run report), the plug-in learner example, and the crate's architecture rules.
+//!
+//! One test binary per layer (each links the crate once); the files are its modules.
+
+#[path = "../common/mod.rs"]
+mod common;
+
+mod architecture;
+mod commands;
+mod learn_cli;
+mod learn_smoke;
+mod learn_units;
+mod own_learner;
