@@ -646,17 +646,16 @@ impl Env {
             let id = self.agents[k];
             let scorer_is_me = id.side == Side::Left && scorer == Some(id.unum as i32);
             let scorer_is_mate = id.side == Side::Left && scorer.is_some() && !scorer_is_me;
-            let mut memory = self.memory[k];
-            let terms = rewards::reward(
-                self.task.reward,
-                self.prev_pot[k].as_ref(),
-                &self.now_pot[k],
+            let (terms, memory) = rewards::reward(&rewards::Transition {
+                kind: self.task.reward,
+                prev: self.prev_pot[k].as_ref(),
+                now: &self.now_pot[k],
                 status,
                 scorer_is_me,
                 scorer_is_mate,
-                opp_has_ball,
-                &mut memory,
-            );
+                opponent_has_ball: opp_has_ball,
+                memory: self.memory[k],
+            });
             self.rewards[k] = terms.total as f32;
             self.info.reward_terms.push(terms);
             if terminal {

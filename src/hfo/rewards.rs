@@ -118,25 +118,57 @@ pub struct RewardMemory {
     pub bonus_given: bool,
 }
 
-/// The reward of one transition for one agent.
-///
-/// `prev`/`now`: potentials before and after the step (`prev = None` on the first step of an
-/// episode: the reward is 0, as in gym-soccer). `status`: the step's status; `scorer_is_me` /
-/// `scorer_is_mate` say who scored on GOAL; `opponent_has_ball` is the thesis' "ball with opponent".
-#[expect(
-    clippy::too_many_arguments,
-    reason = "a pure function over the transition's named facts"
-)]
-pub fn reward(
-    kind: RewardKind,
-    prev: Option<&Potentials>,
-    now: &Potentials,
-    status: Status,
-    scorer_is_me: bool,
-    scorer_is_mate: bool,
-    opponent_has_ball: bool,
-    memory: &mut RewardMemory,
-) -> RewardTerms {
+/// One agent's transition as the reward sees it: plain data, so [`reward`] is a pure function.
+#[derive(Clone, Copy, Debug)]
+pub struct Transition<'a> {
+    /// The task's reward.
+    pub kind: RewardKind,
+    /// Potentials before the step (`None` on the first step of an episode: the reward is 0, as
+    /// in gym-soccer).
+    pub prev: Option<&'a Potentials>,
+    /// Potentials after the step.
+    pub now: &'a Potentials,
+    /// The step's status.
+    pub status: Status,
+    /// On GOAL: this agent scored.
+    pub scorer_is_me: bool,
+    /// On GOAL: a teammate scored.
+    pub scorer_is_mate: bool,
+    /// The thesis' "ball with opponent".
+    pub opponent_has_ball: bool,
+    /// The episode's reward memory before the step.
+    pub memory: RewardMemory,
+}
+
+impl<'a> Transition<'a> {
+    /// An in-game step from `prev` to `now`, nobody scoring, with fresh memory.
+    pub fn new(kind: RewardKind, prev: Option<&'a Potentials>, now: &'a Potentials) -> Self {
+        Transition {
+            kind,
+            prev,
+            now,
+            status: Status::InGame,
+            scorer_is_me: false,
+            scorer_is_mate: false,
+            opponent_has_ball: false,
+            memory: RewardMemory::default(),
+        }
+    }
+}
+
+/// The reward terms of one transition for one agent, and the episode's reward memory after it.
+pub fn reward(tr: &Transition<'_>) -> (RewardTerms, RewardMemory) {
+    let Transition {
+        kind,
+        prev,
+        now,
+        status,
+        scorer_is_me,
+        scorer_is_mate,
+        opponent_has_ball,
+        memory,
+    } = *tr;
+    let mut memory = memory;
     let goal = status == Status::Goal;
     let mut t = RewardTerms::default();
     match kind {
@@ -201,12 +233,19 @@ pub fn reward(
         }
     }
     t.total = t.move_to_ball + t.kickable_bonus + t.kick_to_goal + t.end_of_trial;
-    t
+    (t, memory)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// [`reward`] with the memory carried from step to step, as the env carries it.
+    fn rw(m: &mut RewardMemory, t: Transition<'_>) -> RewardTerms {
+        let (r, next) = reward(&Transition { memory: *m, ..t });
+        *m = next;
+        r
+    }
 
     fn pot(pb: f64, kickable: bool, dbg: f64, i_hold: bool) -> Potentials {
         Potentials {
@@ -226,87 +265,56 @@ mod tests {
         // approach the ball by 1 m: Δpb = 0.02328
         let a = pot(0.5, false, 0.9, false);
         let b = pot(0.5 + 2.0 / MAX_HFO_DIST, false, 0.9, false);
-        let r = reward(
-            RewardKind::HausknechtStone,
-            Some(&a),
-            &b,
-            Status::InGame,
-            false,
-            false,
-            false,
+        let r = rw(
             &mut m,
+            Transition::new(RewardKind::HausknechtStone, Some(&a), &b),
         );
         assert!((r.total - 0.023_281).abs() < 1e-5, "{r:?}");
         // become kickable: bonus once
         let c = pot(0.97, true, 0.9, true);
-        let r = reward(
-            RewardKind::HausknechtStone,
-            Some(&b),
-            &c,
-            Status::InGame,
-            false,
-            false,
-            false,
+        let r = rw(
             &mut m,
+            Transition::new(RewardKind::HausknechtStone, Some(&b), &c),
         );
         assert_eq!(r.kickable_bonus, 1.0);
-        let r2 = reward(
-            RewardKind::HausknechtStone,
-            Some(&a),
-            &c,
-            Status::InGame,
-            false,
-            false,
-            false,
+        let r2 = rw(
             &mut m,
+            Transition::new(RewardKind::HausknechtStone, Some(&a), &c),
         );
         assert_eq!(r2.kickable_bonus, 0.0);
         // kick the ball 0.1 feature units closer to the goal while holding: +0.3
         let d = pot(0.97, true, 0.8, true);
-        let r = reward(
-            RewardKind::HausknechtStone,
-            Some(&c),
-            &d,
-            Status::InGame,
-            false,
-            false,
-            false,
+        let r = rw(
             &mut m,
+            Transition::new(RewardKind::HausknechtStone, Some(&c), &d),
         );
         assert!((r.kick_to_goal - 0.3).abs() < 1e-12);
         // terminal goal: Δ terms zeroed, +5 for the scorer, +1 for a teammate's goal
         let e = pot(0.1, false, 0.1, true);
-        let r = reward(
-            RewardKind::HausknechtStone,
-            Some(&d),
-            &e,
-            Status::Goal,
-            true,
-            false,
-            false,
+        let r = rw(
             &mut m,
+            Transition {
+                status: Status::Goal,
+                scorer_is_me: true,
+                ..Transition::new(RewardKind::HausknechtStone, Some(&d), &e)
+            },
         );
         assert_eq!((r.move_to_ball, r.kick_to_goal, r.total), (0.0, 0.0, 5.0));
-        let r = reward(
-            RewardKind::HausknechtStone,
-            Some(&d),
-            &e,
-            Status::Goal,
-            false,
-            true,
-            false,
+        let r = rw(
             &mut m,
+            Transition {
+                status: Status::Goal,
+                scorer_is_mate: true,
+                ..Transition::new(RewardKind::HausknechtStone, Some(&d), &e)
+            },
         );
         assert_eq!(r.total, 1.0);
-        let r = reward(
-            RewardKind::HausknechtStone,
-            Some(&d),
-            &e,
-            Status::CapturedByDefense,
-            false,
-            false,
-            false,
+        let r = rw(
             &mut m,
+            Transition {
+                status: Status::CapturedByDefense,
+                ..Transition::new(RewardKind::HausknechtStone, Some(&d), &e)
+            },
         );
         assert_eq!(r.total, 0.0);
     }
@@ -316,17 +324,7 @@ mod tests {
         let mut m = RewardMemory::default();
         let a = pot(0.5, false, 0.9, false);
         assert_eq!(
-            reward(
-                RewardKind::ScoreGoal,
-                None,
-                &a,
-                Status::InGame,
-                false,
-                false,
-                false,
-                &mut m
-            )
-            .total,
+            rw(&mut m, Transition::new(RewardKind::ScoreGoal, None, &a)).total,
             0.0
         );
         let p = Potentials {
@@ -339,37 +337,23 @@ mod tests {
             d_bg: 29.5,
             ..a
         };
-        let r = reward(
-            RewardKind::ThesisBallToGoal,
-            Some(&p),
-            &q,
-            Status::InGame,
-            false,
-            false,
-            false,
+        let r = rw(
             &mut m,
+            Transition::new(RewardKind::ThesisBallToGoal, Some(&p), &q),
         );
         assert!((r.total - (100.0 + 500.0)).abs() < 1e-9);
-        let r = reward(
-            RewardKind::ThesisPenalty,
-            Some(&p),
-            &q,
-            Status::CapturedByDefense,
-            false,
-            false,
-            true,
+        let r = rw(
             &mut m,
+            Transition {
+                status: Status::CapturedByDefense,
+                opponent_has_ball: true,
+                ..Transition::new(RewardKind::ThesisPenalty, Some(&p), &q)
+            },
         );
         assert_eq!(r.total, -1000.0);
-        let r = reward(
-            RewardKind::ThesisGoToBall,
-            Some(&p),
-            &q,
-            Status::InGame,
-            false,
-            false,
-            false,
+        let r = rw(
             &mut m,
+            Transition::new(RewardKind::ThesisGoToBall, Some(&p), &q),
         );
         assert!((r.total - 100.0).abs() < 1e-9);
     }
