@@ -424,10 +424,10 @@ impl Env {
             } else {
                 match self.task.features {
                     FeatureSet::Low => {
-                        features::low_level(st, cfg, i, self.last_ok[k], &mut self.feat)
+                        features::extract(FeatureSet::Low, st, cfg, i, self.last_ok[k], &mut self.feat)
                     }
                     FeatureSet::High => {
-                        features::high_level(st, cfg, i, self.last_ok[k], &mut self.feat)
+                        features::extract(FeatureSet::High, st, cfg, i, self.last_ok[k], &mut self.feat)
                     }
                 }
             }

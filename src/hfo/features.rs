@@ -180,45 +180,12 @@ pub fn kickable(player: &PlayerState, ball: &BallState, cfg: &SimConfig) -> bool
     crate::skills::ball_kickable(player, ball.pos, cfg)
 }
 
-/// The low-level feature vector of player `me` (index into `state.players`), §3.2.
+/// The feature vector of player `me` (index into `state.players`): the low-level set (§3.2) or
+/// the high-level set (§4), chosen by `set`.
 ///
 /// `last_action_ok` is HFO's last-action status (§5.6, §3.4: Dash/Turn true unless frozen, NOOP
 /// false, Kick true iff the ball was kickable, false at step 0). `out` is cleared and filled with
-/// [`feature_count`]`(Low, T, O)` values, T and O from [`slot_counts`].
-///
-/// # Panics
-/// If `me` is not an index into `state.players`.
-pub fn low_level(
-    state: &MatchState,
-    cfg: &SimConfig,
-    me: usize,
-    last_action_ok: bool,
-    out: &mut Vec<f32>,
-) {
-    let (t, o) = slot_counts(state, me);
-    let view = View::new(state, cfg, me);
-    fill_low(&view, t, o, last_action_ok, out);
-}
-
-/// The high-level feature vector of player `me` (index into `state.players`), §4.
-///
-/// Arguments as for [`low_level`]; `out` holds [`feature_count`]`(High, T, O)` values.
-///
-/// # Panics
-/// If `me` is not an index into `state.players`.
-pub fn high_level(
-    state: &MatchState,
-    cfg: &SimConfig,
-    me: usize,
-    last_action_ok: bool,
-    out: &mut Vec<f32>,
-) {
-    let (t, o) = slot_counts(state, me);
-    let view = View::new(state, cfg, me);
-    fill_high(&view, t, o, last_action_ok, out);
-}
-
-/// [`low_level`] or [`high_level`], chosen by `set`.
+/// [`feature_count`]`(set, T, O)` values, T and O from [`slot_counts`].
 ///
 /// # Panics
 /// If `me` is not an index into `state.players`.
@@ -230,9 +197,11 @@ pub fn extract(
     last_action_ok: bool,
     out: &mut Vec<f32>,
 ) {
+    let (t, o) = slot_counts(state, me);
+    let view = View::new(state, cfg, me);
     match set {
-        FeatureSet::Low => low_level(state, cfg, me, last_action_ok, out),
-        FeatureSet::High => high_level(state, cfg, me, last_action_ok, out),
+        FeatureSet::Low => fill_low(&view, t, o, last_action_ok, out),
+        FeatureSet::High => fill_high(&view, t, o, last_action_ok, out),
     }
 }
 
@@ -887,13 +856,13 @@ mod tests {
 
     fn low(state: &MatchState, me: usize) -> Vec<f32> {
         let mut out = Vec::new();
-        low_level(state, &SimConfig::default(), me, true, &mut out);
+        extract(FeatureSet::Low, state, &SimConfig::default(), me, true, &mut out);
         out
     }
 
     fn high(state: &MatchState, me: usize) -> Vec<f32> {
         let mut out = Vec::new();
-        high_level(state, &SimConfig::default(), me, true, &mut out);
+        extract(FeatureSet::High, state, &SimConfig::default(), me, true, &mut out);
         out
     }
 
@@ -1405,11 +1374,11 @@ mod tests {
         let cfg = SimConfig::default();
         let s = three_v_two();
         let mut out = Vec::new();
-        low_level(&s, &cfg, 2, true, &mut out);
+        extract(FeatureSet::Low, &s, &cfg, 2, true, &mut out);
         let (ptr, cap) = (out.as_ptr(), out.capacity());
         for _ in 0..10 {
-            low_level(&s, &cfg, 2, false, &mut out);
-            high_level(&s, &cfg, 2, false, &mut out);
+            extract(FeatureSet::Low, &s, &cfg, 2, false, &mut out);
+            extract(FeatureSet::High, &s, &cfg, 2, false, &mut out);
         }
         assert_eq!((out.as_ptr(), out.capacity()), (ptr, cap));
     }

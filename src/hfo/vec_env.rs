@@ -157,38 +157,24 @@ impl VecEnv {
     /// (Each block on its own thread, like `step`; every env is reset even if one fails, and the
     /// first failing env's error is returned.)
     pub fn reset(&mut self, seed: Option<u64>) -> Result<&[f32], EnvError> {
-        let all = BlockMut {
-            first: 0,
-            envs: &mut self.envs,
-            actions: &[],
-            out: Out {
-                obs: &mut self.obs,
-                rewards: &mut self.rewards,
-                infos: &mut self.infos,
-                term: &mut self.terminated,
-                trunc: &mut self.truncated,
-            },
-        };
-        #[cfg(feature = "parallel")]
-        if let Some(pool) = &mut self.pool {
-            pool.run(all, self.chunk, Job::Reset(seed))?;
-            return Ok(&self.obs);
-        }
-        all.run(Job::Reset(seed), self.agents, self.obs_per_env)
-            .map_err(|f| f.first)?;
+        self.run(Job::Reset(seed), &[])?;
         Ok(&self.obs)
     }
 
     /// Steps every env. `actions` holds `agents` actions per env, env-major.
     pub fn step(&mut self, actions: &[Action]) -> Result<(), EnvError> {
-        let a = self.agents;
-        if actions.len() != a * self.envs.len() {
+        if actions.len() != self.agents * self.envs.len() {
             return Err(EnvError::ActionCount {
-                expected: a * self.envs.len(),
+                expected: self.agents * self.envs.len(),
                 got: actions.len(),
             });
         }
-        let ope = self.obs_per_env;
+        self.run(Job::Step, actions)
+    }
+
+    /// Runs `job` over every env: the blocks on the worker pool (with `parallel`), or all of
+    /// them on the calling thread.
+    fn run(&mut self, job: Job, actions: &[Action]) -> Result<(), EnvError> {
         let all = BlockMut {
             first: 0,
             envs: &mut self.envs,
@@ -203,9 +189,10 @@ impl VecEnv {
         };
         #[cfg(feature = "parallel")]
         if let Some(pool) = &mut self.pool {
-            return pool.run(all, self.chunk, Job::Step);
+            return pool.run(all, self.chunk, job);
         }
-        all.run(Job::Step, a, ope).map_err(|f| f.first)
+        all.run(job, self.agents, self.obs_per_env)
+            .map_err(|f| f.first)
     }
 
     /// Observations `[env][agent][feature]`.

@@ -409,10 +409,10 @@ impl ReplaySession {
                 let mut out = Vec::new();
                 match self.set {
                     FeatureSet::Low => {
-                        features::low_level(state, self.config(), i, false, &mut out)
+                        features::extract(FeatureSet::Low, state, self.config(), i, false, &mut out)
                     }
                     FeatureSet::High => {
-                        features::high_level(state, self.config(), i, false, &mut out)
+                        features::extract(FeatureSet::High, state, self.config(), i, false, &mut out)
                     }
                 }
                 feature_rows(&self.names, &out)

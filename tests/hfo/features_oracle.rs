@@ -18,7 +18,7 @@ use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
 use halffield::hfo::features::{
-    FeatureSet, feature_count, high_level, kickable, low_level, step0_high_level, step0_low_level,
+    FeatureSet, extract, feature_count, kickable, step0_high_level, step0_low_level,
 };
 use halffield::logs::trace::split_csv_line;
 use halffield::sim::SimConfig;
@@ -145,8 +145,8 @@ fn last_action_ok(prev: &Row, cfg: &SimConfig) -> bool {
 fn compute(set: FeatureSet, l: &Logged, cfg: &SimConfig, ok: bool, out: &mut Vec<f32>) {
     let s = state_of(l, cfg);
     match set {
-        FeatureSet::Low => low_level(&s, cfg, 0, ok, out),
-        FeatureSet::High => high_level(&s, cfg, 0, ok, out),
+        FeatureSet::Low => extract(FeatureSet::Low, &s, cfg, 0, ok, out),
+        FeatureSet::High => extract(FeatureSet::High, &s, cfg, 0, ok, out),
     }
 }
 
