@@ -423,12 +423,22 @@ impl Env {
                 }
             } else {
                 match self.task.features {
-                    FeatureSet::Low => {
-                        features::extract(FeatureSet::Low, st, cfg, i, self.last_ok[k], &mut self.feat)
-                    }
-                    FeatureSet::High => {
-                        features::extract(FeatureSet::High, st, cfg, i, self.last_ok[k], &mut self.feat)
-                    }
+                    FeatureSet::Low => features::extract(
+                        FeatureSet::Low,
+                        st,
+                        cfg,
+                        i,
+                        self.last_ok[k],
+                        &mut self.feat,
+                    ),
+                    FeatureSet::High => features::extract(
+                        FeatureSet::High,
+                        st,
+                        cfg,
+                        i,
+                        self.last_ok[k],
+                        &mut self.feat,
+                    ),
                 }
             }
             let dst = &mut self.obs[k * self.obs_dim..(k + 1) * self.obs_dim];

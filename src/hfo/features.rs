@@ -856,13 +856,27 @@ mod tests {
 
     fn low(state: &MatchState, me: usize) -> Vec<f32> {
         let mut out = Vec::new();
-        extract(FeatureSet::Low, state, &SimConfig::default(), me, true, &mut out);
+        extract(
+            FeatureSet::Low,
+            state,
+            &SimConfig::default(),
+            me,
+            true,
+            &mut out,
+        );
         out
     }
 
     fn high(state: &MatchState, me: usize) -> Vec<f32> {
         let mut out = Vec::new();
-        extract(FeatureSet::High, state, &SimConfig::default(), me, true, &mut out);
+        extract(
+            FeatureSet::High,
+            state,
+            &SimConfig::default(),
+            me,
+            true,
+            &mut out,
+        );
         out
     }
 

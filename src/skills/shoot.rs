@@ -130,6 +130,54 @@ fn score_course(c: &ShotCourse, u: Vec2, goalie_angle: Option<f64>, dist: f64, y
     score
 }
 
+/// A shot's ball path: from `b0` along the unit vector `u` at first speed `v`, for `steps` cycles.
+#[derive(Clone, Copy)]
+struct ShotPath {
+    b0: Vec2,
+    u: Vec2,
+    v: f64,
+    steps: u32,
+}
+
+impl ShotPath {
+    /// The ball's position after `1 − decay^c` of the geometric travel (`bdc` = decay^c).
+    #[inline]
+    fn ball_at(&self, bdc: f64, bd: f64) -> Vec2 {
+        self.b0 + self.u * (self.v * (1.0 - bdc) / (1.0 - bd))
+    }
+}
+
+/// Cycles a player at `at` (its type `ty`, the state `pl`) needs to put the ball at distance
+/// `td` in direction `dir` within `turn_tol`: dashes from the dash table over `dash_dist`, plus
+/// turns and one cycle for the turn (`FieldAnalyzer`'s estimate); `None` when the table says more
+/// than `c` dashes are needed anyway.
+#[expect(
+    clippy::too_many_arguments,
+    reason = "librcsc's estimate takes these inputs one by one"
+)]
+fn reach_steps(
+    cfg: &SimConfig,
+    ty: &PlayerType,
+    pl: &PlayerState,
+    table: &DashTable,
+    c: u32,
+    td: f64,
+    dir: f64,
+    dash_dist: f64,
+    turn_tol: f64,
+) -> Option<u32> {
+    if table.needs_more_than(dash_dist, c) {
+        return None;
+    }
+    let n_dash = table.cycles(dash_dist);
+    let n_turn = predict_turn_cycles(cfg, ty, pl.body, pl.vel.norm(), td, dir, turn_tol, true);
+    Some(if n_turn == 0 {
+        n_dash
+    } else {
+        n_turn + n_dash + 1
+    })
+}
+
 /// `createShoot`: the course at first speed `v`, or `None` if an opponent gets there first.
 #[expect(
     clippy::too_many_arguments,
@@ -164,6 +212,7 @@ fn create_course(
         return Some(c);
     }
     let move_angle = u.angle();
+    let path = ShotPath { b0, u, v, steps };
     for o in opponents(state, me) {
         if o.tackle_cycles > 0 {
             continue;
@@ -179,9 +228,9 @@ fn create_course(
         }
         let table = tables.get(cfg, o.player_type);
         let reached = if o.goalie {
-            goalie_can_catch(state, cfg, me, o, &table, b0, u, v, steps, &mut c)
+            goalie_can_catch(state, cfg, me, o, &table, &path, &mut c)
         } else {
-            opponent_can_reach(cfg, o, &table, b0, u, v, steps, &mut c)
+            opponent_can_reach(cfg, o, &table, &path, &mut c)
         };
         if reached {
             return None;
@@ -201,35 +250,27 @@ fn min_reach_cycle(pos: Vec2, speed_max: f64, b0: Vec2, u: Vec2) -> Option<u32> 
 }
 
 /// `maybeGoalieCatch` with full-state knowledge (position counts 0).
-#[expect(
-    clippy::too_many_arguments,
-    reason = "librcsc's function takes these inputs one by one"
-)]
 fn goalie_can_catch(
     state: &MatchState,
     cfg: &SimConfig,
     me: usize,
     g: &PlayerState,
     table: &DashTable,
-    b0: Vec2,
-    u: Vec2,
-    v: f64,
-    steps: u32,
+    path: &ShotPath,
     course: &mut ShotCourse,
 ) -> bool {
     let gty = ptype(cfg, g);
-    let Some(c0) = min_reach_cycle(g.pos, real_speed_max(cfg, gty), b0, u) else {
+    let Some(c0) = min_reach_cycle(g.pos, real_speed_max(cfg, gty), path.b0, path.u) else {
         return false;
     };
     let s = side_sign(state.players[me].id.side);
-    let speed = g.vel.norm();
     let noise = g.pos.dist(state.players[me].pos) * 0.02;
     let bd = cfg.ball.decay;
     let gd = gty.player_decay;
     let catch = catchable_area(cfg);
     let (mut bdc, mut gdc) = (bd.powi(c0 as i32), gd.powi(c0 as i32));
-    for c in c0..steps {
-        let ball = b0 + u * (v * (1.0 - bdc) / (1.0 - bd));
+    for c in c0..path.steps {
+        let ball = path.ball_at(bdc, bd);
         let gi = g.pos + g.vel * ((1.0 - gdc) / (1.0 - gd));
         bdc *= bd;
         gdc *= gd;
@@ -255,24 +296,10 @@ fn goalie_can_catch(
             dash_dist -= control * 0.9;
             dash_dist *= 0.999;
         }
-        if table.needs_more_than(dash_dist, c) {
+        let dir = (ball - gi).angle();
+        let Some(n_step) = reach_steps(cfg, gty, g, table, c, td, dir, dash_dist, control + 0.1)
+        else {
             continue;
-        }
-        let n_dash = table.cycles(dash_dist);
-        let n_turn = predict_turn_cycles(
-            cfg,
-            gty,
-            g.body,
-            speed,
-            td,
-            (ball - gi).angle(),
-            control + 0.1,
-            true,
-        );
-        let n_step = if n_turn == 0 {
-            n_dash
-        } else {
-            n_turn + n_dash + 1
         };
         let bonus: i64 = if in_box { 0 } else { -1 };
         if (n_step as i64) <= c as i64 + bonus {
@@ -286,32 +313,24 @@ fn goalie_can_catch(
 }
 
 /// `opponentCanReach` with full-state knowledge.
-#[expect(
-    clippy::too_many_arguments,
-    reason = "librcsc's function takes these inputs one by one"
-)]
 fn opponent_can_reach(
     cfg: &SimConfig,
     o: &PlayerState,
     table: &DashTable,
-    b0: Vec2,
-    u: Vec2,
-    v: f64,
-    steps: u32,
+    path: &ShotPath,
     course: &mut ShotCourse,
 ) -> bool {
     let oty = ptype(cfg, o);
-    let Some(c0) = min_reach_cycle(o.pos, real_speed_max(cfg, oty), b0, u) else {
+    let Some(c0) = min_reach_cycle(o.pos, real_speed_max(cfg, oty), path.b0, path.u) else {
         return false;
     };
     let control = cfg.kickable_area(oty);
-    let speed = o.vel.norm();
     let bd = cfg.ball.decay;
     let od = oty.player_decay;
     let (mut bdc, mut odc) = (bd.powi(c0 as i32), od.powi(c0 as i32));
     let mut maybe = false;
-    for c in c0..steps {
-        let ball = b0 + u * (v * (1.0 - bdc) / (1.0 - bd));
+    for c in c0..path.steps {
+        let ball = path.ball_at(bdc, bd);
         let oi = o.pos + o.vel * ((1.0 - odc) / (1.0 - od));
         bdc *= bd;
         odc *= od;
@@ -323,24 +342,9 @@ fn opponent_can_reach(
         if c > 1 {
             dash_dist -= control * 0.8;
         }
-        if table.needs_more_than(dash_dist, c) {
+        let dir = (ball - oi).angle();
+        let Some(n_step) = reach_steps(cfg, oty, o, table, c, td, dir, dash_dist, control) else {
             continue;
-        }
-        let n_dash = table.cycles(dash_dist);
-        let n_turn = predict_turn_cycles(
-            cfg,
-            oty,
-            o.body,
-            speed,
-            td,
-            (ball - oi).angle(),
-            control,
-            true,
-        );
-        let n_step = if n_turn == 0 {
-            n_dash
-        } else {
-            n_turn + n_dash + 1
         };
         if n_step < c {
             return true;

@@ -411,9 +411,14 @@ impl ReplaySession {
                     FeatureSet::Low => {
                         features::extract(FeatureSet::Low, state, self.config(), i, false, &mut out)
                     }
-                    FeatureSet::High => {
-                        features::extract(FeatureSet::High, state, self.config(), i, false, &mut out)
-                    }
+                    FeatureSet::High => features::extract(
+                        FeatureSet::High,
+                        state,
+                        self.config(),
+                        i,
+                        false,
+                        &mut out,
+                    ),
                 }
                 feature_rows(&self.names, &out)
             }

@@ -24,7 +24,11 @@ fn modules() -> BTreeMap<Module, String> {
                 if p.file_name().is_some_and(|n| n != "bin") {
                     walk(&p, out);
                 }
-            } else if p.extension().is_some_and(|x| x == "rs") {
+            } else if p.extension().is_some_and(|x| x == "rs")
+                && p.file_stem().is_some_and(|n| n != "tests")
+            {
+                // `tests.rs` files are `#[cfg(test)]` modules: a unit test may drive a layer
+                // through the ones above it.
                 out.push(p);
             }
         }
