@@ -854,30 +854,18 @@ mod tests {
         }
     }
 
-    fn low(state: &MatchState, me: usize) -> Vec<f32> {
+    fn features(set: FeatureSet, state: &MatchState, me: usize) -> Vec<f32> {
         let mut out = Vec::new();
-        extract(
-            FeatureSet::Low,
-            state,
-            &SimConfig::default(),
-            me,
-            true,
-            &mut out,
-        );
+        extract(set, state, &SimConfig::default(), me, true, &mut out);
         out
     }
 
+    fn low(state: &MatchState, me: usize) -> Vec<f32> {
+        features(FeatureSet::Low, state, me)
+    }
+
     fn high(state: &MatchState, me: usize) -> Vec<f32> {
-        let mut out = Vec::new();
-        extract(
-            FeatureSet::High,
-            state,
-            &SimConfig::default(),
-            me,
-            true,
-            &mut out,
-        );
-        out
+        features(FeatureSet::High, state, me)
     }
 
     #[track_caller]
