@@ -5,7 +5,7 @@
 //! # How it works
 //! 1. **Own frame.** librcsc reports the world in the observer's *team* frame. The offense (left
 //!    team) sees rcssserver's frame unchanged; a defense agent (right team) sees it rotated by 180°:
-//!    positions and velocities negated, body angles + π. [`low_level`] and [`high_level`] first copy
+//!    positions and velocities negated, body angles + π. [`extract`] first copies
 //!    the observer, the ball and every other player into that frame, on the stack.
 //! 2. **Full state.** HFO research runs `--fullstate`, so every position, velocity and body angle is
 //!    known exactly: all validity flags are +1 and every player present in the state is valid.

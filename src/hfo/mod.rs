@@ -1,9 +1,9 @@
 //! `hfo`: Half Field Offense on top of the simulation — HFO's client side and environment.
 //!
 //! # How it works
-//! 1. [`tasks`]: a [`TaskConfig`] names the teams, features, reward, step semantics and server
+//! 1. Tasks (`tasks.rs`): a [`TaskConfig`] names the teams, features, reward, step semantics and server
 //!    parameters of a scenario; presets cover the literature's tasks.
-//! 2. [`actions`] turns HFO actions into the server commands librcsc would send, through the body
+//! 2. Actions (`actions.rs`): [`Action`] turns HFO actions into the server commands librcsc would send, through the body
 //!    skills of [`crate::skills`] for the mid- and high-level actions.
 //! 3. [`features`] computes HFO's low- and high-level state features as pure functions of the state.
 //! 4. [`rewards`] computes named reward terms as a pure function of the transition.

@@ -11,8 +11,8 @@
 //! | kind | source | formula |
 //! |---|---|---|
 //! | `sparse` | gym-soccer `Soccer-v0` | 1 on GOAL |
-//! | `empty-goal` | gym-soccer `SoccerEmptyGoal` | Δpb + 1·[first kickable] − 0.6·Δd_bg + 5·[GOAL] |
-//! | `score-goal` | cycraig `SoccerScoreGoal` (MP-DQN) | MTB + 3·KTG + 5·[GOAL] (§6.3) |
+//! | `empty-goal` | gym-soccer `SoccerEmptyGoal` | Δpb + 1·\[first kickable\] − 0.6·Δd_bg + 5·\[GOAL\] |
+//! | `score-goal` | cycraig `SoccerScoreGoal` (MP-DQN) | MTB + 3·KTG + 5·\[GOAL\] (§6.3) |
 //! | `hausknecht-stone` | dqn-hfo / PA-DDPG (seed 000) | as score-goal, Δ terms 0 on the terminal step, EOT 5 own goal / 1 teammate |
 //! | `thesis-go-to-ball` | seed 004 eq. 3.1 | 1 if kickable else 100·(d_{t−1} − d_t) (metres) |
 //! | `thesis-ball-to-goal` | seed 004 eq. 3.2 | 1000 on GOAL else 100·Δ(−d_rb) + 1000·Δ(−d_bg) |

@@ -1,7 +1,7 @@
 //! `Renderer::render(&Scene) -> Frame`: draw into an off-screen MSAA texture and read it back.
 //!
 //! # How it works
-//! 1. The scene is triangulated on the CPU ([`crate::render::tess`]) into one vertex buffer.
+//! 1. The scene is triangulated on the CPU (`tess.rs`) into one vertex buffer.
 //! 2. A render pass clears an `Rgba8Unorm` texture to the background and draws the triangles
 //!    (straight-alpha blending). Edges are anti-aliased by 4× MSAA (resolved by the pass) or, on
 //!    CPU adapters where the resolve dominates, by 1-px alpha fringes added at triangulation

@@ -7,7 +7,7 @@
 //! 2. [`learning_curve`] draws into an RGBA [`Frame`]: a white plot area with grid lines, the band
 //!    of each series filled column by column (linear interpolation between points, 25 % opacity),
 //!    the mean as a 2-px line, tick labels on both axes (x in K/M steps), axis labels, a title and
-//!    a legend, all text in the 5×7 font of [`crate::render::font`]. No GPU is involved.
+//!    a legend, all text in the 5×7 font of `font.rs`. No GPU is involved.
 //! 3. [`Frame::save_png`] writes it.
 
 use crate::render::Frame;
