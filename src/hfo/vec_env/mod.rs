@@ -1,0 +1,440 @@
+//! [`VecEnv`]: N environments stepped together, with a documented autoreset.
+//!
+//! # How it works
+//! 1. Env `i` is seeded with `Seed(root).child(Stream::Env, i)`: per-env streams that never overlap.
+//! 2. The envs are split into contiguous blocks of `ceil(n / threads)`. `step(actions)` steps every
+//!    env and writes observations, rewards and flags into flat buffers laid out
+//!    `[env][agent][feature]`. Block 0 is stepped by the calling thread. With the `parallel`
+//!    feature every other block has its own persistent worker thread (the `pool` module), which
+//!    builds, resets and steps the block's envs in place (so their heap data is that thread's and
+//!    shares no cache line with another block's) and writes the block's part of the flat buffers
+//!    directly; `step` and `reset` return once every block is done. A block whose worker has not picked it up by the
+//!    time the calling thread is done with block 0 (a descheduled or sleeping worker) is stepped by
+//!    the calling thread instead, so a busy machine costs at most the single-threaded time. Each
+//!    env is independent and always stepped by the same code in the same order, so results are
+//!    bit-identical for any thread count.
+//! 3. Autoreset (same-step, like SB3's VecEnv):
+//!
+//! | mode | the step that ends an episode returns | the next step |
+//! |---|---|---|
+//! | `hfo` | `terminated`/`truncated` set, obs = the next episode's first observation (HFO already reset), `info.final_obs` = the terminal observation | continues the new episode |
+//! | `clean` | `terminated`/`truncated` set, obs = the new episode's first observation after an automatic `reset(None)`; `info.final_obs` = the terminal observation | continues the new episode |
+//!
+//! 4. Errors: when an env's step (or its `clean`-mode autoreset) fails, every other env is still
+//!    stepped, the failing env's outputs keep their previous values, and `step` returns the error
+//!    of the lowest-indexed failing env. So the state after an `Err` does not depend on the thread
+//!    count either. A panic inside an env (a bug) is caught on the worker, every block is waited
+//!    for, and the panic is then resumed on the calling thread, as it would be with one thread.
+
+use crate::hfo::actions::Action;
+use crate::hfo::env::{Env, EnvError, StepInfo};
+use crate::hfo::npc::NpcFactory;
+use crate::hfo::tasks::{StepMode, TaskConfig};
+use crate::seed::{Seed, Stream};
+use std::sync::Arc;
+
+/// N environments of one task.
+pub struct VecEnv {
+    envs: Vec<Env>,
+    obs: Vec<f32>,
+    rewards: Vec<f32>,
+    terminated: Vec<bool>,
+    truncated: Vec<bool>,
+    infos: Vec<StepInfo>,
+    obs_per_env: usize,
+    agents: usize,
+    /// Envs per block: block `b` is envs `b*chunk ..`, stepped by worker `b − 1` for `b ≥ 1`.
+    #[cfg_attr(
+        not(feature = "parallel"),
+        expect(dead_code, reason = "the block size is read by the worker pool only")
+    )]
+    chunk: usize,
+    #[cfg(feature = "parallel")]
+    pool: Option<pool::Pool>,
+}
+
+impl VecEnv {
+    /// As [`VecEnv::new`], with every env's scripted players built by `npcs`.
+    pub fn with_npcs(
+        task: &TaskConfig,
+        n: usize,
+        threads: usize,
+        npcs: Arc<dyn NpcFactory>,
+    ) -> Result<VecEnv, EnvError> {
+        let n = n.max(1);
+        let make = |count: usize| -> Result<Vec<Env>, EnvError> {
+            (0..count)
+                .map(|_| Env::with_npcs(task.clone(), Box::new(Arc::clone(&npcs))))
+                .collect()
+        };
+        // Blocks of `chunk` envs: block 0 for the calling thread, one worker for each other block.
+        #[cfg(feature = "parallel")]
+        let chunk = n.div_ceil(threads.max(1));
+        #[cfg(not(feature = "parallel"))]
+        let chunk = {
+            let _ = threads;
+            n
+        };
+        #[cfg_attr(
+            not(feature = "parallel"),
+            expect(unused_mut, reason = "only the worker pool mutates it")
+        )]
+        let mut envs = make(chunk)?;
+        let agents = envs[0].agent_ids().len();
+        let obs_per_env = envs[0].obs_dim() * agents;
+        // Each worker builds (and later resets and steps) its own envs, so that their heap data is
+        // its own: envs built on one thread have their small hot allocations interleaved in the
+        // allocator's memory, and two threads stepping them would share those cache lines.
+        #[cfg(feature = "parallel")]
+        let (chunk, pool) = match n.div_ceil(chunk) - 1 {
+            0 => (n, None),
+            workers => match pool::Pool::new(workers, agents, obs_per_env, task, &npcs, chunk, n) {
+                Some((p, blocks)) => {
+                    for b in blocks {
+                        envs.extend(b?);
+                    }
+                    (chunk, Some(p))
+                }
+                // The OS refused a thread: run everything on the calling thread.
+                None => {
+                    envs.extend(make(n - chunk)?);
+                    (n, None)
+                }
+            },
+        };
+        debug_assert_eq!(envs.len(), n);
+        Ok(VecEnv {
+            obs: vec![0.0; n * obs_per_env],
+            rewards: vec![0.0; n * agents],
+            terminated: vec![false; n],
+            truncated: vec![false; n],
+            infos: vec![StepInfo::default(); n],
+            obs_per_env,
+            agents,
+            chunk,
+            #[cfg(feature = "parallel")]
+            pool,
+            envs,
+        })
+    }
+
+    /// Number of envs.
+    pub fn len(&self) -> usize {
+        self.envs.len()
+    }
+
+    /// Always false (at least one env).
+    pub fn is_empty(&self) -> bool {
+        self.envs.is_empty()
+    }
+
+    /// The envs.
+    pub fn envs(&self) -> &[Env] {
+        &self.envs
+    }
+
+    /// Env `i` (panics if `i >= len()`, like slice indexing).
+    pub fn env(&self, i: usize) -> &Env {
+        &self.envs[i]
+    }
+
+    /// Threads that step the envs: the calling thread plus the workers.
+    pub fn threads(&self) -> usize {
+        #[cfg(feature = "parallel")]
+        if let Some(p) = &self.pool {
+            return 1 + p.workers();
+        }
+        1
+    }
+
+    /// Observation values per env (agents × obs_dim).
+    pub fn obs_per_env(&self) -> usize {
+        self.obs_per_env
+    }
+
+    /// Resets every env, as [`Env::reset`] does one: `Some(root)` starts env `i` on a new match
+    /// from the `i`-th child seed of `root` (stream `Env`); `None` starts every env's next trial.
+    /// (Each block on its own thread, like `step`; every env is reset even if one fails, and the
+    /// first failing env's error is returned.)
+    pub fn reset(&mut self, seed: Option<u64>) -> Result<&[f32], EnvError> {
+        self.run(Job::Reset(seed), &[])?;
+        Ok(&self.obs)
+    }
+
+    /// Steps every env. `actions` holds `agents` actions per env, env-major.
+    pub fn step(&mut self, actions: &[Action]) -> Result<(), EnvError> {
+        if actions.len() != self.agents * self.envs.len() {
+            return Err(EnvError::ActionCount {
+                expected: self.agents * self.envs.len(),
+                got: actions.len(),
+            });
+        }
+        self.run(Job::Step, actions)
+    }
+
+    /// Runs `job` over every env: the blocks on the worker pool (with `parallel`), or all of
+    /// them on the calling thread.
+    fn run(&mut self, job: Job, actions: &[Action]) -> Result<(), EnvError> {
+        let all = BlockMut {
+            first: 0,
+            envs: &mut self.envs,
+            actions,
+            out: Out {
+                obs: &mut self.obs,
+                rewards: &mut self.rewards,
+                infos: &mut self.infos,
+                term: &mut self.terminated,
+                trunc: &mut self.truncated,
+            },
+        };
+        #[cfg(feature = "parallel")]
+        if let Some(pool) = &mut self.pool {
+            return pool.run(all, self.chunk, job);
+        }
+        all.run(job, self.agents, self.obs_per_env)
+            .map_err(|f| f.first)
+    }
+
+    /// Observations `[env][agent][feature]`.
+    pub fn obs(&self) -> &[f32] {
+        &self.obs
+    }
+
+    /// Rewards `[env][agent]`.
+    pub fn rewards(&self) -> &[f32] {
+        &self.rewards
+    }
+
+    /// Terminated flags per env.
+    pub fn terminated(&self) -> &[bool] {
+        &self.terminated
+    }
+
+    /// Truncated flags per env.
+    pub fn truncated(&self) -> &[bool] {
+        &self.truncated
+    }
+
+    /// Infos per env.
+    pub fn infos(&self) -> &[StepInfo] {
+        &self.infos
+    }
+}
+
+/// Where a block's step writes: its part of the flat buffers.
+struct Out<'a> {
+    obs: &'a mut [f32],
+    rewards: &'a mut [f32],
+    infos: &'a mut [StepInfo],
+    term: &'a mut [bool],
+    trunc: &'a mut [bool],
+}
+
+/// A contiguous block of envs with its actions and its part of the flat buffers.
+struct BlockMut<'a> {
+    /// Index of the block's first env in the `VecEnv`.
+    first: usize,
+    envs: &'a mut [Env],
+    actions: &'a [Action],
+    out: Out<'a>,
+}
+
+/// The envs of a block whose step failed.
+struct Failed {
+    /// The error of the first failing env.
+    first: EnvError,
+}
+
+/// What a block is asked to do.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Job {
+    Step,
+    /// `reset` of every env: `Some(root)` from the root seed's per-env seeds, `None` the next trial.
+    Reset(Option<u64>),
+}
+
+impl BlockMut<'_> {
+    fn run(self, job: Job, a: usize, ope: usize) -> Result<(), Failed> {
+        match job {
+            Job::Step => self.step(a, ope),
+            Job::Reset(seed) => self.reset(seed, ope),
+        }
+    }
+
+    /// Resets every env (from `root`'s per-env seeds, or to its next trial), even after a failure.
+    fn reset(self, root: Option<u64>, ope: usize) -> Result<(), Failed> {
+        let root = root.map(Seed);
+        let mut failed: Option<Failed> = None;
+        for (k, env) in self.envs.iter_mut().enumerate() {
+            let i = (self.first + k) as u64;
+            match env.reset(root.map(|r| r.child(Stream::Env, i).0)) {
+                Ok((obs, info)) => {
+                    self.out.obs[k * ope..(k + 1) * ope].copy_from_slice(obs);
+                    self.out.infos[k].clone_from(info);
+                }
+                Err(e) => {
+                    if failed.is_none() {
+                        failed = Some(Failed { first: e });
+                    }
+                }
+            }
+        }
+        failed.map_or(Ok(()), Err)
+    }
+
+    /// Steps every env of the block in order, even after a failure; `a` agents per env, `ope`
+    /// observation values per env. A failing env's outputs are left as they were.
+    ///
+    /// The flags and rewards are a few bytes per env, so a block's share of them sits in the same
+    /// cache lines as its neighbours' shares (a 64-byte line holds 64 flags): they are staged per
+    /// group of envs and written in one burst, so that those lines cross between the cores once
+    /// per group, not once per env.
+    fn step(self, a: usize, ope: usize) -> Result<(), Failed> {
+        const GROUP: usize = 64;
+        const STAGE: usize = 256;
+        let g = (STAGE / a.max(1)).clamp(1, GROUP);
+        let mut stage = [0f32; STAGE];
+        let mut heap = Vec::new();
+        let rew: &mut [f32] = if g * a <= STAGE {
+            &mut stage
+        } else {
+            heap.resize(g * a, 0.0);
+            &mut heap
+        };
+        let mut flags = [(false, false); GROUP];
+        let mut ok = [false; GROUP];
+        let out = self.out;
+        let mut failed: Option<Failed> = None;
+        for (c, envs) in self.envs.chunks_mut(g).enumerate() {
+            let k0 = c * g;
+            for (j, env) in envs.iter_mut().enumerate() {
+                let k = k0 + j;
+                let r = step_one(
+                    env,
+                    &self.actions[k * a..(k + 1) * a],
+                    &mut out.obs[k * ope..(k + 1) * ope],
+                    &mut rew[j * a..(j + 1) * a],
+                    &mut out.infos[k],
+                );
+                ok[j] = r.is_ok();
+                match r {
+                    Ok(f) => flags[j] = f,
+                    Err(e) => {
+                        if failed.is_none() {
+                            failed = Some(Failed { first: e });
+                        }
+                    }
+                }
+            }
+            for j in (0..envs.len()).filter(|&j| ok[j]) {
+                let k = k0 + j;
+                (out.term[k], out.trunc[k]) = flags[j];
+                out.rewards[k * a..(k + 1) * a].copy_from_slice(&rew[j * a..(j + 1) * a]);
+            }
+        }
+        failed.map_or(Ok(()), Err)
+    }
+}
+
+/// One env's step with the `clean`-mode autoreset. Writes the outputs only once nothing can fail
+/// any more, so a failing env's outputs stay as they were. Returns (terminated, truncated).
+fn step_one(
+    env: &mut Env,
+    actions: &[Action],
+    obs: &mut [f32],
+    rewards: &mut [f32],
+    info: &mut StepInfo,
+) -> Result<(bool, bool), EnvError> {
+    let clean = env.task().step_mode == StepMode::Clean;
+    let s = env.step(actions)?;
+    let (term, trunc) = (s.terminated, s.truncated);
+    if clean && (term || trunc) {
+        // Rare (once an episode): keep the terminal step's outputs while the env resets.
+        let final_obs = s.obs.to_vec();
+        let terminal_rewards = s.rewards.to_vec();
+        let mut terminal_info = s.info.clone();
+        let (o, _) = env.reset(None)?;
+        obs.copy_from_slice(o);
+        rewards.copy_from_slice(&terminal_rewards);
+        terminal_info.final_obs = Some(final_obs);
+        *info = terminal_info;
+    } else {
+        obs.copy_from_slice(s.obs);
+        rewards.copy_from_slice(s.rewards);
+        info.clone_from(s.info);
+    }
+    Ok((term, trunc))
+}
+
+#[cfg(feature = "parallel")]
+mod pool;
+
+#[cfg(all(test, feature = "parallel"))]
+mod tests {
+    use std::panic::{self, AssertUnwindSafe};
+
+    use super::*;
+    use crate::hfo::npc::{Npc, NpcFactory, NpcRole};
+    use crate::hfo::tasks::NpcParams;
+    use crate::seed::Rng;
+    use crate::sim::Command;
+    use crate::sim::config::SimConfig;
+    use crate::sim::state::MatchState;
+
+    struct PanicNpcs;
+    struct PanicNpc;
+    impl Npc for PanicNpc {
+        fn act(&mut self, _: &MatchState, _: &SimConfig, _: usize, _: &mut Rng) -> Command {
+            panic!("test NPC panics on purpose");
+        }
+    }
+    impl NpcFactory for PanicNpcs {
+        fn make(&self, _: NpcRole, _: &NpcParams) -> Box<dyn Npc> {
+            Box::new(PanicNpc)
+        }
+    }
+
+    fn noops(v: &VecEnv) -> Vec<Action> {
+        vec![Action::NoOp; v.len() * v.envs()[0].agent_ids().len()]
+    }
+
+    #[test]
+    fn drop_joins_the_workers_whether_spinning_or_parked() {
+        let t = TaskConfig::preset("empty-goal").unwrap();
+        for sleep_ms in [0u64, 20] {
+            let mut v = VecEnv::new(&t, 6, 3).unwrap();
+            assert_eq!(v.threads(), 3);
+            let weak = pool::shared_weak(v.pool.as_ref().unwrap());
+            v.reset(Some(1)).unwrap();
+            let acts = noops(&v);
+            for _ in 0..50 {
+                v.step(&acts).unwrap();
+            }
+            // 0 ms: the workers are still spinning; 20 ms: they have parked.
+            std::thread::sleep(std::time::Duration::from_millis(sleep_ms));
+            // Each worker holds a clone of the shared state until its thread function returns.
+            assert_eq!(weak.strong_count(), 3);
+            drop(v);
+            assert_eq!(weak.strong_count(), 0, "a worker outlived the VecEnv");
+        }
+    }
+
+    #[test]
+    fn a_panic_in_a_worker_reaches_the_caller_and_the_vec_env_still_drops() {
+        let t = TaskConfig::preset("against-keeper").unwrap();
+        for threads in [2, 3] {
+            let mut v = VecEnv::new(&t, 4, threads).unwrap();
+            // Env 3 (in the last worker's block) gets NPCs that panic on their first command.
+            v.envs[3] = Env::with_npcs(t.clone(), Box::new(PanicNpcs)).unwrap();
+            v.reset(Some(2)).unwrap();
+            let acts = noops(&v);
+            for _ in 0..3 {
+                let r = panic::catch_unwind(AssertUnwindSafe(|| v.step(&acts)));
+                assert!(r.is_err(), "the worker's panic must reach the caller");
+            }
+            let weak = pool::shared_weak(v.pool.as_ref().unwrap());
+            drop(v);
+            assert_eq!(weak.strong_count(), 0);
+        }
+    }
+}
