@@ -4,6 +4,7 @@
 //!
 //! Run: `cargo bench --bench sim_step -- --warm-up-time 1 --measurement-time 3`.
 
+use halffield::sim::Vec2Ext;
 use std::f64::consts::PI;
 use std::hint::black_box;
 

@@ -15,6 +15,7 @@ pub use npcs::Agent2dNpcs;
 pub use rollout::{Controls, Rollout, StepView, rollout};
 
 use crate::hfo::{Action, Env, EnvError};
+use crate::sim::Vec2Ext;
 
 use crate::seed::Rng;
 use crate::sim::config::SimConfig;
@@ -235,7 +236,11 @@ impl Policy for DribbleShoot {
         if !skills::is_kickable(i.state, i.config, i.me) {
             return Action::Move;
         }
-        if i.state.players[i.me].pos.dist(attack_goal(i.state, i.me)) > 20.0 {
+        if i.state.players[i.me]
+            .pos
+            .distance(attack_goal(i.state, i.me))
+            > 20.0
+        {
             Action::Dribble
         } else {
             Action::Shoot
@@ -254,7 +259,7 @@ impl Policy for DribbleToKickTo {
         }
         let norm = |x: f64, y: f64| ((x + 5.25) / 63.0 * 2.0 - 1.0, (y + 37.4) / 74.8 * 2.0 - 1.0);
         let me = &i.state.players[i.me];
-        if me.pos.dist(Vec2::new(45.0, 0.0)) > 8.0 {
+        if me.pos.distance(Vec2::new(45.0, 0.0)) > 8.0 {
             let (x, y) = norm(45.0, 0.0);
             return Action::DribbleTo { x, y };
         }

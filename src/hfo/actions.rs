@@ -22,6 +22,7 @@
 //! | `MoveTo`, `DribbleTo` | x, y [−1, 1] |
 //! | `Pass`, `MarkPlayer` | uniform number 1–11 (others: action fails) |
 
+use crate::sim::Vec2Ext;
 use serde::{Deserialize, Serialize};
 
 use crate::sim::Command;
@@ -400,7 +401,7 @@ pub fn to_command(
                 .find(|o| o.id.side == side && o.id.unum as i64 == u && o.id != p.id);
             match (mate, skills::is_kickable(state, cfg, me)) {
                 (Some(m), true) => {
-                    let d = m.pos.dist(state.ball.pos);
+                    let d = m.pos.distance(state.ball.pos);
                     // Ball arrives with about 1 m/cycle left (direct pass).
                     let speed = ((d + 5.0) * (1.0 - cfg.ball.decay)).clamp(1.0, cfg.ball.speed_max);
                     match skills::smart_kick(state, cfg, me, m.pos, speed) {
@@ -416,7 +417,8 @@ pub fn to_command(
             let q1 = Vec2::new(s * 47.0, 7.01);
             let q2 = Vec2::new(s * 47.0, -7.01);
             let b = state.ball.pos;
-            let w = q2.dist2(b) / (q1.dist2(b) + q2.dist2(b)).max(1e-9);
+            let w = q2.distance_squared(b)
+                / (q1.distance_squared(b) + q2.distance_squared(b)).max(1e-9);
             move_to(q1 * w + q2 * (1.0 - w), 0.25)
         }
         Action::ReduceAngleToGoal => {
@@ -424,7 +426,8 @@ pub fn to_command(
             let b = state.ball.pos;
             let a = Vec2::new(s * 52.5, 7.01) * 0.1 + b * 0.9;
             let c = Vec2::new(s * 52.5, -7.01) * 0.1 + b * 0.9;
-            let w = c.dist2(b) / (a.dist2(b) + c.dist2(b)).max(1e-9);
+            let w =
+                c.distance_squared(b) / (a.distance_squared(b) + c.distance_squared(b)).max(1e-9);
             move_to(a * w + c * (1.0 - w), 0.25)
         }
         Action::MarkPlayer { unum } => {
@@ -436,11 +439,11 @@ pub fn to_command(
             let kicker = state
                 .players
                 .iter()
-                .filter(|o| o.id.side != side && o.pos.dist(state.ball.pos) < 5.0)
+                .filter(|o| o.id.side != side && o.pos.distance(state.ball.pos) < 5.0)
                 .min_by(|a, b| {
                     a.pos
-                        .dist2(state.ball.pos)
-                        .total_cmp(&b.pos.dist2(state.ball.pos))
+                        .distance_squared(state.ball.pos)
+                        .total_cmp(&b.pos.distance_squared(state.ball.pos))
                 });
             match (target, kicker) {
                 (Some(t), Some(k)) if t.id != k.id => move_to(t.pos + (k.pos - t.pos) * 0.1, 0.25),

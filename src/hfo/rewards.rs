@@ -96,8 +96,8 @@ impl Potentials {
             Side::Left => Vec2::new(52.5, 0.0),
             Side::Right => Vec2::new(-52.5, 0.0),
         };
-        let d_ab = p.pos.dist(state.ball.pos);
-        let d_bg = state.ball.pos.dist(goal);
+        let d_ab = p.pos.distance(state.ball.pos);
+        let d_bg = state.ball.pos.distance(goal);
         let prox = |d: f64| 1.0 - 2.0 * (d / MAX_HFO_DIST).clamp(0.0, 1.0);
         Potentials {
             pb: prox(d_ab),

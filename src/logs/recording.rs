@@ -14,9 +14,9 @@
 //!    `player_param` and `player_type` header lines, then one `(show t ...)` per cycle) for
 //!    rcssmonitor and soccerwindow2.
 //!
-//! Format v1, one line each:
+//! Format v2 (vectors as `[x, y]`), one line each:
 //! ```text
-//! {"kind":"header","format":"halffield-recording","version":1,"task":{…},"policy":"chase","seed":0,"episodes":N}
+//! {"kind":"header","format":"halffield-recording","version":2,"task":{…},"policy":"chase","seed":0,"episodes":N}
 //! {"kind":"cycle","episode":0,"state":{…MatchState…},"commands":[…],"hidden":false,"referee":…}
 //! {"kind":"step","episode":0,"actions":[…],"status":"InGame","rewards":[…]}
 //! {"kind":"end","episode":0,"status":"Goal","success":true,"steps":57}
@@ -35,8 +35,9 @@ use crate::sim::state::MatchState;
 
 /// The `format` field of the header line.
 pub const FORMAT_NAME: &str = "halffield-recording";
-/// The current format version.
-pub const FORMAT_VERSION: u32 = 1;
+/// The current format version. 2: vectors are `[x, y]` arrays (glam's serde form); version 1
+/// wrote `{"x": …, "y": …}` objects.
+pub const FORMAT_VERSION: u32 = 2;
 
 /// Errors of recording, reading and exporting.
 #[derive(Debug, thiserror::Error)]

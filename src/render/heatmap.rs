@@ -164,7 +164,7 @@ impl Heatmap {
         let mut m = 0.0;
         for iy in 0..self.ny {
             for ix in 0..self.nx {
-                if self.bin_center(ix, iy).dist(p) <= radius {
+                if self.bin_center(ix, iy).distance(p) <= radius {
                     m += d[iy * self.nx + ix];
                 }
             }

@@ -9,6 +9,7 @@
 //! 3. Nothing here touches a GPU, so the layout is testable anywhere (`tests/render_scene.rs`).
 
 use crate::render::style::{Rgba, Style, View};
+use crate::sim::Vec2Ext;
 use crate::sim::field::{
     CENTER_CIRCLE_RADIUS, GOAL_AREA_LENGTH, GOAL_AREA_WIDTH, GOAL_DEPTH, GOAL_HALF_WIDTH,
     HALF_LENGTH, HALF_WIDTH, PENALTY_AREA_LENGTH, PENALTY_AREA_WIDTH, PENALTY_SPOT_DIST, POSTS,

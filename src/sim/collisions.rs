@@ -5,6 +5,7 @@
 //! of its proposals), then `v *= −0.1` for every object that collided. The overlap queries are
 //! answered by the collision world of [`crate::sim::physics`].
 
+use crate::sim::Vec2Ext;
 use std::f64::consts::PI;
 
 use crate::seed::Rng;
@@ -81,8 +82,8 @@ impl Match {
 fn separate(a: Vec2, ra: f64, b: Vec2, rb: f64, rng: &mut Rng) -> (Vec2, Vec2) {
     let m = (a + b) * 0.5;
     let mut u = a - m;
-    let un = u.norm();
-    if a == b || (un < 1e-10 && (b - m).norm() < 1e-10) {
+    let un = u.length();
+    if a == b || (un < 1e-10 && (b - m).length() < 1e-10) {
         u = Vec2::polar(1.0, rng.uniform(-PI, PI));
     } else {
         u = u * (1.0 / un);
@@ -91,7 +92,7 @@ fn separate(a: Vec2, ra: f64, b: Vec2, rb: f64, rng: &mut Rng) -> (Vec2, Vec2) {
     let mut na = m + u * d;
     let mut nb = m - u * d;
     let mut k = 0;
-    while na.dist(nb) < ra + rb && k < 10 {
+    while na.distance(nb) < ra + rb && k < 10 {
         d *= 1.0001;
         na = m + u * d;
         nb = m - u * d;

@@ -8,6 +8,7 @@
 //! the tackler and rolls its success, a catch moves the goalie beside the ball. Refused commands
 //! are recorded with their reason.
 
+use crate::sim::Vec2Ext;
 use std::f64::consts::PI;
 
 use crate::sim::Event;
@@ -69,7 +70,7 @@ impl Match {
                     1.0
                 };
                 let p = &self.state.players[i];
-                let turned = factor * m / (1.0 + ty.inertia_moment * p.vel.norm());
+                let turned = factor * m / (1.0 + ty.inertia_moment * p.vel.length());
                 self.scratch.pending_body[i] = Some(normalize_angle(p.body + turned));
             }
             Command::Kick { power, dir } => {
@@ -80,14 +81,14 @@ impl Match {
                 let p = &self.state.players[i];
                 let rel = self.state.ball.pos - p.pos;
                 let ka = cfg.kickable_area(ty);
-                if rel.norm2() > ka * ka {
+                if rel.length_squared() > ka * ka {
                     self.reject(i, "ball not kickable");
                     return;
                 }
                 let power = power.clamp(cfg.kick.min_power, cfg.kick.max_power);
                 let dir = dir.clamp(cfg.dash.min_moment, cfg.dash.max_moment) * deg;
                 let dir_diff = normalize_angle(rel.angle() - p.body).abs();
-                let dist_ball = rel.norm() - ty.player_size - cfg.ball.size;
+                let dist_ball = rel.length() - ty.player_size - cfg.ball.size;
                 let eff = power
                     * ty.kick_power_rate
                     * (1.0 - 0.25 * dir_diff / PI - 0.25 * dist_ball / ty.kickable_margin);
@@ -96,7 +97,8 @@ impl Match {
                 if kr > 0.0 {
                     let pos_rate = 0.5 + 0.25 * (dir_diff / PI + dist_ball / ty.kickable_margin); // [0.5, 1.0]
                     let speed_rate = 0.5
-                        + 0.5 * self.state.ball.vel.norm() / (cfg.ball.speed_max * cfg.ball.decay);
+                        + 0.5 * self.state.ball.vel.length()
+                            / (cfg.ball.speed_max * cfg.ball.decay);
                     let max_rand = kr * (power / cfg.kick.max_power) * (pos_rate + speed_rate);
                     let rho = self.rng.kick_noise.uniform(0.0, max_rand.abs());
                     let phi = self.rng.kick_noise.uniform(-PI, PI);
@@ -114,7 +116,7 @@ impl Match {
                 p.flags.tackled = true;
                 let id = p.id;
                 let body = p.body;
-                let r = (self.state.ball.pos - p.pos).rotate(-body);
+                let r = (self.state.ball.pos - p.pos).rotate(Vec2::from_angle(-body));
                 let td = if r.x > 0.0 {
                     t.tackle_dist
                 } else {
@@ -140,7 +142,7 @@ impl Match {
                         if kr > 0.0 {
                             let pos_rate = 0.5 + 0.5 * (1.0 - fail);
                             let speed_rate = 0.5
-                                + 0.5 * self.state.ball.vel.norm()
+                                + 0.5 * self.state.ball.vel.length()
                                     / (cfg.ball.speed_max * cfg.ball.decay);
                             let max_rand = kr * t.tackle_rand_factor * (pos_rate + speed_rate);
                             let rho = self.rng.tackle_noise.uniform(0.0, max_rand);
@@ -173,7 +175,7 @@ impl Match {
                 let delta = c.catchable_area_l * (ty.catchable_area_l_stretch - 1.0);
                 let (l_min, l_max) = (c.catchable_area_l - delta, c.catchable_area_l + delta);
                 let dir = p.body + dir.clamp(cfg.dash.min_moment, cfg.dash.max_moment) * deg;
-                let q = (self.state.ball.pos - p.pos).rotate(-dir);
+                let q = (self.state.ball.pos - p.pos).rotate(Vec2::from_angle(-dir));
                 let half_w = c.catchable_area_w * 0.5;
                 let inside = q.x >= 0.0 && q.x <= l_max && q.y.abs() <= half_w;
                 let success = inside && {
@@ -190,7 +192,7 @@ impl Match {
                     let ball = self.state.ball.pos;
                     let p = &mut self.state.players[i];
                     let rel = ball - p.pos;
-                    let d = rel.norm();
+                    let d = rel.length();
                     let contact = cfg.ball.size + ty.player_size;
                     if d > 0.0 {
                         p.pos = ball - rel * (contact / d);

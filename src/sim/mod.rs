@@ -45,7 +45,9 @@ mod world;
 
 pub use command::Command;
 pub use config::SimConfig;
-pub use state::{BallState, Holder, MatchState, PlayMode, PlayerId, PlayerState, Side, Vec2};
+pub use state::{
+    BallState, Holder, MatchState, PlayMode, PlayerId, PlayerState, Side, Vec2, Vec2Ext,
+};
 pub use world::{Match, Roster, SimRng, Slot, Snapshot, StepReport};
 
 use serde::{Deserialize, Serialize};

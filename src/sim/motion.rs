@@ -6,6 +6,7 @@
 //! add movement noise and wind, move `p += v` while handling the posts (push out, swept reflection),
 //! decay `v`.
 
+use crate::sim::Vec2Ext;
 use std::f64::consts::PI;
 
 use crate::seed::Rng;
@@ -22,12 +23,12 @@ impl Match {
         let mut a = self.scratch.ball_accel;
         let mut v = b.vel;
         if a.x != 0.0 || a.y != 0.0 {
-            let an = a.norm();
+            let an = a.length();
             if an > cfg.ball.accel_max {
                 a = a * (cfg.ball.accel_max / an);
             }
             v += a;
-            let vn = v.norm();
+            let vn = v.length();
             if vn > cfg.ball.speed_max {
                 v = v * (cfg.ball.speed_max / vn);
             }
@@ -50,12 +51,12 @@ impl Match {
         let mut a = self.scratch.player_accel[i];
         let mut v = p.vel;
         if a.x != 0.0 || a.y != 0.0 {
-            let an = a.norm();
+            let an = a.length();
             if an > cfg.player.player_accel_max {
                 a = a * (cfg.player.player_accel_max / an);
             }
             v += a;
-            let vn = v.norm();
+            let vn = v.length();
             if vn > ty.player_speed_max {
                 v = v * (ty.player_speed_max / vn);
             }
@@ -80,7 +81,7 @@ impl Match {
 /// Movement noise: `polar(U[0, rand·|v|], U[−π, π])` (`object.cpp:447-454`).
 #[inline]
 fn noise(rng: &mut Rng, v: Vec2, rand: f64) -> Vec2 {
-    let rho = rng.uniform(0.0, rand * v.norm());
+    let rho = rng.uniform(0.0, rand * v.length());
     let phi = rng.uniform(-PI, PI);
     Vec2::polar(rho, phi)
 }
@@ -93,7 +94,7 @@ fn wind(cfg: &SimConfig, v: Vec2, weight: f64, rng: &mut Rng) -> Vec2 {
         return Vec2::ZERO;
     }
     let w = Vec2::polar(cfg.wind.wind_force, cfg.wind.wind_dir * PI / 180.0);
-    let speed = v.norm();
+    let speed = v.length();
     let k = weight * cfg.wind.wind_weight;
     Vec2::new(
         speed * (w.x + rng.uniform(-wr, wr)) / k,
@@ -109,17 +110,17 @@ fn move_with_posts(pos: &mut Vec2, vel: &mut Vec2, radius: f64, rng: &mut Rng) -
     for _ in 0..4 {
         let c = nearest_post(*pos);
         let off = *pos - c;
-        if off.norm2() >= r * r {
+        if off.length_squared() >= r * r {
             break;
         }
-        let dir = if off.norm2() == 0.0 {
+        let dir = if off.length_squared() == 0.0 {
             Vec2::polar(1.0, rng.uniform(-PI, PI))
         } else {
-            off * (1.0 / off.norm())
+            off * (1.0 / off.length())
         };
         let mut scale = r;
         let mut np = c + dir * scale;
-        while (np - c).norm2() < r * r {
+        while (np - c).length_squared() < r * r {
             scale *= 1.01;
             np = c + dir * scale;
         }
@@ -142,7 +143,7 @@ fn move_with_posts(pos: &mut Vec2, vel: &mut Vec2, radius: f64, rng: &mut Rng) -
         let h = *pos + (q - *pos) * t;
         let nrm = {
             let d = h - c;
-            let dn = d.norm();
+            let dn = d.length();
             if dn > 0.0 {
                 d * (1.0 / dn)
             } else {
@@ -153,8 +154,8 @@ fn move_with_posts(pos: &mut Vec2, vel: &mut Vec2, radius: f64, rng: &mut Rng) -
         let rest = q - *pos;
         let reflected = rest - nrm * (2.0 * rest.dot(nrm));
         q = *pos + reflected;
-        let speed = vel.norm();
-        let rn = reflected.norm();
+        let speed = vel.length();
+        let rn = reflected.length();
         if rn > 0.0 {
             *vel = reflected * (speed / rn);
         }

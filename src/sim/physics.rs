@@ -165,7 +165,7 @@ impl CollisionWorld {
         let radii = &self.radii;
         self.pairs.retain(|&(i, j)| {
             let r = radii[i] + radii[j];
-            centres[i].dist2(centres[j]) < r * r
+            centres[i].distance_squared(centres[j]) < r * r
         });
         &self.pairs
     }
@@ -199,10 +199,10 @@ fn sweep_posts_exact(p: Vec2, q: Vec2, radius: f64) -> Option<(f64, Vec2)> {
     let d = q - p;
     if !near(p) && !near(q) {
         // The segment can still cross a post region if it is long; bound by the segment length.
-        let len = d.norm();
+        let len = d.length();
         let close = |c: Vec2| {
-            let t = ((c - p).dot(d) / d.norm2().max(1e-300)).clamp(0.0, 1.0);
-            (p + d * t).dist(c) <= reach
+            let t = ((c - p).dot(d) / d.length_squared().max(1e-300)).clamp(0.0, 1.0);
+            (p + d * t).distance(c) <= reach
         };
         if len < 1e-12 || (!close(nearest_post(p)) && !close(nearest_post(q))) {
             return None;
@@ -231,6 +231,7 @@ fn sweep_posts_exact(p: Vec2, q: Vec2, radius: f64) -> Option<(f64, Vec2)> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::sim::Vec2Ext;
 
     fn random_centres(n: usize, seed: u64) -> Vec<Vec2> {
         let mut r = crate::seed::Seed(seed).stream(crate::seed::Stream::Env, 0);

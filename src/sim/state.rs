@@ -10,129 +10,39 @@
 //!    [`crate::sim::Match`] and is rebuilt every cycle.
 
 use serde::{Deserialize, Serialize};
-use std::ops::{Add, AddAssign, Mul, Neg, Sub, SubAssign};
 
-/// A 2D vector in metres (or metres per cycle). Our own type so that nothing outside `sim::physics`
-/// depends on a rapier/nalgebra version.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
-pub struct Vec2 {
-    /// x component.
-    pub x: f64,
-    /// y component.
-    pub y: f64,
+/// A 2D vector in metres (or metres per cycle): glam's `DVec2` (f64, as rcssserver computes).
+/// Nothing outside `sim::physics` sees a rapier/nalgebra type.
+///
+/// glam's arithmetic is rcssserver's order of operations: `length` is `sqrt(x·x + y·y)` like
+/// `PVector::r()`, `rotate(Vec2::from_angle(θ))` is `(x cos θ − y sin θ, x sin θ + y cos θ)`, so the
+/// oracle traces stay bit-exact. [`Vec2Ext`] adds the two operations whose rcssserver form glam
+/// does not have.
+pub type Vec2 = glam::DVec2;
+
+/// rcssserver's forms of the polar constructor and of a vector's direction.
+pub trait Vec2Ext {
+    /// `(r cos θ, r sin θ)`, rcssserver's `PVector::fromPolar`.
+    fn polar(r: f64, theta: f64) -> Self;
+    /// Direction `atan2(y, x)`; the zero vector (either sign of zero) has direction 0, as
+    /// rcssserver's `PVector::th()` (glam's `to_angle` gives ±π for `(−0, ±0)`).
+    fn angle(self) -> f64;
 }
 
-impl Vec2 {
-    /// The zero vector.
-    pub const ZERO: Vec2 = Vec2 { x: 0.0, y: 0.0 };
-
-    /// A vector from components.
+impl Vec2Ext for Vec2 {
     #[inline]
-    pub const fn new(x: f64, y: f64) -> Vec2 {
-        Vec2 { x, y }
-    }
-
-    /// `(r cos θ, r sin θ)`, rcssserver's `PVector::fromPolar`.
-    #[inline]
-    pub fn polar(r: f64, theta: f64) -> Vec2 {
+    fn polar(r: f64, theta: f64) -> Vec2 {
         let (s, c) = theta.sin_cos();
         Vec2::new(r * c, r * s)
     }
 
-    /// Euclidean length, `sqrt(x² + y²)` as rcssserver's `PVector::r()` computes it.
     #[inline]
-    pub fn norm(self) -> f64 {
-        (self.x * self.x + self.y * self.y).sqrt()
-    }
-
-    /// Squared length.
-    #[inline]
-    pub fn norm2(self) -> f64 {
-        self.x * self.x + self.y * self.y
-    }
-
-    /// Direction `atan2(y, x)`; the zero vector has direction 0.
-    #[inline]
-    pub fn angle(self) -> f64 {
+    fn angle(self) -> f64 {
         if self.x == 0.0 && self.y == 0.0 {
             0.0
         } else {
             self.y.atan2(self.x)
         }
-    }
-
-    /// Dot product.
-    #[inline]
-    pub fn dot(self, o: Vec2) -> f64 {
-        self.x * o.x + self.y * o.y
-    }
-
-    /// Distance to another point.
-    #[inline]
-    pub fn dist(self, o: Vec2) -> f64 {
-        (self - o).norm()
-    }
-
-    /// Squared distance to another point.
-    #[inline]
-    pub fn dist2(self, o: Vec2) -> f64 {
-        (self - o).norm2()
-    }
-
-    /// Rotated by `theta` radians (counter-clockwise in the math frame).
-    #[inline]
-    pub fn rotate(self, theta: f64) -> Vec2 {
-        let (s, c) = theta.sin_cos();
-        Vec2::new(self.x * c - self.y * s, self.x * s + self.y * c)
-    }
-
-    /// `true` when both components are finite.
-    #[inline]
-    pub fn is_finite(self) -> bool {
-        self.x.is_finite() && self.y.is_finite()
-    }
-}
-
-impl Add for Vec2 {
-    type Output = Vec2;
-    #[inline]
-    fn add(self, o: Vec2) -> Vec2 {
-        Vec2::new(self.x + o.x, self.y + o.y)
-    }
-}
-impl AddAssign for Vec2 {
-    #[inline]
-    fn add_assign(&mut self, o: Vec2) {
-        self.x += o.x;
-        self.y += o.y;
-    }
-}
-impl Sub for Vec2 {
-    type Output = Vec2;
-    #[inline]
-    fn sub(self, o: Vec2) -> Vec2 {
-        Vec2::new(self.x - o.x, self.y - o.y)
-    }
-}
-impl SubAssign for Vec2 {
-    #[inline]
-    fn sub_assign(&mut self, o: Vec2) {
-        self.x -= o.x;
-        self.y -= o.y;
-    }
-}
-impl Mul<f64> for Vec2 {
-    type Output = Vec2;
-    #[inline]
-    fn mul(self, k: f64) -> Vec2 {
-        Vec2::new(self.x * k, self.y * k)
-    }
-}
-impl Neg for Vec2 {
-    type Output = Vec2;
-    #[inline]
-    fn neg(self) -> Vec2 {
-        Vec2::new(-self.x, -self.y)
     }
 }
 

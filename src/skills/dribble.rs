@@ -1,6 +1,7 @@
 //! `Body_Dribble2008`, HFO's `ShortDribbleGenerator` and DRIBBLE / DRIBBLE_TO.
 
 use super::*;
+use crate::sim::Vec2Ext;
 
 /// One short-dribble candidate: kick now, then `turns` turns and `dashes` dashes along `dir`.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -34,7 +35,7 @@ pub fn can_shoot_from(
 ) -> bool {
     let s = side_sign(state.players[me].id.side);
     let goal = Vec2::new(s * HALF_LENGTH, 0.0);
-    if pos.dist(goal) > 17.0 {
+    if pos.distance(goal) > 17.0 {
         return false;
     }
     let thr = if is_self { 20.0 * DEG } else { 15.0 * DEG };
@@ -47,7 +48,7 @@ pub fn can_shoot_from(
         for o in opponents(state, me) {
             let oty = ptype(cfg, o);
             let q = o.pos + o.vel * (1.0 / (1.0 - oty.player_decay));
-            let dist = q.dist(pos).max(1e-6);
+            let dist = q.distance(pos).max(1e-6);
             let control = if o.goalie {
                 cfg.catch.catchable_area_l
             } else {
@@ -114,7 +115,7 @@ pub fn best_short_dribble(state: &MatchState, cfg: &SimConfig, me: usize) -> Opt
         }
         // Turns after the kick cycle, to within 10° of the direction.
         let mut rem = normalize_angle(rel).abs() / DEG;
-        let mut sp = p.vel.norm() * d;
+        let mut sp = p.vel.length() * d;
         let mut turns = 0u32;
         while rem > 10.0 && turns < 3 {
             rem -= max_turn_deg(cfg, ty, sp);
@@ -132,7 +133,7 @@ pub fn best_short_dribble(state: &MatchState, cfg: &SimConfig, me: usize) -> Opt
         for (c, slot) in path.iter_mut().enumerate().take(last + 1).skip(1) {
             if c > 1 + turns as usize {
                 vel += u * accel;
-                let n = vel.norm();
+                let n = vel.length();
                 if n > ty.player_speed_max {
                     vel = vel * (ty.player_speed_max / n);
                 }
@@ -152,7 +153,7 @@ pub fn best_short_dribble(state: &MatchState, cfg: &SimConfig, me: usize) -> Opt
             }
             let v0 = (trap - b0) * ((1.0 - bd) / (1.0 - bd.powi(total as i32)));
             let kick = v0 - vb0;
-            if v0.norm() > cfg.ball.speed_max || kick.norm() > a0 {
+            if v0.length() > cfg.ball.speed_max || kick.length() > a0 {
                 continue;
             }
             let mut bp = b0;
@@ -161,7 +162,7 @@ pub fn best_short_dribble(state: &MatchState, cfg: &SimConfig, me: usize) -> Opt
             for pc in path.iter().take(total as usize + 1).skip(1) {
                 bp += bv;
                 bv = bv * bd;
-                if bp.dist(*pc) <= clear {
+                if bp.distance(*pc) <= clear {
                     hits = true;
                     break;
                 }
@@ -169,7 +170,7 @@ pub fn best_short_dribble(state: &MatchState, cfg: &SimConfig, me: usize) -> Opt
             if hits || dribble_opponent_reaches(state, cfg, me, &mut tables, b0, trap, total) {
                 continue;
             }
-            let mut value = (trap * s).x + (40.0 - trap.dist(goal)).max(0.0);
+            let mut value = (trap * s).x + (40.0 - trap.distance(goal)).max(0.0);
             if can_shoot_from(state, cfg, me, end, true) {
                 value += 1.0e6 + 5.0e5;
             }
@@ -204,7 +205,7 @@ fn dribble_opponent_reaches(
     let trap_own = trap * s;
     let side = state.players[me].id.side;
     state.players.iter().any(|o| {
-        if o.id.side == side || o.pos.dist(ball) > 20.0 || (o.pos.x - ball.x) * s < -4.0 {
+        if o.id.side == side || o.pos.distance(ball) > 20.0 || (o.pos.x - ball.x) * s < -4.0 {
             return false;
         }
         let oty = ptype(cfg, o);
@@ -213,7 +214,7 @@ fn dribble_opponent_reaches(
         } else {
             cfg.kickable_area(oty)
         };
-        let od = o.pos.dist(trap);
+        let od = o.pos.distance(trap);
         let n_dash = tables
             .get(cfg, o.player_type)
             .cycles(od - 0.5 * control - 0.2);
@@ -221,7 +222,7 @@ fn dribble_opponent_reaches(
             cfg,
             oty,
             o.body,
-            o.vel.norm(),
+            o.vel.length(),
             od,
             (trap - o.pos).angle(),
             control,
@@ -277,7 +278,7 @@ pub fn dribble(state: &MatchState, cfg: &SimConfig, me: usize) -> (Command, bool
         let face = Vec2::new(s * 42.0, 0.5 * p.pos.y);
         let off = normalize_angle((face - p.pos).angle() - p.body).abs();
         if off > 110.0 * DEG
-            && !opponents(state, me).any(|o| o.pos.dist(p.pos) < 4.0)
+            && !opponents(state, me).any(|o| o.pos.distance(p.pos) < 4.0)
             && ball_stays_kickable(state, cfg, me)
         {
             return (turn_to_point(p, ty, face), true);
@@ -300,7 +301,7 @@ fn ball_stays_kickable(state: &MatchState, cfg: &SimConfig, me: usize) -> bool {
     let p = &state.players[me];
     let ty = ptype(cfg, p);
     let b1 = state.ball.pos + state.ball.vel;
-    let d1 = b1.dist(p.pos + p.vel);
+    let d1 = b1.distance(p.pos + p.vel);
     d1 > ty.player_size + cfg.ball.size + 0.05
         && d1 < cfg.kickable_area(ty) - KICKABLE_BUFFER - 0.05
 }
@@ -327,7 +328,7 @@ pub fn dribble_to(state: &MatchState, cfg: &SimConfig, me: usize, target: Vec2) 
     let p = &state.players[me];
     let ty = ptype(cfg, p);
     let mut rel = target - p.pos;
-    let dist = rel.norm();
+    let dist = rel.length();
     if !target.is_finite() || dist < 1.0 {
         return (
             hold_ball_facing(state, cfg, me, target).unwrap_or(Command::Turn { moment: 0.0 }),
@@ -339,9 +340,13 @@ pub fn dribble_to(state: &MatchState, cfg: &SimConfig, me: usize, target: Vec2) 
     if let Some(o) = opponents(state, me)
         .filter(|o| {
             let v = o.pos - p.pos;
-            v.norm() < 4.0f64.min(dist) && normalize_angle(v.angle() - dir).abs() < 60.0 * DEG
+            v.length() < 4.0f64.min(dist) && normalize_angle(v.angle() - dir).abs() < 60.0 * DEG
         })
-        .min_by(|a, b| a.pos.dist2(p.pos).total_cmp(&b.pos.dist2(p.pos)))
+        .min_by(|a, b| {
+            a.pos
+                .distance_squared(p.pos)
+                .total_cmp(&b.pos.distance_squared(p.pos))
+        })
     {
         let side = normalize_angle((o.pos - p.pos).angle() - dir);
         let dodge = if side > 0.0 { -45.0 * DEG } else { 45.0 * DEG };
@@ -368,12 +373,12 @@ pub fn dribble_to(state: &MatchState, cfg: &SimConfig, me: usize, target: Vec2) 
     let accel = (power * p.effort * ty.dash_power_rate).min(cfg.player.player_accel_max);
     // One dash that keeps the ball?
     let mut v1 = p.vel + body_u * accel;
-    if v1.norm() > ty.player_speed_max {
-        v1 = v1 * (ty.player_speed_max / v1.norm());
+    if v1.length() > ty.player_speed_max {
+        v1 = v1 * (ty.player_speed_max / v1.length());
     }
     let p1 = p.pos + v1;
     let b1 = state.ball.pos + state.ball.vel;
-    let d1 = b1.dist(p1);
+    let d1 = b1.distance(p1);
     if power >= 1.0 && d1 > clear && d1 < keep && (b1 - p1).dot(body_u) > 0.0 {
         return (dash_command(state, cfg, me, power, 0.0), true);
     }
@@ -382,15 +387,15 @@ pub fn dribble_to(state: &MatchState, cfg: &SimConfig, me: usize, target: Vec2) 
     let mut vel = p.vel * d;
     for _ in 0..2 {
         vel += body_u * accel;
-        if vel.norm() > ty.player_speed_max {
-            vel = vel * (ty.player_speed_max / vel.norm());
+        if vel.length() > ty.player_speed_max {
+            vel = vel * (ty.player_speed_max / vel.length());
         }
         pos += vel;
         vel = vel * d;
     }
     let trap = pos + body_u * (ty.player_size + 0.2 * ty.kickable_margin + cfg.ball.size);
     let v0 = (trap - state.ball.pos) * ((1.0 - bd) / (1.0 - bd.powi(3)));
-    match smart_kick_with(state, cfg, me, trap, v0.norm(), 0.95 * v0.norm(), 3) {
+    match smart_kick_with(state, cfg, me, trap, v0.length(), 0.95 * v0.length(), 3) {
         Some(r) => r,
         None => (Command::Turn { moment: 0.0 }, false),
     }

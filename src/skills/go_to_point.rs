@@ -1,6 +1,7 @@
 //! `Body_GoToPoint2010`: turn toward a target, then dash, with librcsc's dash shaping.
 
 use super::*;
+use crate::sim::Vec2Ext;
 
 /// `Body_GoToPoint2010` with all its parameters (`hfo.md` §5.5, `npc.md` §2.10).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -58,7 +59,7 @@ impl GoToPoint {
         let ty = ptype(cfg, p);
         let cycles = self.cycles.max(1);
         let inertia = inertia_point(p.pos, p.vel, ty.player_decay, cycles);
-        if (self.target - inertia).norm() < self.dist_thr {
+        if (self.target - inertia).length() < self.dist_thr {
             return None;
         }
         let target = avoid_own_goal_posts(p, ty, cfg, self.target);
@@ -67,8 +68,8 @@ impl GoToPoint {
         }
         // Turn (and the back-mode decision that the dash below also uses).
         let rel = target - inertia;
-        let dist = rel.norm();
-        let speed = p.vel.norm();
+        let dist = rel.length();
+        let speed = p.vel.length();
         let max_turn = max_turn_deg(cfg, ty, speed);
         let mut turn = normalize_angle(rel.angle() - p.body) / DEG;
         let mut back = false;
@@ -97,10 +98,10 @@ impl GoToPoint {
         }
         // Dash.
         let accel_angle = p.body + if back { PI } else { 0.0 };
-        let rel_a = rel.rotate(-accel_angle);
+        let rel_a = rel.rotate(Vec2::from_angle(-accel_angle));
         let first_speed = first_term_geom(rel_a.x, ty.player_decay, cycles)
             .clamp(-ty.player_speed_max, ty.player_speed_max);
-        let vel_a = p.vel.rotate(-accel_angle);
+        let vel_a = p.vel.rotate(Vec2::from_angle(-accel_angle));
         let required = first_speed - vel_a.x;
         if required.abs() < 0.05 {
             return None;
@@ -132,10 +133,10 @@ impl GoToPoint {
         let ty = ptype(cfg, p);
         let rel = target - inertia;
         let reach = self.dist_thr + self.omni_dash_dist;
-        if rel.norm2() > reach * reach {
+        if rel.length_squared() > reach * reach {
             return None;
         }
-        let rel_b = rel.rotate(-p.body);
+        let rel_b = rel.rotate(Vec2::from_angle(-p.body));
         if rel_b.y.abs() < self.dist_thr {
             return None;
         }
@@ -185,7 +186,7 @@ impl GoToPoint {
             if first < 1.0 {
                 continue;
             }
-            let last = (rel_b - off).norm();
+            let last = (rel_b - off).length();
             if last < self.dist_thr {
                 let better = match best {
                     None => true,
@@ -214,23 +215,23 @@ pub(super) fn avoid_own_goal_posts(
     let post_x = s * -(HALF_LENGTH - GOAL_POST_RADIUS);
     let post_y = GOAL_HALF_WIDTH + GOAL_POST_RADIUS;
     let (a, b) = (Vec2::new(post_x, -post_y), Vec2::new(post_x, post_y));
-    let post = if p.pos.dist2(a) < p.pos.dist2(b) {
+    let post = if p.pos.distance_squared(a) < p.pos.distance_squared(b) {
         a
     } else {
         b
     };
-    if p.pos.dist(post) > collision + real_speed_max(cfg, ty) + 0.5 {
+    if p.pos.distance(post) > collision + real_speed_max(cfg, ty) + 0.5 {
         return target;
     }
     // Closest point of the segment pos→target to the post.
     let seg = target - p.pos;
-    let len2 = seg.norm2();
+    let len2 = seg.length_squared();
     let t = if len2 > 0.0 {
         ((post - p.pos).dot(seg) / len2).clamp(0.0, 1.0)
     } else {
         0.0
     };
-    if (p.pos + seg * t).dist(post) >= collision {
+    if (p.pos + seg * t).distance(post) >= collision {
         return target;
     }
     let post_angle = (post - p.pos).angle();

@@ -1,6 +1,7 @@
 //! `Body_HoldBall2008`, reduced to a one-kick keep-point search.
 
 use super::*;
+use crate::sim::Vec2Ext;
 
 /// Keeps the ball near the body, facing the attacked goal. See [`hold_ball_facing`].
 pub fn hold_ball(state: &MatchState, cfg: &SimConfig, me: usize) -> Option<Command> {
@@ -35,13 +36,15 @@ pub fn hold_ball_facing(
     let p1 = p.pos + p.vel;
     let p2 = p1 + p.vel * d;
     let b1 = b0 + vb0;
-    let d1 = b1.dist(p1);
+    let d1 = b1.distance(p1);
     if d1 > clear && d1 < keep && !state_threatened(state, cfg, me, b1, 1) {
-        return Some(if face.is_finite() && face.dist2(p.pos) > 1e-12 {
-            turn_to_point(p, ty, face)
-        } else {
-            Command::Turn { moment: 0.0 }
-        });
+        return Some(
+            if face.is_finite() && face.distance_squared(p.pos) > 1e-12 {
+                turn_to_point(p, ty, face)
+            } else {
+                Command::Turn { moment: 0.0 }
+            },
+        );
     }
     let rate0 = kick_rate(cfg, ty, p.pos, p.body, b0);
     let a0 = max_kick_accel(cfg, rate0);
@@ -51,17 +54,17 @@ pub fn hold_ball_facing(
         let x1 = p1 + ks.off[i];
         let v1 = x1 - b0;
         let a = v1 - vb0;
-        if a.norm() > a0 || out_of_pitch(x1) {
+        if a.length() > a0 || out_of_pitch(x1) {
             continue;
         }
         let opp = opponents(state, me)
-            .map(|o| inertia_point(o.pos, o.vel, ptype(cfg, o).player_decay, 1).dist(x1))
+            .map(|o| inertia_point(o.pos, o.vel, ptype(cfg, o).player_decay, 1).distance(x1))
             .fold(10.0f64, f64::min);
         let x2 = x1 + v1 * bd;
-        let d2 = x2.dist(p2);
+        let d2 = x2.distance(p2);
         let still = if d2 > clear && d2 < keep { 3.0 } else { 0.0 };
         let front = (ks.off[i].angle() - p.body).cos();
-        let score = 4.0 * opp.min(5.0) + still - 2.0 * v1.norm() + 0.5 * front;
+        let score = 4.0 * opp.min(5.0) + still - 2.0 * v1.length() + 0.5 * front;
         if best.is_none_or(|(bs, _)| score > bs) {
             best = Some((score, a));
         }
@@ -69,7 +72,7 @@ pub fn hold_ball_facing(
     if let Some((_, a)) = best {
         return Some(kick_command(p, a, rate0));
     }
-    let a = unit(-vb0).map_or(Vec2::ZERO, |u| u * a0.min(vb0.norm()));
+    let a = unit(-vb0).map_or(Vec2::ZERO, |u| u * a0.min(vb0.length()));
     Some(kick_command(p, a, rate0))
 }
 

@@ -2,6 +2,7 @@
 //! and the fastest reachable interception.
 
 use super::*;
+use crate::sim::Vec2Ext;
 
 /// Cumulative full-power dash distances from rest of one player type (`PlayerType`'s dash
 /// distance table), for `cyclesToReachDistance`.
@@ -131,7 +132,7 @@ pub(super) fn predict_turn_cycles(
 pub fn reach_cycles(cfg: &SimConfig, p: &PlayerState, target: Vec2, margin: f64) -> u32 {
     let ty = ptype(cfg, p);
     let rel = target - p.pos;
-    let dist = rel.norm();
+    let dist = rel.length();
     if dist <= margin {
         return 0;
     }
@@ -139,7 +140,7 @@ pub fn reach_cycles(cfg: &SimConfig, p: &PlayerState, target: Vec2, margin: f64)
         cfg,
         ty,
         p.body,
-        p.vel.norm(),
+        p.vel.length(),
         dist,
         rel.angle(),
         margin,
@@ -223,7 +224,7 @@ impl InterceptTable {
         let a_full = (cfg.dash.max_dash_power * per_power).min(cfg.player.player_accel_max);
         // Cumulative turn capacity (degrees) after k turn cycles.
         let mut cum_turn = [0.0; 9];
-        let mut sp = p.vel.norm();
+        let mut sp = p.vel.length();
         for k in 1..cum_turn.len() {
             cum_turn[k] = cum_turn[k - 1] + max_turn_deg(cfg, ty, sp);
             sp *= d;
@@ -246,7 +247,7 @@ impl InterceptTable {
                 break;
             }
             let w = bp - cp;
-            let dist = w.norm();
+            let dist = w.length();
             let step = if dist <= r {
                 Some(InterceptStep {
                     cycle: n as u32,

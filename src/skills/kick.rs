@@ -1,6 +1,7 @@
 //! `Body_SmartKick` and its kick table: one- to three-kick plans that give the ball a velocity.
 
 use super::*;
+use crate::sim::Vec2Ext;
 
 /// The kick along unit direction `u` closest to `speed` that one kick with maximal acceleration
 /// `a_max` can give a ball moving at `vb`: (achieved speed ≤ `s_max`, ball acceleration), or
@@ -9,7 +10,7 @@ use super::*;
 #[inline]
 fn kick_along(u: Vec2, speed: f64, vb: Vec2, a_max: f64, s_max: f64) -> Option<(f64, Vec2)> {
     let uv = u.dot(vb);
-    let disc = a_max * a_max - (vb.norm2() - uv * uv);
+    let disc = a_max * a_max - (vb.length_squared() - uv * uv);
     if disc < 0.0 {
         return None;
     }
@@ -43,17 +44,17 @@ pub fn kick_for_velocity(
     let a_max = max_kick_accel(cfg, rate);
     let vb = state.ball.vel;
     let need = want - vb;
-    if need.norm() <= a_max {
+    if need.length() <= a_max {
         return (
             kick_command(p, need, rate),
-            want.norm().min(cfg.ball.speed_max),
+            want.length().min(cfg.ball.speed_max),
         );
     }
     let u = unit(want).unwrap_or(Vec2::polar(1.0, p.body));
-    match kick_along(u, want.norm(), vb, a_max, cfg.ball.speed_max) {
+    match kick_along(u, want.length(), vb, a_max, cfg.ball.speed_max) {
         Some((s, a)) => (kick_command(p, a, rate), s),
         None => {
-            let a = unit(-vb).map_or(Vec2::ZERO, |d| d * a_max.min(vb.norm()));
+            let a = unit(-vb).map_or(Vec2::ZERO, |d| d * a_max.min(vb.length()));
             (kick_command(p, a, rate), 0.0)
         }
     }
@@ -121,7 +122,7 @@ pub(super) fn state_threatened(
         } else {
             cfg.kickable_area(oty)
         };
-        q.dist(x) < control + 0.1
+        q.distance(x) < control + 0.1
     })
 }
 
@@ -206,8 +207,8 @@ pub fn plan_smart_kick(
         let x1 = p1 + ks.off[i];
         let v1 = x1 - b0;
         let a = v1 - vb0;
-        if a.norm() > a0
-            || v1.norm() > s_max
+        if a.length() > a0
+            || v1.length() > s_max
             || out_of_pitch(x1)
             || state_threatened(state, cfg, me, x1, 1)
         {
@@ -261,13 +262,13 @@ pub fn plan_smart_kick(
                 continue;
             }
             let v2 = x2s[j] - x1;
-            if (v2 - vb1).norm2() > a1sq || v2.norm2() > s_max2 {
+            if (v2 - vb1).length_squared() > a1sq || v2.length_squared() > s_max2 {
                 continue;
             }
             let vb2 = v2 * bd;
             // |final velocity| ≤ |vb2| + a: skip pairs that cannot beat the best.
             let need = best.map_or(0.0, |(bs, _)| bs + 1e-9) - a2s[j];
-            if need > 0.0 && vb2.norm2() <= need * need {
+            if need > 0.0 && vb2.length_squared() <= need * need {
                 continue;
             }
             let s = max_speed_along(u2s[j], vb2, a2s[j], s_max).min(speed);

@@ -24,7 +24,7 @@ pub fn kickable_radius(cfg: &SimConfig, ty: &PlayerType) -> f64 {
 /// `hfo.md`). A player type index out of range falls back to the default type.
 #[inline]
 pub fn ball_kickable(player: &PlayerState, ball: Vec2, cfg: &SimConfig) -> bool {
-    player.pos.dist(ball) < kickable_radius(cfg, ptype(cfg, player))
+    player.pos.distance(ball) < kickable_radius(cfg, ptype(cfg, player))
 }
 
 /// [`ball_kickable`] for player `me` of `state` and the match ball.

@@ -33,6 +33,7 @@
 //!
 //! Everything here is allocation-free: tables are fixed-size arrays on the stack.
 
+use crate::sim::Vec2Ext;
 use std::f64::consts::PI;
 
 use crate::sim::Command;
@@ -101,7 +102,7 @@ fn round3(v: f64) -> f64 {
 /// `v / |v|`, or `None` for a (near-)zero vector.
 #[inline]
 fn unit(v: Vec2) -> Option<Vec2> {
-    let n = v.norm();
+    let n = v.length();
     (n > 1e-12).then(|| v * (1.0 / n))
 }
 
@@ -122,7 +123,7 @@ pub fn is_frozen(state: &MatchState, me: usize) -> bool {
 /// The turn moment librcsc sends for a desired actual turn `deg` (degrees): `deg·(1 + inertia·|v|)`
 /// clamped to ±180 and rounded to 0.001.
 pub fn turn_moment_for(p: &PlayerState, ty: &PlayerType, deg: f64) -> f64 {
-    let m = (deg * (1.0 + ty.inertia_moment * p.vel.norm())).clamp(-180.0, 180.0);
+    let m = (deg * (1.0 + ty.inertia_moment * p.vel.length())).clamp(-180.0, 180.0);
     round3(m)
 }
 
@@ -186,7 +187,7 @@ fn recover_thr_value(cfg: &SimConfig) -> f64 {
 pub fn kick_rate(cfg: &SimConfig, ty: &PlayerType, pos: Vec2, body: f64, ball: Vec2) -> f64 {
     let rel = ball - pos;
     let dir_diff = normalize_angle(rel.angle() - body).abs();
-    let gap = rel.norm() - ty.player_size - cfg.ball.size;
+    let gap = rel.length() - ty.player_size - cfg.ball.size;
     ty.kick_power_rate * (1.0 - 0.25 * dir_diff / PI - 0.25 * gap / ty.kickable_margin)
 }
 
@@ -246,7 +247,7 @@ fn turn_to_point(p: &PlayerState, ty: &PlayerType, point: Vec2) -> Command {
 /// (at most 100), direction relative to the body in degrees (not rounded).
 fn kick_command(p: &PlayerState, accel: Vec2, rate: f64) -> Command {
     let power = if rate > 0.0 {
-        round3(accel.norm() / rate).min(100.0)
+        round3(accel.length() / rate).min(100.0)
     } else {
         0.0
     };
@@ -314,11 +315,11 @@ pub fn conserve_dash_power(
     let rate = p.effort * ty.dash_power_rate * dir_rate;
     let accel = Vec2::polar(power.abs() * rate, heading);
     let next = p.vel + accel;
-    if next.norm() > ty.player_speed_max && rate > 0.0 {
+    if next.length() > ty.player_speed_max && rate > 0.0 {
         // Largest |power| with |v + k·u| ≤ speed_max along the dash heading.
         let u = Vec2::polar(1.0, heading);
         let uv = u.dot(p.vel);
-        let disc = ty.player_speed_max * ty.player_speed_max - p.vel.norm2() + uv * uv;
+        let disc = ty.player_speed_max * ty.player_speed_max - p.vel.length_squared() + uv * uv;
         if disc >= 0.0 {
             let k = (-uv + disc.sqrt()).max(0.0);
             power = power.signum() * (k / rate).min(power.abs());

@@ -1,6 +1,7 @@
 //! HFO's `ShootGenerator`: shot courses, their scores, and SHOOT.
 
 use super::*;
+use crate::sim::Vec2Ext;
 
 /// One shot course of the shoot generator.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -48,7 +49,7 @@ pub fn best_shot_course(
     let ty = ptype(cfg, p);
     let s = side_sign(p.id.side);
     let goal = Vec2::new(s * HALF_LENGTH, 0.0);
-    if limit_30m && p.pos.dist(goal) > 30.0 {
+    if limit_30m && p.pos.distance(goal) > 30.0 {
         return None;
     }
     let (b0, vb0) = (state.ball.pos, state.ball.vel);
@@ -59,7 +60,7 @@ pub fn best_shot_course(
     // Targets in the own frame.
     let b0_own = b0 * s;
     let self_own = p.pos * s;
-    let inset = |y: f64| (0.6 + 0.042 * Vec2::new(HALF_LENGTH, y).dist(b0_own)).min(1.5);
+    let inset = |y: f64| (0.6 + 0.042 * Vec2::new(HALF_LENGTH, y).distance(b0_own)).min(1.5);
     let y_lo = -GOAL_HALF_WIDTH + inset(-GOAL_HALF_WIDTH);
     let y_hi = GOAL_HALF_WIDTH - inset(GOAL_HALF_WIDTH);
     let x_own = if self_own.x > HALF_LENGTH - 1.0 && self_own.y.abs() < GOAL_HALF_WIDTH {
@@ -75,7 +76,7 @@ pub fn best_shot_course(
         let y_own = y_lo + (y_hi - y_lo) * i as f64 / 24.0;
         let target = Vec2::new(x_own, y_own) * s;
         let mv = target - b0;
-        let dist = mv.norm();
+        let dist = mv.length();
         let Some(u) = unit(mv) else { continue };
         let one_max = max_speed_along(u, vb0, a0, s_max);
         let mut v = ((dist + 5.0) * (1.0 - bd)).max(one_max.max(1.5));
@@ -170,7 +171,7 @@ fn reach_steps(
         return None;
     }
     let n_dash = table.cycles(dash_dist);
-    let n_turn = predict_turn_cycles(cfg, ty, pl.body, pl.vel.norm(), td, dir, turn_tol, true);
+    let n_turn = predict_turn_cycles(cfg, ty, pl.body, pl.vel.length(), td, dir, turn_tol, true);
     Some(if n_turn == 0 {
         n_dash
     } else {
@@ -264,7 +265,7 @@ fn goalie_can_catch(
         return false;
     };
     let s = side_sign(state.players[me].id.side);
-    let noise = g.pos.dist(state.players[me].pos) * 0.02;
+    let noise = g.pos.distance(state.players[me].pos) * 0.02;
     let bd = cfg.ball.decay;
     let gd = gty.player_decay;
     let catch = catchable_area(cfg);
@@ -284,7 +285,7 @@ fn goalie_can_catch(
         } else {
             cfg.kickable_area(gty)
         };
-        let mut td = gi.dist(ball);
+        let mut td = gi.distance(ball);
         if in_box {
             td -= noise;
         }
@@ -334,7 +335,7 @@ fn opponent_can_reach(
         let oi = o.pos + o.vel * ((1.0 - odc) / (1.0 - od));
         bdc *= bd;
         odc *= od;
-        let td = oi.dist(ball);
+        let td = oi.distance(ball);
         if td - control < 0.001 {
             return true;
         }
@@ -379,7 +380,7 @@ pub fn shoot(state: &MatchState, cfg: &SimConfig, me: usize) -> (Command, bool) 
 pub fn best_shot_target(state: &MatchState, from: Vec2, my_side_left: bool) -> Vec2 {
     let sign = if my_side_left { 1.0 } else { -1.0 };
     let gx = sign * HALF_LENGTH;
-    let inset = |p: Vec2| (0.6 + 0.042 * p.dist(from)).min(1.5);
+    let inset = |p: Vec2| (0.6 + 0.042 * p.distance(from)).min(1.5);
     let lo = -GOAL_HALF_WIDTH + inset(Vec2::new(gx, -GOAL_HALF_WIDTH));
     let hi = GOAL_HALF_WIDTH - inset(Vec2::new(gx, GOAL_HALF_WIDTH));
     let mut best = (f64::NEG_INFINITY, Vec2::new(gx, 0.0));

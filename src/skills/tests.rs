@@ -4,6 +4,7 @@
 use super::*;
 use crate::hfo::actions::{Action, to_command};
 use crate::seed::{Rng, Seed};
+use crate::sim::Vec2Ext;
 use crate::sim::state::{BallState, PlayMode, PlayerId, RefereeState};
 use crate::sim::{Match, SimConfig};
 
@@ -165,7 +166,7 @@ fn go_to_point_steps_around_an_own_goal_post() {
     let ty = &cfg().player_types[0];
     let side_point = avoid_own_goal_posts(&st.players[0], ty, &cfg(), Vec2::new(52.3, 6.0));
     assert!(
-        (side_point.dist(post) - (0.56 + 0.1)).abs() < 1e-9,
+        (side_point.distance(post) - (0.56 + 0.1)).abs() < 1e-9,
         "{side_point:?}"
     );
     // A target whose path does not touch the post is kept.
@@ -346,8 +347,8 @@ fn kick_to_goal_centre_at_2_5_is_one_exact_kick() {
     let mut m = Match::from_state(c.clone(), st, Seed(1)).unwrap();
     m.step(&[cmd]).unwrap();
     let moved = m.state().ball.pos - ball;
-    assert!((moved - u * 2.5).norm() < 1e-9, "{moved:?}");
-    assert!((m.state().ball.vel - u * (2.5 * c.ball.decay)).norm() < 1e-9);
+    assert!((moved - u * 2.5).length() < 1e-9, "{moved:?}");
+    assert!((m.state().ball.vel - u * (2.5 * c.ball.decay)).length() < 1e-9);
 }
 
 #[test]
@@ -374,7 +375,7 @@ fn smart_kick_plans_several_kicks_when_one_is_not_enough() {
         kicks += 1;
     }
     assert!((2..=3).contains(&kicks), "{kicks} kicks");
-    assert!(last_move.norm() >= 2.97, "{last_move:?}");
+    assert!(last_move.length() >= 2.97, "{last_move:?}");
     let aim =
         normalize_angle(last_move.angle() - (target - (m.state().ball.pos - last_move)).angle());
     assert!(aim.abs() < 1e-6);
@@ -398,7 +399,7 @@ fn smart_kick_holds_and_fails_without_a_plan() {
     let mut m = Match::from_state(c.clone(), st, Seed(1)).unwrap();
     m.step(&[cmd]).unwrap();
     assert!(
-        m.state().ball.vel.norm() < 2.0 * c.ball.decay - 1.0,
+        m.state().ball.vel.length() < 2.0 * c.ball.decay - 1.0,
         "the hold slowed the ball"
     );
     // A ball at rest that stays kickable: the hold turns toward the face point.
@@ -427,7 +428,7 @@ fn shoot_in_1v0_from_20_m_ties_to_the_first_target_with_abs_y_at_most_4() {
     let ball = Vec2::new(32.7, 0.0);
     let st = state(vec![attacker(me, 0.0)], ball, Vec2::ZERO);
     let course = best_shot_course(&st, &c, 0, false).unwrap();
-    let inset = (0.6 + 0.042 * Vec2::new(52.5, -7.01).dist(ball)).min(1.5);
+    let inset = (0.6 + 0.042 * Vec2::new(52.5, -7.01).distance(ball)).min(1.5);
     let y_lo = -7.01 + inset;
     let y4 = y_lo + (-2.0 * y_lo) * 4.0 / 24.0;
     assert_eq!(course.index, 4, "{course:?}");
@@ -545,7 +546,7 @@ fn run_dribble(skill: impl Fn(&MatchState, &SimConfig) -> Command) -> (f64, Vec2
             msg = r.referee_message()
         );
         let s = m.state();
-        worst = worst.max(s.players[0].pos.dist(s.ball.pos));
+        worst = worst.max(s.players[0].pos.distance(s.ball.pos));
         if is_kickable(s, &c, 0) {
             kickable += 1;
         }

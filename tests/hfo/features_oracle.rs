@@ -198,8 +198,8 @@ fn tolerances(set: FeatureSet, l: &Logged, cfg: &SimConfig, ok: bool) -> Vec<f64
 /// Velocity-direction indices of the 1v0 sets and the speed that defines them.
 fn direction_speed(set: FeatureSet, i: usize, l: &Logged) -> Option<f64> {
     match (set, i) {
-        (FeatureSet::Low, 2 | 3) => Some(l.self_vel.norm()),
-        (FeatureSet::Low, 56 | 57) => Some(l.ball_vel.norm()),
+        (FeatureSet::Low, 2 | 3) => Some(l.self_vel.length()),
+        (FeatureSet::Low, 56 | 57) => Some(l.ball_vel.length()),
         _ => None,
     }
 }

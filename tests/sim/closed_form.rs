@@ -3,6 +3,7 @@
 //! the assertions are the spec's, the tolerances are either exact (integer stamina arithmetic),
 //! 1e-9 against the closed form, or the spec's printed precision.
 
+use halffield::sim::Vec2Ext;
 use std::f64::consts::PI;
 
 use halffield::seed::{Seed, Stream};
@@ -161,7 +162,7 @@ fn terminal_dash_displacement_depends_on_dash_direction() {
         (-180.0, 0.6),
     ] {
         let (d, stamina1) = terminal_dash(100.0, dir, 40);
-        close(d.norm(), rate, 1e-9, &format!("terminal speed at {dir}°"));
+        close(d.length(), rate, 1e-9, &format!("terminal speed at {dir}°"));
         assert!(
             angle_deg_diff(d.angle(), dir) < 1e-9,
             "displacement direction {} for a dash at {dir}°",
@@ -681,7 +682,7 @@ fn successful_catch_teleports_the_goalie_beside_the_ball_which_keeps_its_velocit
     let st = m.state();
     let gp = &st.players[g];
     let rel = ball0 - Vec2::new(40.0, 0.0);
-    let want = ball0 - rel * (0.385 / rel.norm());
+    let want = ball0 - rel * (0.385 / rel.length());
     close(gp.pos.x, want.x, 1e-12, "goalie x");
     close(gp.pos.y, want.y, 1e-12, "goalie y");
     assert_eq!(gp.vel, Vec2::ZERO);
@@ -728,7 +729,7 @@ fn a_field_player_cannot_catch() {
 fn min_post_clearance(p: Vec2) -> f64 {
     POSTS
         .iter()
-        .map(|c| p.dist(*c))
+        .map(|c| p.distance(*c))
         .fold(f64::INFINITY, f64::min)
 }
 
@@ -763,17 +764,21 @@ fn ball_shot_obliquely_at_a_post_mirrors_about_the_tangent_with_unchanged_speed(
     let v = Vec2::new(2.0, 0.7);
     // First intersection of start + t·v with the circle |x − c| = r.
     let f = start - c;
-    let (a, b, cc) = (v.norm2(), 2.0 * f.dot(v), f.norm2() - r * r);
+    let (a, b, cc) = (
+        v.length_squared(),
+        2.0 * f.dot(v),
+        f.length_squared() - r * r,
+    );
     let disc = b * b - 4.0 * a * cc;
     assert!(disc > 0.0, "the test shot must hit");
     let t = (-b - disc.sqrt()) / (2.0 * a);
     assert!((0.0..=1.0).contains(&t));
     let h = start + v * t;
-    let n = (h - c) * (1.0 / (h - c).norm());
+    let n = (h - c) * (1.0 / (h - c).length());
     let rest = v * (1.0 - t);
     let refl = rest - n * (2.0 * rest.dot(n));
     let want_pos = h + refl;
-    let want_dir = refl * (1.0 / refl.norm());
+    let want_dir = refl * (1.0 / refl.length());
 
     let mut m = solo(Vec2::new(10.0, -20.0), 0.0, FAR_BALL);
     m.place_ball(start, v).unwrap();
@@ -782,15 +787,15 @@ fn ball_shot_obliquely_at_a_post_mirrors_about_the_tangent_with_unchanged_speed(
     close(got.pos.x, want_pos.x, 1e-8, "x");
     close(got.pos.y, want_pos.y, 1e-8, "y");
     close(
-        got.vel.norm(),
-        v.norm() * 0.94,
+        got.vel.length(),
+        v.length() * 0.94,
         1e-12,
         "speed kept (then decayed)",
     );
-    let gd = got.vel * (1.0 / got.vel.norm());
+    let gd = got.vel * (1.0 / got.vel.length());
     close(gd.x, want_dir.x, 1e-9, "direction x");
     close(gd.y, want_dir.y, 1e-9, "direction y");
-    assert!(got.pos.dist(c) >= r);
+    assert!(got.pos.distance(c) >= r);
 }
 
 #[test]
@@ -874,7 +879,7 @@ fn player_player_overlap_resolution_leaves_them_0_6_apart_with_velocity_times_mi
     m.step(&[]).unwrap();
     let st = m.state();
     let (a, b) = (&st.players[0], &st.players[1]);
-    let d = a.pos.dist(b.pos);
+    let d = a.pos.distance(b.pos);
     assert!(d >= 0.6, "still overlapping: {d}");
     close(d, 0.6, 1e-9, "separation");
     // moved symmetrically about the midpoint 20.25 (after the move to 20.1 and 20.4)
@@ -895,7 +900,12 @@ fn ball_player_overlap_moves_both_equally_to_contact_0_385() {
     // the ball moved to 20.3 before the collision pass; midpoint 20.15
     close(st.ball.pos.x, 20.15 + 0.1925, 1e-9, "ball x");
     close(st.players[0].pos.x, 20.15 - 0.1925, 1e-9, "player x");
-    close(st.ball.pos.dist(st.players[0].pos), 0.385, 1e-9, "contact");
+    close(
+        st.ball.pos.distance(st.players[0].pos),
+        0.385,
+        1e-9,
+        "contact",
+    );
     close(st.ball.vel.x, 0.1 * 0.94 * -0.1, 1e-15, "ball v × −0.1");
     assert!(st.players[0].flags.ball_collision);
 }
@@ -955,7 +965,7 @@ fn max_deviation(
         m.state_mut().players[0].tackle_cycles = 0;
         m.place_ball(ball, bvel).unwrap();
         step1(&mut m, cmd);
-        worst = worst.max((m.state().ball.pos - ball).dist(want));
+        worst = worst.max((m.state().ball.pos - ball).distance(want));
     }
     worst
 }

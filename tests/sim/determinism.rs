@@ -2,6 +2,7 @@
 //! through `to_bits`), a different seed → a different one (noise on), a JSON snapshot taken
 //! mid-episode continues identically, and the two collision backends agree bit for bit.
 
+use halffield::sim::Vec2Ext;
 use std::f64::consts::PI;
 
 use crate::common::roster_11v11;
@@ -96,7 +97,7 @@ impl Commander {
                     },
                     _ => Command::NoOp,
                 }
-            } else if rel.norm() < 1.085 {
+            } else if rel.length() < 1.085 {
                 if p.goalie && r.below(2) == 0 {
                     Command::Catch {
                         dir: bearing.to_degrees() + 22.62,
@@ -109,7 +110,7 @@ impl Commander {
                 }
             } else if bearing.abs() > 0.2 {
                 Command::Turn {
-                    moment: bearing.to_degrees() * (1.0 + 5.0 * p.vel.norm()),
+                    moment: bearing.to_degrees() * (1.0 + 5.0 * p.vel.length()),
                 }
             } else {
                 Command::Dash {

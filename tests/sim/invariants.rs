@@ -2,6 +2,7 @@
 //! (1v0, 1v1 with the goalie, 4v4, 11v11), fed random body commands that include out-of-range,
 //! NaN and ±inf parameters, plus typed errors (never panics) for bad rosters, configs and states.
 
+use halffield::sim::Vec2Ext;
 use std::f64::consts::PI;
 
 use crate::common::roster_11v11;
@@ -66,7 +67,7 @@ fn chase_command(rng: &mut Rng, st: &MatchState, i: usize) -> Command {
     let p = &st.players[i];
     let rel = st.ball.pos - p.pos;
     let bearing = halffield::sim::state::normalize_angle(rel.angle() - p.body);
-    let d = rel.norm();
+    let d = rel.length();
     if d < 1.085 {
         return match rng.below(4) {
             0 => Command::Tackle {
@@ -87,7 +88,7 @@ fn chase_command(rng: &mut Rng, st: &MatchState, i: usize) -> Command {
     }
     if bearing.abs() > 10f64.to_radians() {
         Command::Turn {
-            moment: bearing.to_degrees() * (1.0 + 5.0 * p.vel.norm()),
+            moment: bearing.to_degrees() * (1.0 + 5.0 * p.vel.length()),
         }
     } else {
         Command::Dash {
@@ -114,7 +115,7 @@ fn check_invariants(m: &Match, events: &[Event], context: &str, crowded: bool) {
     let pmax = ty.player_speed_max * (1.0 + cfg.player.player_rand) + 1e-9;
     let bmax = cfg.ball.speed_max * (1.0 + cfg.ball.rand) + 1e-9;
     // Stored velocities are post-decay: the speed of the move itself is |v| / decay.
-    let bspeed = st.ball.vel.norm() / cfg.ball.decay;
+    let bspeed = st.ball.vel.length() / cfg.ball.decay;
     assert!(bspeed <= bmax, "{context}: ball speed {bspeed} > {bmax}");
     let trial_started = events
         .iter()
@@ -126,7 +127,7 @@ fn check_invariants(m: &Match, events: &[Event], context: &str, crowded: bool) {
             p.capacity.is_finite() && p.neck.is_finite(),
             "{who}: non-finite"
         );
-        let speed = p.vel.norm() / ty.player_decay;
+        let speed = p.vel.length() / ty.player_decay;
         assert!(speed <= pmax, "{who}: speed {speed} > {pmax}");
         assert!(
             (0.0..=cfg.stamina.stamina_max).contains(&p.stamina),
@@ -160,7 +161,7 @@ fn check_invariants(m: &Match, events: &[Event], context: &str, crowded: bool) {
     if !trial_started {
         let check = |pos: Vec2, radius: f64, collided: bool, what: &str| {
             for c in POSTS {
-                let d = pos.dist(c);
+                let d = pos.distance(c);
                 assert!(
                     d >= GOAL_POST_RADIUS || (crowded && collided),
                     "{context}: {what} centre {pos:?} inside the post {c:?} ({d}, collided: {collided})"

@@ -26,6 +26,7 @@ use crate::hfo::Action;
 use crate::hfo::npc::Npc;
 use crate::seed::Rng;
 use crate::sim::Command;
+use crate::sim::Vec2Ext;
 use crate::sim::config::SimConfig;
 use crate::sim::state::{MatchState, Side, Vec2, normalize_angle};
 use crate::skills;
@@ -74,7 +75,7 @@ pub fn course_blocked(
     speed: f64,
 ) -> bool {
     let dir = target - from;
-    let dist = dir.norm();
+    let dist = dir.length();
     if dist < 1e-9 {
         return true;
     }
@@ -122,7 +123,7 @@ pub fn best_open_shot(
 ) -> Option<(Vec2, f64)> {
     let from = state.ball.pos;
     let gx = if side == Side::Left { 52.5 } else { -52.5 };
-    let inset = |py: f64| (0.6 + 0.042 * Vec2::new(gx, py).dist(from)).min(1.5);
+    let inset = |py: f64| (0.6 + 0.042 * Vec2::new(gx, py).distance(from)).min(1.5);
     let lo = -7.01 + inset(-7.01);
     let hi = 7.01 - inset(7.01);
     let goalie = state
@@ -143,7 +144,7 @@ pub fn best_open_shot(
     for k in 0..25 {
         let t = Vec2::new(gx, lo + (hi - lo) * k as f64 / 24.0);
         // The fastest one-kick ball speed along the course.
-        let u = (t - from) * (1.0 / (t - from).norm().max(1e-9));
+        let u = (t - from) * (1.0 / (t - from).length().max(1e-9));
         let v = state.ball.vel;
         let cross = v.x * u.y - v.y * u.x;
         let one_kick = if accel * accel >= cross * cross {
@@ -155,7 +156,7 @@ pub fn best_open_shot(
         if course_blocked(state, cfg, side, from, t, max_speed) {
             continue;
         }
-        let mut speed = (0.06 * ((t - from).norm() + 5.0))
+        let mut speed = (0.06 * ((t - from).length() + 5.0))
             .max(one_kick.max(1.5))
             .min(max_speed);
         while speed < max_speed && course_blocked(state, cfg, side, from, t, speed) {
@@ -165,7 +166,7 @@ pub fn best_open_shot(
             normalize_angle((t - from).angle() - (g - from).angle()).abs()
         });
         let mut score = dtheta;
-        if (t - from).norm() > 8.0 {
+        if (t - from).length() > 8.0 {
             let e = (t.y.abs() - 4.0).max(0.0);
             score *= (-(e * e) / (2.0 * 5.51 * 5.51)).exp();
         }
@@ -194,7 +195,9 @@ impl Attacker {
             let mates =
                 (0..state.players.len()).filter(|&i| i != me && state.players[i].id.side == side);
             let mate_min = mates.clone().map(reach).min().unwrap_or(1000);
-            let mate_has_ball = mates.clone().any(|i| state.players[i].pos.dist(ball) <= ka);
+            let mate_has_ball = mates
+                .clone()
+                .any(|i| state.players[i].pos.distance(ball) <= ka);
             let opp_min = (0..state.players.len())
                 .filter(|&i| state.players[i].id.side != side)
                 .map(reach)
@@ -206,26 +209,26 @@ impl Attacker {
             // Support: a point ahead of the ball toward the goal, offset to this player's side.
             let off = if p.pos.y >= ball.y { 8.0 } else { -8.0 };
             let target = ball
-                + (goal - ball) * (10.0 / (goal - ball).norm().max(10.0))
+                + (goal - ball) * (10.0 / (goal - ball).length().max(10.0))
                 + Vec2::new(0.0, off);
             return skills::go_to_point(state, cfg, me, target, 1.0, 70.0)
                 .unwrap_or(Command::Turn { moment: 0.0 });
         }
         // Kickable.
         let ball = state.ball.pos;
-        if ball.dist(goal) <= self.config.shoot_range
+        if ball.distance(goal) <= self.config.shoot_range
             && let Some((t, v)) = best_open_shot(state, cfg, side, me, self.config.shot_speed)
             && let Some((c, _)) = skills::smart_kick(state, cfg, me, t, v)
         {
             return c;
         }
         // Pass to a teammate clearly closer to the goal with an open lane.
-        let my_d = ball.dist(goal);
+        let my_d = ball.distance(goal);
         let lane_open = |to: Vec2| {
             state.players.iter().filter(|o| o.id.side != side).all(|o| {
                 let d = to - ball;
-                let t = ((o.pos - ball).dot(d) / d.norm2().max(1e-9)).clamp(0.0, 1.0);
-                (ball + d * t).dist(o.pos) > 2.0
+                let t = ((o.pos - ball).dot(d) / d.length_squared().max(1e-9)).clamp(0.0, 1.0);
+                (ball + d * t).distance(o.pos) > 2.0
             })
         };
         if let Some(m) = state
@@ -234,12 +237,12 @@ impl Attacker {
             .filter(|o| {
                 o.id.side == side
                     && o.id != p.id
-                    && o.pos.dist(goal) + 5.0 < my_d
+                    && o.pos.distance(goal) + 5.0 < my_d
                     && lane_open(o.pos)
             })
-            .min_by(|a, b| a.pos.dist(goal).total_cmp(&b.pos.dist(goal)))
+            .min_by(|a, b| a.pos.distance(goal).total_cmp(&b.pos.distance(goal)))
         {
-            let d = m.pos.dist(ball);
+            let d = m.pos.distance(ball);
             let speed = ((d + 3.0) * (1.0 - cfg.ball.decay) + 0.5).clamp(1.0, 3.0);
             if let Some((c, _)) = skills::smart_kick(state, cfg, me, m.pos, speed) {
                 return c;
@@ -277,7 +280,7 @@ pub fn command_to_action(c: Command, state: &MatchState, cfg: &SimConfig, me: us
             direction: dir,
         },
         Command::Turn { moment } => Action::Turn {
-            direction: moment / (1.0 + ty.inertia_moment * p.vel.norm()),
+            direction: moment / (1.0 + ty.inertia_moment * p.vel.length()),
         },
         Command::Kick { power, dir } => Action::Kick {
             power,

@@ -20,6 +20,7 @@ use crate::agents::npcs::goalie::reach_ball;
 use crate::hfo::npc::Npc;
 use crate::seed::Rng;
 use crate::sim::Command;
+use crate::sim::Vec2Ext;
 use crate::sim::config::SimConfig;
 use crate::sim::state::{MatchState, Side, Vec2, normalize_angle};
 use crate::skills;
@@ -38,9 +39,9 @@ impl Npc for Defender {
         let attacker_kickable = state
             .players
             .iter()
-            .any(|o| o.id.side != side && o.pos.dist(ball) <= ka);
+            .any(|o| o.id.side != side && o.pos.distance(ball) <= ka);
         // 1. Tackle.
-        let r = (ball - p.pos).rotate(-p.body);
+        let r = (ball - p.pos).rotate(Vec2::from_angle(-p.body));
         if attacker_kickable && r.x > 0.0 {
             let t = &cfg.tackle;
             let fail = (r.x / t.tackle_dist).powf(t.tackle_exponent)
@@ -83,17 +84,17 @@ impl Npc for Defender {
         attackers.sort_by(|&a, &b| {
             state.players[a]
                 .pos
-                .dist(goal)
-                .total_cmp(&state.players[b].pos.dist(goal))
+                .distance(goal)
+                .total_cmp(&state.players[b].pos.distance(goal))
         });
         let k = defenders.iter().position(|&i| i == me).unwrap_or(0);
         let target = match attackers.get(k % attackers.len().max(1)) {
             Some(&a) => {
                 let ap = state.players[a].pos;
-                if ap.dist(ball) <= ka + 0.5 {
-                    ap + (goal - ap) * (2.0 / (goal - ap).norm().max(2.0))
+                if ap.distance(ball) <= ka + 0.5 {
+                    ap + (goal - ap) * (2.0 / (goal - ap).length().max(2.0))
                 } else {
-                    ap + (goal - ap) * (1.5 / (goal - ap).norm().max(1.5)) + (ball - ap) * 0.1
+                    ap + (goal - ap) * (1.5 / (goal - ap).length().max(1.5)) + (ball - ap) * 0.1
                 }
             }
             None => ball + (goal - ball) * 0.5,

@@ -34,6 +34,7 @@
 //! position error on top (npc.md §7).
 //! Approximations are listed on each function.
 
+use crate::sim::Vec2Ext;
 use std::f64::consts::PI;
 
 use serde::{Deserialize, Serialize};
@@ -280,7 +281,7 @@ impl Goalie {
                 continue;
             }
             let op = f(o.pos);
-            let kick = op.dist(ball) <= ka;
+            let kick = op.distance(ball) <= ka;
             let reach = reach_ball(
                 op,
                 f(o.vel),
@@ -318,7 +319,7 @@ impl Goalie {
             body,
             ball,
             ball_vel,
-            ball_dist: pos.dist(ball),
+            ball_dist: pos.distance(ball),
             opps,
             n_opps,
             mates_kickable,
@@ -383,10 +384,10 @@ impl Goalie {
         if v.opp_min + 2 <= v.self_min {
             return false;
         }
-        let my_d = v.pos.dist(p);
+        let my_d = v.pos.distance(p);
         let opp_d = v.opps[..v.n_opps]
             .iter()
-            .map(|o| o.0.dist(p))
+            .map(|o| o.0.distance(p))
             .fold(f64::INFINITY, f64::min);
         opp_d >= my_d - 2.0
     }
@@ -408,7 +409,7 @@ impl Goalie {
         y0.abs() < 9.01
             && v.ball.x < -40.0
             && v.ball.y.abs() < 15.0
-            && v.ball_vel.norm() > 0.5
+            && v.ball_vel.length() > 0.5
             && fin.x < -50.5
     }
 
@@ -440,7 +441,7 @@ impl Goalie {
             Some(x) if x.y.abs() <= 10.01 => {
                 let fin = v.pos + v.vel * (1.0 / (1.0 - 0.4));
                 let tol = (0.2 + 0.1 * v.ball_dist).max(0.5);
-                if fin.dist(x) < tol {
+                if fin.distance(x) < tol {
                     return (
                         GoalieDecision::ChaseCatchPoint(x),
                         Command::Turn { moment: 0.0 },
@@ -469,7 +470,7 @@ impl Goalie {
         let ty = &cfg.player_types[p.player_type];
         let rel = t - v.pos;
         let a = normalize_angle(rel.angle() - v.body).to_degrees();
-        let buf = (0.9 * CATCHABLE).atan2(rel.norm()).to_degrees().abs();
+        let buf = (0.9 * CATCHABLE).atan2(rel.length()).to_degrees().abs();
         if a.abs() < buf {
             Command::Dash {
                 power: (p.stamina + ty.extra_stamina).min(100.0),
@@ -502,7 +503,7 @@ impl Goalie {
     /// the nearer touchline.
     fn tackle(&self, state: &MatchState, cfg: &SimConfig, me: usize, v: &View) -> Option<Command> {
         let t = &cfg.tackle;
-        let r = (v.ball - v.pos).rotate(-v.body);
+        let r = (v.ball - v.pos).rotate(Vec2::from_angle(-v.body));
         if r.x <= 0.0 {
             return None;
         }
@@ -618,8 +619,8 @@ impl Goalie {
         let tol = (0.1 * v.ball_dist).max(0.5);
         let world = |x: Vec2| Goalie::to_world(state, me, x);
         // 3. Stop at the point.
-        if v.pos.dist(m) < tol
-            && fin.dist(m) >= tol
+        if v.pos.distance(m) < tol
+            && fin.distance(m) >= tol
             && let Some(c) = stop_dash(p.vel, p.body, p.effort, ty.dash_power_rate, &cfg.dash)
         {
             return (decision, c);
@@ -632,7 +633,7 @@ impl Goalie {
             && let Some(opp) = v.opps[..v.n_opps]
                 .iter()
                 .map(|o| o.0)
-                .find(|o| o.dist(v.ball) < 2.0)
+                .find(|o| o.distance(v.ball) < 2.0)
         {
             let k = Vec2::new((opp.x - 2.5).min(v.pos.x.max(opp.x - 2.5)), m.y);
             if let Some(c) = skills::go_to_point(state, cfg, me, world(k), tol, 100.0) {
@@ -655,7 +656,7 @@ impl Goalie {
         let central = (v.ball - Vec2::new(-52.5, 0.0)).angle().to_degrees().abs() < 60.0;
         let nearest_opp = v.opps[..v.n_opps]
             .iter()
-            .map(|o| o.0.dist(v.ball))
+            .map(|o| o.0.distance(v.ball))
             .fold(f64::INFINITY, f64::min);
         let body_off = normalize_angle((want - body_deg).to_radians()).to_degrees();
         if body_off.abs() >= 5.0
@@ -743,7 +744,7 @@ pub fn reach_ball(
     let mut decay_k = 1.0;
     let (mut b, mut bv) = (ball, ball_vel);
     let (mut me, mut mv) = (pos, vel);
-    let speed0 = vel.norm();
+    let speed0 = vel.length();
     for n in 0..=30u32 {
         if n > 0 {
             b += bv;
@@ -753,7 +754,7 @@ pub fn reach_ball(
             decay_k *= decay;
         }
         covered[n as usize] = u_inf * (n as f64 - decay * (1.0 - decay_k) / (1.0 - decay));
-        let d = me.dist(b);
+        let d = me.distance(b);
         if d <= r {
             return n;
         }
@@ -790,7 +791,7 @@ fn stop_dash(
     rate: f64,
     d: &crate::sim::config::DashParams,
 ) -> Option<Command> {
-    let speed = vel.norm();
+    let speed = vel.length();
     if speed < 1e-3 {
         return None;
     }

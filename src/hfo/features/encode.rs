@@ -35,7 +35,7 @@ pub(super) fn push_angle(out: &mut Vec<f32>, a: f64) {
 /// (sin, cos) of a vector's direction; the zero vector has direction 0 (HFO, §3.4).
 #[inline]
 pub(super) fn dir_sin_cos(v: Vec2) -> (f64, f64) {
-    let r = v.norm();
+    let r = v.length();
     if r > 0.0 {
         (v.y / r, v.x / r)
     } else {
@@ -62,13 +62,13 @@ pub(super) fn push_sc(out: &mut Vec<f32>, (s, c): (f64, f64)) {
 pub(super) fn push_landmark(out: &mut Vec<f32>, p: Vec2, self_pos: Vec2, body_sc: (f64, f64)) {
     let d = p - self_pos;
     push_sc(out, sub_angle(dir_sin_cos(d), body_sc));
-    push(out, prox(d.norm(), MAX_HFO_DIST));
+    push(out, prox(d.length(), MAX_HFO_DIST));
 }
 
 /// The 8-value low-level block of another player.
 pub(super) fn push_player(out: &mut Vec<f32>, q: &Seen, me: &Seen, body_sc: (f64, f64)) {
     push_landmark(out, q.pos, me.pos, body_sc);
     push_angle(out, q.body);
-    push(out, norm(q.vel.norm(), 0.0, PLAYER_SPEED_MAX));
+    push(out, norm(q.vel.length(), 0.0, PLAYER_SPEED_MAX));
     push_sc(out, dir_sin_cos(q.vel));
 }

@@ -1,5 +1,6 @@
 //! The high-level feature vector (§4): positions, open angles, teammates, opponents.
 
+use crate::sim::Vec2Ext;
 use std::f64::consts::{FRAC_PI_4, PI};
 
 use super::*;
@@ -25,7 +26,7 @@ pub(super) fn largest_open_angle(
     }
     for q in opps {
         let d = q.pos - from;
-        let dist = d.norm();
+        let dist = d.length();
         // HFO splits only for `dist < max_dist` (a NaN distance splits nothing).
         if dist.partial_cmp(&max_dist) != Some(std::cmp::Ordering::Less) {
             continue;
@@ -72,7 +73,7 @@ pub(super) fn pass_open_angle(from: Vec2, mate: Vec2, opps: &[Seen], half_width:
         from,
         c - FRAC_PI_4,
         c + FRAC_PI_4,
-        d.norm(),
+        d.length(),
         opps,
         half_width,
     )
@@ -82,7 +83,7 @@ pub(super) fn pass_open_angle(from: Vec2, mate: Vec2, opps: &[Seen], half_width:
 /// largest float, so the normalisation then gives +1).
 pub(super) fn nearest_opponent(from: Vec2, opps: &[Seen]) -> f64 {
     opps.iter()
-        .map(|q| q.pos.dist(from))
+        .map(|q| q.pos.distance(from))
         .fold(f64::MAX, f64::min)
 }
 
@@ -116,7 +117,7 @@ pub(super) fn fill_high(view: &View, t: usize, o: usize, last_ok: bool, out: &mu
         0.0,
     );
     let to_goal = goal - me.pos;
-    push(out, norm(to_goal.norm(), 0.0, MAX_HFO_DIST));
+    push(out, norm(to_goal.length(), 0.0, MAX_HFO_DIST));
     push(out, norm(to_goal.angle(), -PI, PI));
     push(out, norm(goal_open_angle(me.pos, opps, hw), 0.0, PI));
     if o > 0 {

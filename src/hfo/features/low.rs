@@ -12,7 +12,7 @@ pub(super) fn fill_low(view: &View, t: usize, o: usize, last_ok: bool, out: &mut
     out.push(1.0);
     let body_sc = me.body.sin_cos();
     push_sc(out, sub_angle(body_sc, dir_sin_cos(me.vel)));
-    push(out, norm(me.vel.norm(), 0.0, SELF_SPEED_MAX));
+    push(out, norm(me.vel.length(), 0.0, SELF_SPEED_MAX));
     push_sc(out, body_sc);
     push(out, norm(view.stamina, 0.0, STAMINA_MAX));
     out.push(flag(view.frozen));
@@ -36,7 +36,7 @@ pub(super) fn fill_low(view: &View, t: usize, o: usize, last_ok: bool, out: &mut
     out.push(1.0);
     push_landmark(out, view.ball_pos, me.pos, body_sc);
     out.push(1.0);
-    push(out, norm(view.ball_vel.norm(), 0.0, BALL_SPEED_MAX));
+    push(out, norm(view.ball_vel.length(), 0.0, BALL_SPEED_MAX));
     push_sc(out, dir_sin_cos(view.ball_vel));
     // Player blocks: x > 0 in the own frame and a known unum (the defense quirk, module doc).
     let listed = |q: &&Seen| q.pos.x > 0.0 && q.unum > 0;

@@ -329,6 +329,7 @@ pub fn feature_names(set: FeatureSet, teammates: usize, opponents: usize) -> Vec
 mod tests {
     use super::*;
     use crate::seed::Rng;
+    use crate::sim::Vec2Ext;
     use crate::sim::state::normalize_angle;
     use crate::sim::state::{PlayMode, PlayerId, RefereeState, Side};
     use std::f64::consts::{FRAC_PI_4, PI};

@@ -82,7 +82,7 @@ impl View {
                 vel: pos(q.vel),
                 body: ang(q.body),
                 unum: q.id.unum,
-                d2: qp.dist2(me_pos),
+                d2: qp.distance_squared(me_pos),
             };
             let (list, n) = if q.id.side == p.id.side {
                 (&mut view.mates, &mut view.n_mates)

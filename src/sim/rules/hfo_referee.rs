@@ -104,7 +104,7 @@ pub fn analyse(state: &mut MatchState, cfg: &SimConfig) -> Decision {
         let mut offense_poss = false;
         for p in &state.players {
             let ka = cfg.kickable_area(&cfg.player_types[p.player_type]);
-            if p.pos.dist2(ball) < ka * ka {
+            if p.pos.distance_squared(ball) < ka * ka {
                 r.holder = Holder::Player(p.id);
                 r.untouched = 0;
                 if p.id.side == Side::Left {
