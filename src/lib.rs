@@ -58,3 +58,8 @@ pub mod skills;
 pub mod stats;
 #[cfg(feature = "viewer")]
 pub mod viewer;
+
+/// The README's Rust examples, compiled and run by `cargo test --doc`.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;
