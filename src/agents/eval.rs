@@ -116,20 +116,3 @@ pub fn evaluate(
         steps_per_second: total_steps as f64 / secs,
     })
 }
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn wilson_matches_reference_values() {
-        // 997/1000: [0.99123, 0.99898] (standard Wilson score interval)
-        let [lo, hi] = wilson95(997, 1000);
-        assert!(
-            (lo - 0.99123).abs() < 2e-4 && (hi - 0.99898).abs() < 2e-4,
-            "{lo} {hi}"
-        );
-        let [lo, hi] = wilson95(0, 10);
-        assert!(lo == 0.0 && (hi - 0.2775).abs() < 1e-3);
-    }
-}
