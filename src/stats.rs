@@ -33,7 +33,10 @@ mod tests {
         assert_eq!(wilson95(0, 0), [0.0, 1.0]);
         // 997/1000: [0.99123, 0.99898] (the standard Wilson score interval).
         let [lo, hi] = wilson95(997, 1000);
-        assert!((lo - 0.99123).abs() < 2e-4 && (hi - 0.99898).abs() < 2e-4, "{lo} {hi}");
+        assert!(
+            (lo - 0.99123).abs() < 2e-4 && (hi - 0.99898).abs() < 2e-4,
+            "{lo} {hi}"
+        );
         let [lo, hi] = wilson95(0, 10);
         assert!(lo == 0.0 && (hi - 0.2775).abs() < 1e-3, "{lo} {hi}");
         let [lo, hi] = wilson95(10, 10);

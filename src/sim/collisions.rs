@@ -66,12 +66,12 @@ impl Match {
             }
         }
         if s.collided[0] {
-            self.state.ball.vel = self.state.ball.vel * -0.1;
+            self.state.ball.vel *= -0.1;
         }
         for k in 1..=n {
             if s.collided[k] {
                 let p = &mut self.state.players[k - 1];
-                p.vel = p.vel * -0.1;
+                p.vel *= -0.1;
             }
         }
     }
@@ -86,7 +86,7 @@ fn separate(a: Vec2, ra: f64, b: Vec2, rb: f64, rng: &mut Rng) -> (Vec2, Vec2) {
     if a == b || (un < 1e-10 && (b - m).length() < 1e-10) {
         u = Vec2::polar(1.0, rng.uniform(-PI, PI));
     } else {
-        u = u * (1.0 / un);
+        u *= 1.0 / un;
     }
     let mut d = (ra + rb) * 0.5 + 1e-10;
     let mut na = m + u * d;

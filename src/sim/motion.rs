@@ -25,12 +25,12 @@ impl Match {
         if a.x != 0.0 || a.y != 0.0 {
             let an = a.length();
             if an > cfg.ball.accel_max {
-                a = a * (cfg.ball.accel_max / an);
+                a *= cfg.ball.accel_max / an;
             }
             v += a;
             let vn = v.length();
             if vn > cfg.ball.speed_max {
-                v = v * (cfg.ball.speed_max / vn);
+                v *= cfg.ball.speed_max / vn;
             }
         }
         let r = cfg.ball_rand();
@@ -53,12 +53,12 @@ impl Match {
         if a.x != 0.0 || a.y != 0.0 {
             let an = a.length();
             if an > cfg.player.player_accel_max {
-                a = a * (cfg.player.player_accel_max / an);
+                a *= cfg.player.player_accel_max / an;
             }
             v += a;
             let vn = v.length();
             if vn > ty.player_speed_max {
-                v = v * (ty.player_speed_max / vn);
+                v *= ty.player_speed_max / vn;
             }
         }
         if let Some(b) = self.scratch.pending_body[i] {

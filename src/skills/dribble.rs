@@ -135,11 +135,11 @@ pub fn best_short_dribble(state: &MatchState, cfg: &SimConfig, me: usize) -> Opt
                 vel += u * accel;
                 let n = vel.length();
                 if n > ty.player_speed_max {
-                    vel = vel * (ty.player_speed_max / n);
+                    vel *= ty.player_speed_max / n;
                 }
             }
             pos += vel;
-            vel = vel * d;
+            vel *= d;
             *slot = pos;
         }
         for dashes in [4u32, 3, 2] {
@@ -161,7 +161,7 @@ pub fn best_short_dribble(state: &MatchState, cfg: &SimConfig, me: usize) -> Opt
             let mut hits = false;
             for pc in path.iter().take(total as usize + 1).skip(1) {
                 bp += bv;
-                bv = bv * bd;
+                bv *= bd;
                 if bp.distance(*pc) <= clear {
                     hits = true;
                     break;
@@ -391,7 +391,7 @@ pub fn dribble_to(state: &MatchState, cfg: &SimConfig, me: usize, target: Vec2) 
             vel = vel * (ty.player_speed_max / vel.length());
         }
         pos += vel;
-        vel = vel * d;
+        vel *= d;
     }
     let trap = pos + body_u * (ty.player_size + 0.2 * ty.kickable_margin + cfg.ball.size);
     let v0 = (trap - state.ball.pos) * ((1.0 - bd) / (1.0 - bd.powi(3)));

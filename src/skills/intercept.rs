@@ -237,9 +237,9 @@ impl InterceptTable {
         let (mut cp, mut cv) = (p.pos, p.vel);
         for n in 1..=INTERCEPT_MAX_CYCLE {
             bp += bv;
-            bv = bv * bd;
+            bv *= bd;
             cp += cv;
-            cv = cv * d;
+            cv *= d;
             dk *= d;
             g[n] = g[n - 1] + (1.0 - dk) / (1.0 - d);
             t.computed = n;

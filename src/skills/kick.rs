@@ -146,10 +146,6 @@ pub(super) fn catchable_area(cfg: &SimConfig) -> f64 {
 /// `thr`; otherwise 2-kick, then 3-kick sequences through the table's intermediate positions (the
 /// ball must stay kickable and clear of the body after every kick, and out of opponents' reach);
 /// the fastest final speed wins. `None`: not kickable, or no sequence reaches `thr`.
-#[expect(
-    clippy::needless_range_loop,
-    reason = "the state arrays are indexed in parallel"
-)]
 pub fn plan_smart_kick(
     state: &MatchState,
     cfg: &SimConfig,

@@ -120,7 +120,7 @@ fn graph() -> BTreeMap<Module, BTreeSet<Module>> {
         .map(|(m, text)| {
             let targets = crate_paths(&code(text))
                 .iter()
-                .filter_map(|p| resolve(p))
+                .filter_map(&resolve)
                 // A file may name its own ancestors (e.g. `crate::sim::SimError` from
                 // `sim/world.rs`): those are the parent's items, not an import of a sibling.
                 .filter(|t| t != m && !m.starts_with(t))

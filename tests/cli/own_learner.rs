@@ -2,12 +2,12 @@
 //! tiny budget, and halffield's evaluation scores its policy.
 
 #[path = "../../examples/own_learner.rs"]
-mod own_learner;
+mod example;
 
 #[test]
 fn own_learner_trains_and_is_evaluated() {
     let dir = tempfile::tempdir().unwrap();
-    let s = own_learner::Settings {
+    let s = example::Settings {
         generations: 2,
         population: 8,
         elites: 2,
@@ -16,7 +16,7 @@ fn own_learner_trains_and_is_evaluated() {
         seed: 1,
         out: Some(dir.path().to_path_buf()),
     };
-    let (history, report) = own_learner::run(&s).unwrap();
+    let (history, report) = example::run(&s).unwrap();
     assert_eq!(history.len(), 2);
     assert_eq!(history[0].2, 8, "one episode per candidate");
     assert_eq!(report.episodes, 5);
@@ -25,6 +25,6 @@ fn own_learner_trains_and_is_evaluated() {
     #[cfg(feature = "render")]
     assert!(dir.path().join("learning_curve.png").exists());
     // Bad settings are an error, not a panic.
-    let bad = own_learner::Settings { elites: 9, ..s };
-    assert!(own_learner::run(&bad).is_err());
+    let bad = example::Settings { elites: 9, ..s };
+    assert!(example::run(&bad).is_err());
 }

@@ -181,7 +181,7 @@ impl Goalie {
             {
                 for _ in b.time..state.time {
                     b.pos += b.vel;
-                    b.vel = b.vel * cfg.ball.decay;
+                    b.vel *= cfg.ball.decay;
                 }
                 b.time = state.time;
                 b
@@ -748,9 +748,9 @@ pub fn reach_ball(
     for n in 0..=30u32 {
         if n > 0 {
             b += bv;
-            bv = bv * 0.94;
+            bv *= 0.94;
             me += mv;
-            mv = mv * decay;
+            mv *= decay;
             decay_k *= decay;
         }
         covered[n as usize] = u_inf * (n as f64 - decay * (1.0 - decay_k) / (1.0 - decay));

@@ -67,7 +67,6 @@ fn checksum(v: &VecEnv) -> u64 {
     h
 }
 
-#[expect(clippy::too_many_arguments, reason = "one argument per CLI flag")]
 fn cmd_bench(
     task: &str,
     policy_name: &str,
