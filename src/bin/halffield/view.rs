@@ -9,13 +9,6 @@ use crate::util::load_task;
 
 /// The arguments of `halffield view`.
 #[derive(clap::Args)]
-#[cfg_attr(
-    not(feature = "viewer"),
-    expect(
-        dead_code,
-        reason = "without `viewer` the command only reports the missing feature"
-    )
-)]
 pub struct ViewArgs {
     /// Recording to replay (else a live match of `--task` and `--policy`).
     #[arg(long)]
