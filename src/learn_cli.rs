@@ -36,8 +36,10 @@ fn catch_ctrl_c() {
 
 /// Parsed `train` flags.
 pub struct TrainArgs {
-    pub algo: String,
+    /// `--algo` when given (it wins over the config file's `algo`).
+    pub algo: Option<String>,
     pub task: TaskConfig,
+    pub threads: Option<usize>,
     pub steps: Option<u64>,
     pub seed: Option<u64>,
     pub preset: String,
@@ -46,15 +48,19 @@ pub struct TrainArgs {
     pub out: PathBuf,
 }
 
-fn config(a: &TrainArgs) -> Result<Config> {
-    let algo = Algo::parse(&a.algo).ok_or_else(|| {
-        anyhow::anyhow!(
-            "unknown algorithm `{}`: use one of {}",
-            a.algo,
-            Algo::NAMES.join(", ")
-        )
-    })?;
-    let mut cfg = Config::preset(&a.preset, algo)
+/// The run's config: the preset, then the `--config` file's keys, then the explicit flags
+/// (`--algo`, `--threads`, `--steps`, `--seed`), each layer over the one before.
+pub fn config(a: &TrainArgs) -> Result<Config> {
+    let parse = |name: &str| {
+        Algo::parse(name).ok_or_else(|| {
+            anyhow::anyhow!(
+                "unknown algorithm `{name}`: use one of {}",
+                Algo::NAMES.join(", ")
+            )
+        })
+    };
+    let flag_algo = a.algo.as_deref().map(parse).transpose()?;
+    let mut cfg = Config::preset(&a.preset, flag_algo.unwrap_or(Algo::HaPpo))
         .ok_or_else(|| anyhow::anyhow!("unknown preset `{}`: use fast or paper", a.preset))?;
     if let Some(p) = &a.config {
         let text =
@@ -69,9 +75,12 @@ fn config(a: &TrainArgs) -> Result<Config> {
         cfg = base
             .try_into()
             .map_err(|e| anyhow::anyhow!("invalid config {}: {e}", p.display()))?;
-        if a.algo != "ha-ppo" {
-            cfg.algo = algo;
-        }
+    }
+    if let Some(algo) = flag_algo {
+        cfg.algo = algo;
+    }
+    if let Some(t) = a.threads {
+        cfg.threads = t;
     }
     if let Some(s) = a.steps {
         cfg.total_steps = s;
@@ -90,6 +99,12 @@ pub fn train(a: TrainArgs) -> Result<()> {
             let mut ck = Checkpoint::load(p)?;
             if let Some(s) = a.steps {
                 ck.config.total_steps = s;
+            }
+            if let Some(t) = a.threads {
+                if t == 0 {
+                    bail!("--threads must be at least 1");
+                }
+                ck.config.threads = t;
             }
             Trainer::resume(ck)?
         }
@@ -271,7 +286,7 @@ pub fn eval(
 }
 
 /// `halffield curves`: the learning curves of several runs in one figure (seed 000 Fig. 4 style).
-/// Runs with the same label (algorithm, plus the PAPPO clip form when not eq. 5) are pooled: at
+/// Runs with the same label (algorithm, plus " printed" for PAPPO with eq. 5 as printed) are pooled: at
 /// each update the success rate is the mean over the runs, and the band the Wilson 95 % interval
 /// of the pooled last-100-episode windows.
 #[cfg(feature = "render")]
@@ -290,8 +305,8 @@ pub fn curves(runs: &[PathBuf], out: &Path, title: &str) -> Result<()> {
         let cfg: Config = toml::from_str(&text)
             .map_err(|e| anyhow::anyhow!("invalid {}: {e}", cfg_path.display()))?;
         let mut label = cfg.algo.name().to_string();
-        if cfg.algo == Algo::Pappo && cfg.pappo_clip == PappoClip::Factored {
-            label.push_str(" factored");
+        if cfg.algo == Algo::Pappo && cfg.pappo_clip == PappoClip::Eq5 {
+            label.push_str(" printed");
         }
         let m = read_metrics(&r.join("metrics.jsonl"))?;
         match groups.iter_mut().find(|g| g.0 == label) {
@@ -332,7 +347,49 @@ pub fn curves(runs: &[PathBuf], out: &Path, title: &str) -> Result<()> {
 
 #[cfg(test)]
 mod tests {
-    use super::fresh_dir;
+    use super::{TrainArgs, config, fresh_dir};
+    use halffield::hfo::TaskConfig;
+    use halffield::learn::Algo;
+
+    fn args(algo: Option<&str>, file: &std::path::Path) -> TrainArgs {
+        TrainArgs {
+            algo: algo.map(str::to_string),
+            task: TaskConfig::preset("empty-goal").unwrap(),
+            threads: None,
+            steps: None,
+            seed: None,
+            preset: "fast".into(),
+            config: Some(file.to_path_buf()),
+            resume: None,
+            out: "unused".into(),
+        }
+    }
+
+    #[test]
+    fn explicit_algo_is_not_overridden_by_the_config_files_algo_key() {
+        let tmp = tempfile::tempdir().unwrap();
+        let file = tmp.path().join("c.toml");
+        std::fs::write(&file, "algo = \"ppo\"\nthreads = 2\n").unwrap();
+        // Every explicit --algo wins, ha-ppo (the flag's old default value) included.
+        for (flag, want) in [
+            ("ha-ppo", Algo::HaPpo),
+            ("pappo", Algo::Pappo),
+            ("h-ppo", Algo::HPpo),
+        ] {
+            let cfg = config(&args(Some(flag), &file)).unwrap();
+            assert_eq!(cfg.algo, want, "--algo {flag}");
+            assert_eq!(cfg.threads, 2);
+        }
+        // Without --algo the file's key is used.
+        assert_eq!(config(&args(None, &file)).unwrap().algo, Algo::Ppo);
+        // --threads wins over the file too; 0 is a clear error.
+        let mut a = args(None, &file);
+        a.threads = Some(1);
+        assert_eq!(config(&a).unwrap().threads, 1);
+        a.threads = Some(0);
+        let e = config(&a).unwrap_err().to_string();
+        assert!(e.contains("threads"), "{e}");
+    }
 
     #[test]
     fn the_main_job_never_reuses_an_existing_run_directory() {

@@ -69,12 +69,17 @@ enum Cmd {
     },
     /// Train a learner (ppo, h-ppo, pappo, ha-ppo) on a task; needs the `learn` feature.
     Train {
-        /// Algorithm: ppo, h-ppo, pappo, ha-ppo.
-        #[arg(long, default_value = "ha-ppo")]
-        algo: String,
+        /// Algorithm: ppo, h-ppo, pappo, ha-ppo [default: the `--config` file's `algo`, else
+        /// ha-ppo]; an explicit `--algo` wins over the file.
+        #[arg(long)]
+        algo: Option<String>,
         /// Task preset or TOML file.
         #[arg(long, default_value = "empty-goal")]
         task: String,
+        /// Threads of the trainer (env steps and gradient shards; results are bit-identical for
+        /// any value) [default: the config's `threads`, else 1].
+        #[arg(long)]
+        threads: Option<usize>,
         /// Total env steps (overrides the config).
         #[arg(long)]
         steps: Option<u64>,
@@ -802,6 +807,7 @@ fn main() -> Result<()> {
         Some(Cmd::Train {
             algo,
             task,
+            threads,
             steps,
             seed,
             preset,
@@ -811,6 +817,7 @@ fn main() -> Result<()> {
         }) => learn_cli::train(learn_cli::TrainArgs {
             algo,
             task: load_task(&task)?,
+            threads,
             steps,
             seed,
             preset,

@@ -80,6 +80,54 @@ fn every_algorithm_runs_and_is_bit_reproducible() {
     }
 }
 
+/// `threads` changes who computes each gradient shard and how many threads step the envs, never
+/// the numbers: two updates of every algorithm with 1, 2 and 3 threads give the same bits.
+#[test]
+fn every_algorithm_is_bit_identical_for_any_thread_count() {
+    for algo in [Algo::Ppo, Algo::HPpo, Algo::Pappo, Algo::HaPpo] {
+        let runs: Vec<_> = [1, 2, 3]
+            .into_iter()
+            .map(|threads| {
+                // An odd minibatch (two unequal shards) and a last short one.
+                let cfg = Config {
+                    threads,
+                    minibatch: 97,
+                    ..small(algo, 1024)
+                };
+                run(cfg, "empty-goal").0
+            })
+            .collect();
+        for t in &runs[1..] {
+            assert_eq!(t.agent, runs[0].agent, "{algo:?} threads {}", t.cfg.threads);
+            assert_eq!(t.state, runs[0].state, "{algo:?} threads {}", t.cfg.threads);
+        }
+    }
+}
+
+/// `bootstrap_timeouts = false` (baselines' ppo2) stores every time-out as a terminal step; the
+/// default bootstraps it (GAE's truncated branch). Checked on a task with a short time limit.
+#[test]
+fn bootstrap_timeouts_off_makes_every_episode_end_terminal() {
+    let mut task = TaskConfig::preset("empty-goal").unwrap();
+    task.sim.hfo.max_trial_time = 20;
+    for boot in [true, false] {
+        let cfg = Config {
+            bootstrap_timeouts: boot,
+            ..small(Algo::HaPpo, 512)
+        };
+        let mut t = Trainer::new(cfg, task.clone()).unwrap();
+        let buf = t.collect_rollout().unwrap();
+        let trunc = buf.truncated.iter().filter(|&&x| x).count();
+        let term = buf.terminated.iter().filter(|&&x| x).count();
+        if boot {
+            assert!(trunc > 0, "time-outs must be stored as truncations");
+        } else {
+            assert_eq!(trunc, 0, "no truncation may be bootstrapped");
+            assert!(term > 0);
+        }
+    }
+}
+
 #[test]
 fn checkpoint_reloads_and_reproduces_the_same_actions() {
     let (t, _) = run(small(Algo::HaPpo, 1024), "empty-goal");

@@ -42,6 +42,7 @@ pub mod dist;
 pub mod gae;
 pub mod happo;
 pub mod hppo;
+pub mod loss;
 pub mod nn;
 pub mod normalize;
 pub mod pappo;
@@ -97,10 +98,13 @@ impl Algo {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum PappoClip {
-    /// Seed 000 eq. 5 as printed: `min(r^d r^c A, clip(r^d) A, clip(r^c) A)`.
-    #[default]
+    /// Seed 000 eq. 5 as printed: `min(r^d r^c A, clip(r^d) A, clip(r^c) A)` (`"printed"`; the
+    /// older name `"eq5"` is still read). It barely learns: see [`pappo`].
+    #[serde(rename = "printed", alias = "eq5")]
     Eq5,
-    /// `min(r^d r^c A, clip(r^d) r^c A, r^d clip(r^c) A)` (see [`pappo::policy_loss_factored`]).
+    /// The default: `min(r^d r^c A, clip(r^d) r^c A, r^d clip(r^c) A)` (see
+    /// [`pappo::policy_loss_factored`]).
+    #[default]
     Factored,
 }
 
@@ -122,8 +126,13 @@ pub struct Config {
     pub anneal_lr: bool,
     /// Parallel envs ("workers").
     pub num_envs: usize,
-    /// Env-step threads (more than 1 needs the `parallel` feature).
+    /// Env-step threads (more than 1 needs the `parallel` feature); the VecEnv gets
+    /// `max(env_threads, threads)`.
     pub env_threads: usize,
+    /// Threads of the whole trainer (`train --threads N`): the rollout's env steps and each
+    /// minibatch's gradient shards. Results are bit-identical for any value (the shard count is
+    /// fixed, [`loss::GRAD_SHARDS`]); values above [`loss::GRAD_SHARDS`] only help the env steps.
+    pub threads: usize,
     /// Rollout horizon per env.
     pub horizon: usize,
     /// Minibatch size.
@@ -152,6 +161,9 @@ pub struct Config {
     pub norm_adv: bool,
     /// Running observation normalisation.
     pub norm_obs: bool,
+    /// Bootstrap episodes cut by the time limit from V(final observation) (true, the default), or
+    /// treat every episode end as terminal (false, as OpenAI baselines' ppo2, which seed 000 used).
+    pub bootstrap_timeouts: bool,
     /// Reward multiplier applied before storing.
     pub reward_scale: f32,
     /// Initial Gaussian std (unit parameter space).
@@ -168,6 +180,13 @@ pub struct Config {
     pub report_video_episodes: u64,
     /// Write `latest.json` every this many updates.
     pub checkpoint_every: u64,
+    /// Evaluate the current policy every this many env steps during training (0 = never): the
+    /// first update at or past each multiple runs `periodic_eval_episodes` episodes of the
+    /// stochastic and of the greedy policy, written to `metrics.csv` (`eval_success`,
+    /// `eval_greedy_success`, …) and `evals.csv`.
+    pub eval_every: u64,
+    /// Episodes of each periodic evaluation.
+    pub periodic_eval_episodes: u64,
 }
 
 impl Default for Config {
@@ -184,6 +203,7 @@ impl Default for Config {
             anneal_lr: true,
             num_envs: 16,
             env_threads: 1,
+            threads: 1,
             horizon: 128,
             minibatch: 256,
             epochs: 4,
@@ -198,14 +218,17 @@ impl Default for Config {
             l2: 5e-5,
             norm_adv: true,
             norm_obs: true,
+            bootstrap_timeouts: true,
             reward_scale: 1.0,
             init_std: 0.5,
-            pappo_clip: PappoClip::Eq5,
+            pappo_clip: PappoClip::Factored,
             eval_episodes: 1000,
             eval_greedy: false,
             report_heatmap_episodes: 200,
             report_video_episodes: 3,
             checkpoint_every: 10,
+            eval_every: 0,
+            periodic_eval_episodes: 100,
         }
     }
 }
@@ -253,6 +276,12 @@ impl Config {
     pub fn validate(&self) -> Result<(), String> {
         if self.num_envs == 0 || self.horizon == 0 || self.minibatch == 0 || self.epochs == 0 {
             return Err("num_envs, horizon, minibatch and epochs must be at least 1".into());
+        }
+        if self.threads == 0 || self.env_threads == 0 {
+            return Err("threads and env_threads must be at least 1".into());
+        }
+        if self.eval_every > 0 && self.periodic_eval_episodes == 0 {
+            return Err("periodic_eval_episodes must be at least 1 when eval_every is set".into());
         }
         if self.hidden.is_empty() || self.hidden.contains(&0) {
             return Err("hidden must list at least one non-zero width".into());

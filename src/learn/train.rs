@@ -17,6 +17,8 @@
 use std::collections::VecDeque;
 use std::io::Write;
 use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
@@ -27,11 +29,10 @@ use crate::hfo::{EnvError, TaskConfig, VecEnv};
 use crate::learn::agent::{Agent, LearnedPolicy};
 use crate::learn::buffer::RolloutBuffer;
 use crate::learn::checkpoint::{Checkpoint, CheckpointError, TrainState, VERSION};
-use crate::learn::dist::{Coefs, ParamDist};
 use crate::learn::gae::{GaeInput, compute_gae};
-use crate::learn::nn::{Adam, Cache, Grads, clip_global_norm};
-use crate::learn::ppo::value_loss;
-use crate::learn::{Algo, Config, PappoClip, happo, hppo, pappo, ppo};
+use crate::learn::loss::{Batch, GRAD_SHARDS, ShardStats, Workspace, add_grads, shard_grads};
+use crate::learn::nn::{Adam, Grads, clip_global_norm};
+use crate::learn::{Algo, Config, happo};
 use crate::seed::{Seed, Stream};
 
 /// Learner errors.
@@ -205,7 +206,7 @@ impl Trainer {
     /// A fresh trainer.
     pub fn new(cfg: Config, task: TaskConfig) -> Result<Trainer> {
         cfg.validate().map_err(LearnError::Config)?;
-        let venv = make_vec_env(&task, cfg.num_envs, cfg.env_threads)?;
+        let venv = make_vec_env(&task, cfg.num_envs, cfg.env_threads.max(cfg.threads))?;
         if venv.env(0).agent_ids().len() != 1 {
             return Err(LearnError::Config(format!(
                 "task `{}` has {} learning agents; the learners control exactly one",
@@ -235,7 +236,11 @@ impl Trainer {
         let state = ck.train.ok_or_else(|| {
             LearnError::Config("checkpoint has no training state to resume".into())
         })?;
-        let venv = make_vec_env(&ck.task, ck.config.num_envs, ck.config.env_threads)?;
+        let venv = make_vec_env(
+            &ck.task,
+            ck.config.num_envs,
+            ck.config.env_threads.max(ck.config.threads),
+        )?;
         if venv.obs_per_env() != ck.agent.obs_dim() {
             return Err(LearnError::Config(format!(
                 "checkpoint observation width {} does not match task `{}` ({})",
@@ -299,6 +304,13 @@ impl Trainer {
         }
     }
 
+    /// Collects one rollout without updating (the next [`Trainer::iterate`] collects its own), and
+    /// returns the buffer: for inspecting what the learner stores.
+    pub fn collect_rollout(&mut self) -> Result<&RolloutBuffer> {
+        self.rollout()?;
+        Ok(&self.buf)
+    }
+
     /// Collects one rollout into the buffer.
     fn rollout(&mut self) -> Result<()> {
         let (tt, b, d, p) = (
@@ -335,12 +347,14 @@ impl Trainer {
                 let r = self.venv.rewards()[e];
                 let (term, trunc) = (self.venv.terminated()[e], self.venv.truncated()[e]);
                 self.buf.rewards[i] = r * self.cfg.reward_scale;
-                self.buf.terminated[i] = term;
-                self.buf.truncated[i] = trunc && !term;
+                // Without `bootstrap_timeouts` every episode end is terminal (baselines' ppo2).
+                let cut = trunc && !term && self.cfg.bootstrap_timeouts;
+                self.buf.terminated[i] = term || (trunc && !cut);
+                self.buf.truncated[i] = cut;
                 self.buf.final_values[i] = 0.0;
                 self.ep_ret[e] += r as f64;
                 self.ep_len[e] += 1;
-                if trunc && !term {
+                if cut {
                     if let Some(f) = &self.venv.infos()[e].final_obs {
                         trunc_envs.push(e);
                         fobs.extend_from_slice(f);
@@ -432,152 +446,206 @@ impl Trainer {
         self.window.len()
     }
 
-    /// The PPO epochs over the buffer.
+    /// The PPO epochs over the buffer. Each minibatch is cut into [`GRAD_SHARDS`] shards whose
+    /// gradients are computed on up to `cfg.threads` threads ([`shard_grads`]) and added in shard
+    /// order; the sum, L2, the global clip and Adam follow on the calling thread.
     fn update(&mut self, adv: &[f32], adv_c: &[f32], ret: &[f32], lr: f32) -> Metrics {
         let cfg = self.cfg.clone();
         let n = self.buf.len();
-        let (d, p2, k_n) = (
-            self.agent.obs_dim(),
-            self.agent.pol_c.out(),
-            self.agent.n_choices(),
-        );
-        let vw = self.agent.val.out();
-        let p = p2 / 2;
+        let (d, p) = (self.agent.obs_dim(), self.agent.n_params());
         let mut idx: Vec<usize> = (0..n).collect();
-        let (mut cd, mut cc, mut cv) = (Cache::default(), Cache::default(), Cache::default());
-        let mut gd = self.agent.pol_d.zero_grads();
-        let mut gc = self.agent.pol_c.zero_grads();
-        let mut gv = self.agent.val.zero_grads();
-        let mut acc = Metrics::default();
-        let mut samples = 0f64;
+        let mut ws: Vec<Workspace> = (0..GRAD_SHARDS)
+            .map(|_| Workspace::new(&self.agent))
+            .collect();
+        let mut acc = ShardStats::default();
+        let mut grad_norm = 0f64;
         let mut mbs = 0f64;
         let mut prev: Option<(Grads, Grads)> = None;
-        let mut pairs = 0f64;
-        let mut x = Vec::new();
+        let (mut cos_d, mut cos_c, mut pairs) = (0f64, 0f64, 0f64);
+        let mut mb_data = MinibatchData::default();
         for _ in 0..cfg.epochs {
             self.state.rng.shuffle(&mut idx);
             for mb in idx.chunks(cfg.minibatch) {
+                mb_data.gather(&self.buf, mb, adv, adv_c, ret, d, p, cfg.norm_adv);
                 let m = mb.len();
-                x.clear();
-                for &i in mb {
-                    x.extend_from_slice(&self.buf.obs[i * d..(i + 1) * d]);
-                }
-                self.agent.pol_d.forward(&x, m, &mut cd);
-                self.agent.pol_c.forward(&x, m, &mut cc);
-                self.agent.val.forward(&x, m, &mut cv);
-                let stats = |v: &mut Vec<f32>| {
-                    if cfg.norm_adv && v.len() > 1 {
-                        let mean = v.iter().sum::<f32>() / v.len() as f32;
-                        let var = v.iter().map(|a| (a - mean) * (a - mean)).sum::<f32>()
-                            / (v.len() - 1) as f32;
-                        let sd = var.sqrt() + 1e-8;
-                        v.iter_mut().for_each(|a| *a = (*a - mean) / sd);
-                    }
-                };
-                let mut a: Vec<f32> = mb.iter().map(|&i| adv[i]).collect();
-                stats(&mut a);
-                let mut ac: Vec<f32> = mb.iter().map(|&i| adv_c[i]).collect();
-                stats(&mut ac);
-                let mut dlog = vec![0.0f32; m * k_n];
-                let mut dhead = vec![0.0f32; m * p2];
-                let mut dval = vec![0.0f32; m * vw];
                 let inv = 1.0 / m as f32;
-                for (r, &i) in mb.iter().enumerate() {
-                    let dist = ParamDist {
-                        logits: &cd.output()[r * k_n..(r + 1) * k_n],
-                        head: &cc.output()[r * p2..(r + 1) * p2],
-                        slots: &self.agent.slots,
-                    };
-                    let k = self.buf.act_d[i];
-                    let xs = &self.buf.act_c[i * p..(i + 1) * p];
-                    let (lpd, lpc) = (dist.logp_d(k), dist.logp_c(k, xs));
-                    let (dd, dc) = (lpd - self.buf.logp_d[i], lpc - self.buf.logp_c[i]);
-                    let (rd, rc) = (dd.exp(), dc.exp());
-                    let (pl, g_d, g_c) = match cfg.algo {
-                        Algo::Ppo => ppo::policy_loss(rd, rc, a[r], cfg.clip),
-                        Algo::HPpo => hppo::policy_loss(rd, rc, a[r], cfg.clip),
-                        Algo::Pappo => match cfg.pappo_clip {
-                            PappoClip::Eq5 => pappo::policy_loss(rd, rc, a[r], cfg.clip),
-                            PappoClip::Factored => {
-                                pappo::policy_loss_factored(rd, rc, a[r], cfg.clip)
-                            }
-                        },
-                        Algo::HaPpo => happo::policy_loss(rd, rc, a[r], ac[r], cfg.clip),
-                    };
-                    let coefs = Coefs {
-                        logp_d: g_d * inv,
-                        logp_c: g_c * inv,
-                        ent_d: -cfg.ent_coef * inv,
-                        ent_c: -cfg.ent_coef * inv,
-                    };
-                    dist.grad_logits(k, &coefs, &mut dlog[r * k_n..(r + 1) * k_n]);
-                    dist.grad_head(k, xs, &coefs, &mut dhead[r * p2..(r + 1) * p2]);
-                    let vout = &cv.output()[r * vw..(r + 1) * vw];
-                    let (vl, dv) = value_loss(
-                        cfg.value_loss,
-                        vout[0],
-                        self.buf.values[i],
-                        ret[i],
-                        cfg.clip,
-                    );
-                    dval[r * vw] = cfg.vf_coef * dv * inv;
-                    if cfg.algo == Algo::HaPpo {
-                        let dq = vout[1 + k] - ret[i];
-                        dval[r * vw + 1 + k] = cfg.qd_coef * dq * inv;
-                        acc.qd_loss += 0.5 * (dq * dq) as f64;
-                    }
-                    let lr_joint = dd + dc;
-                    let rj = lr_joint.exp();
-                    acc.policy_loss += pl as f64;
-                    acc.value_loss += vl as f64;
-                    acc.entropy += (dist.entropy_d() + dist.entropy_c(k)) as f64;
-                    acc.approx_kl += ((rj - 1.0) - lr_joint) as f64;
-                    acc.clip_frac += f64::from(u8::from((rj - 1.0).abs() > cfg.clip));
-                    acc.kl_d += ((rd - 1.0) - dd) as f64;
-                    acc.kl_c += ((rc - 1.0) - dc) as f64;
-                    acc.active_d += f64::from(u8::from(g_d != 0.0));
-                    acc.active_c += f64::from(u8::from(g_c != 0.0));
-                    samples += 1.0;
+                let per = m.div_ceil(GRAD_SHARDS);
+                let agent = &self.agent;
+                let shard = |s: usize| mb_data.batch(s * per..((s + 1) * per).min(m), d, p);
+                let stats = run_shards(&mut ws, cfg.threads, |s, w| {
+                    shard_grads(agent, &cfg, &shard(s), inv, w)
+                });
+                for s in &stats {
+                    acc.add(s);
                 }
-                gd.zero();
-                gc.zero();
-                gv.zero();
-                self.agent.pol_d.backward(&cd, &dlog, &mut gd);
-                self.agent.pol_c.backward(&cc, &dhead, &mut gc);
+                let (first, rest) = ws.split_at_mut(1);
+                let [gd, gc, gv] = &mut first[0].g;
+                for w in rest.iter() {
+                    add_grads(gd, &w.g[0]);
+                    add_grads(gc, &w.g[1]);
+                    add_grads(gv, &w.g[2]);
+                }
                 if let Some((pd, pc)) = &prev {
-                    acc.cos_d += cosine(pd, &gd);
-                    acc.cos_c += cosine(pc, &gc);
+                    cos_d += cosine(pd, gd);
+                    cos_c += cosine(pc, gc);
                     pairs += 1.0;
                 }
                 prev = Some((gd.clone(), gc.clone()));
-                self.agent.val.backward(&cv, &dval, &mut gv);
-                self.agent.pol_d.add_l2(cfg.l2, &mut gd);
-                self.agent.pol_c.add_l2(cfg.l2, &mut gc);
-                self.agent.val.add_l2(cfg.l2, &mut gv);
-                acc.grad_norm +=
-                    clip_global_norm(&mut [&mut gd, &mut gc, &mut gv], cfg.max_grad_norm as f64);
+                self.agent.pol_d.add_l2(cfg.l2, gd);
+                self.agent.pol_c.add_l2(cfg.l2, gc);
+                self.agent.val.add_l2(cfg.l2, gv);
+                grad_norm += clip_global_norm(&mut [gd, gc, gv], cfg.max_grad_norm as f64);
                 mbs += 1.0;
                 let [ad, ac_, av] = &mut self.state.adam;
-                ad.step(&mut self.agent.pol_d, &gd, lr);
-                ac_.step(&mut self.agent.pol_c, &gc, lr);
-                av.step(&mut self.agent.val, &gv, lr);
+                ad.step(&mut self.agent.pol_d, gd, lr);
+                ac_.step(&mut self.agent.pol_c, gc, lr);
+                av.step(&mut self.agent.val, gv, lr);
             }
         }
-        let s = samples.max(1.0);
-        acc.policy_loss /= s;
-        acc.value_loss /= s;
-        acc.qd_loss /= s;
-        acc.entropy /= s;
-        acc.approx_kl /= s;
-        acc.clip_frac /= s;
-        acc.kl_d /= s;
-        acc.kl_c /= s;
-        acc.active_d /= s;
-        acc.active_c /= s;
-        acc.cos_d /= pairs.max(1.0);
-        acc.cos_c /= pairs.max(1.0);
-        acc.grad_norm /= mbs.max(1.0);
-        acc
+        let s = acc.samples.max(1.0);
+        Metrics {
+            policy_loss: acc.policy_loss / s,
+            value_loss: acc.value_loss / s,
+            qd_loss: acc.qd_loss / s,
+            entropy: acc.entropy / s,
+            approx_kl: acc.approx_kl / s,
+            clip_frac: acc.clip_frac / s,
+            kl_d: acc.kl_d / s,
+            kl_c: acc.kl_c / s,
+            active_d: acc.active_d / s,
+            active_c: acc.active_c / s,
+            cos_d: cos_d / pairs.max(1.0),
+            cos_c: cos_c / pairs.max(1.0),
+            grad_norm: grad_norm / mbs.max(1.0),
+            ..Metrics::default()
+        }
+    }
+}
+
+/// Runs `f(shard, workspace)` for every shard, on the calling thread and up to `threads − 1`
+/// scoped helpers that claim shards from a shared counter: a helper the OS has not scheduled yet
+/// leaves its shards to the calling thread, so a busy machine costs at most the one-thread time.
+/// Which thread computes a shard does not change its result; the results are returned in shard
+/// order.
+fn run_shards<F>(ws: &mut [Workspace], threads: usize, f: F) -> Vec<ShardStats>
+where
+    F: Fn(usize, &mut Workspace) -> ShardStats + Sync,
+{
+    let n = ws.len();
+    let helpers = threads.min(n).saturating_sub(1);
+    if helpers == 0 {
+        return ws.iter_mut().enumerate().map(|(s, w)| f(s, w)).collect();
+    }
+    let next = AtomicUsize::new(0);
+    let slots: Vec<Mutex<(&mut Workspace, Option<ShardStats>)>> =
+        ws.iter_mut().map(|w| Mutex::new((w, None))).collect();
+    let work = || {
+        loop {
+            let s = next.fetch_add(1, Ordering::Relaxed);
+            if s >= n {
+                break;
+            }
+            // Each slot is locked by the one thread that claimed it.
+            let mut slot = slots[s].lock().unwrap_or_else(|e| e.into_inner());
+            let r = f(s, slot.0);
+            slot.1 = Some(r);
+        }
+    };
+    std::thread::scope(|scope| {
+        let hs: Vec<_> = (0..helpers).map(|_| scope.spawn(work)).collect();
+        work();
+        for h in hs {
+            // A panic on a helper (a bug) is resumed on the calling thread.
+            if let Err(e) = h.join() {
+                std::panic::resume_unwind(e);
+            }
+        }
+    });
+    slots
+        .into_iter()
+        .map(|m| {
+            m.into_inner()
+                .unwrap_or_else(|e| e.into_inner())
+                .1
+                .unwrap_or_default()
+        })
+        .collect()
+}
+
+/// One minibatch gathered from the rollout buffer into contiguous rows (advantages normalised).
+#[derive(Default)]
+struct MinibatchData {
+    obs: Vec<f32>,
+    act_d: Vec<usize>,
+    act_c: Vec<f32>,
+    logp_d: Vec<f32>,
+    logp_c: Vec<f32>,
+    v_old: Vec<f32>,
+    adv: Vec<f32>,
+    adv_c: Vec<f32>,
+    ret: Vec<f32>,
+}
+
+/// Per-minibatch advantage normalisation (unbiased std, + 1e-8).
+fn normalize_adv(v: &mut [f32]) {
+    if v.len() > 1 {
+        let mean = v.iter().sum::<f32>() / v.len() as f32;
+        let var = v.iter().map(|a| (a - mean) * (a - mean)).sum::<f32>() / (v.len() - 1) as f32;
+        let sd = var.sqrt() + 1e-8;
+        v.iter_mut().for_each(|a| *a = (*a - mean) / sd);
+    }
+}
+
+impl MinibatchData {
+    #[allow(clippy::too_many_arguments, reason = "the buffer's columns")]
+    fn gather(
+        &mut self,
+        buf: &RolloutBuffer,
+        mb: &[usize],
+        adv: &[f32],
+        adv_c: &[f32],
+        ret: &[f32],
+        d: usize,
+        p: usize,
+        norm_adv: bool,
+    ) {
+        self.obs.clear();
+        self.act_c.clear();
+        for &i in mb {
+            self.obs.extend_from_slice(&buf.obs[i * d..(i + 1) * d]);
+            self.act_c.extend_from_slice(&buf.act_c[i * p..(i + 1) * p]);
+        }
+        let col = |dst: &mut Vec<f32>, src: &[f32]| {
+            dst.clear();
+            dst.extend(mb.iter().map(|&i| src[i]));
+        };
+        col(&mut self.logp_d, &buf.logp_d);
+        col(&mut self.logp_c, &buf.logp_c);
+        col(&mut self.v_old, &buf.values);
+        col(&mut self.adv, adv);
+        col(&mut self.adv_c, adv_c);
+        col(&mut self.ret, ret);
+        self.act_d.clear();
+        self.act_d.extend(mb.iter().map(|&i| buf.act_d[i]));
+        if norm_adv {
+            normalize_adv(&mut self.adv);
+            normalize_adv(&mut self.adv_c);
+        }
+    }
+
+    fn batch(&self, rows: std::ops::Range<usize>, d: usize, p: usize) -> Batch<'_> {
+        let r = rows.start.min(rows.end)..rows.end;
+        Batch {
+            obs: &self.obs[r.start * d..r.end * d],
+            act_d: &self.act_d[r.clone()],
+            act_c: &self.act_c[r.start * p..r.end * p],
+            logp_d: &self.logp_d[r.clone()],
+            logp_c: &self.logp_c[r.clone()],
+            v_old: &self.v_old[r.clone()],
+            adv: &self.adv[r.clone()],
+            adv_c: &self.adv_c[r.clone()],
+            ret: &self.ret[r],
+        }
     }
 }
 
