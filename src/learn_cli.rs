@@ -286,18 +286,27 @@ pub fn eval(
 }
 
 /// `halffield curves`: the learning curves of several runs in one figure (seed 000 Fig. 4 style).
-/// Runs with the same label (algorithm, plus " printed" for PAPPO with eq. 5 as printed) are pooled: at
-/// each update the success rate is the mean over the runs, and the band the Wilson 95 % interval
-/// of the pooled last-100-episode windows.
+/// Runs with the same label (algorithm, plus " printed" for PAPPO with eq. 5 as printed) form one
+/// series: at each update its line is the mean over the runs (seeds) and its band spans the
+/// lowest to the highest run, so the figure shows the spread across seeds (not a pooled binomial
+/// interval). `metric` is `train` (each run's last-100-episode training success), `eval` or
+/// `eval-greedy` (the periodic evaluations of `eval_every`, stochastic or greedy policy).
 #[cfg(feature = "render")]
-pub fn curves(runs: &[PathBuf], out: &Path, title: &str) -> Result<()> {
+pub fn curves(runs: &[PathBuf], out: &Path, title: &str, metric: &str) -> Result<()> {
     use halffield::learn::PappoClip;
     use halffield::learn::report::read_metrics;
-    use halffield::plot::{CurvePoint, Series, learning_curve};
+    use halffield::learn::train::Metrics;
+    use halffield::plot::{Series, learning_curve};
     if runs.is_empty() {
         bail!("give at least one run directory");
     }
-    let mut groups: Vec<(String, Vec<Vec<halffield::learn::train::Metrics>>)> = Vec::new();
+    let pick: fn(&Metrics) -> Option<f64> = match metric {
+        "train" => |m| (m.episodes > 0).then_some(m.success_rate),
+        "eval" => |m| m.eval_success,
+        "eval-greedy" => |m| m.eval_greedy_success,
+        _ => bail!("unknown --metric `{metric}`: use train, eval or eval-greedy"),
+    };
+    let mut groups: Vec<(String, Vec<Curve>)> = Vec::new();
     for r in runs {
         let cfg_path = r.join("config.toml");
         let text = std::fs::read_to_string(&cfg_path)
@@ -308,36 +317,31 @@ pub fn curves(runs: &[PathBuf], out: &Path, title: &str) -> Result<()> {
         if cfg.algo == Algo::Pappo && cfg.pappo_clip == PappoClip::Eq5 {
             label.push_str(" printed");
         }
-        let m = read_metrics(&r.join("metrics.jsonl"))?;
+        let pts: Vec<(f64, f64)> = read_metrics(&r.join("metrics.jsonl"))?
+            .iter()
+            .filter_map(|m| pick(m).map(|y| (m.steps as f64, y)))
+            .collect();
+        if pts.is_empty() && metric != "train" {
+            bail!(
+                "{} has no `{metric}` points (periodic evaluation needs `eval_every` in the config)",
+                r.display()
+            );
+        }
         match groups.iter_mut().find(|g| g.0 == label) {
-            Some(g) => g.1.push(m),
-            None => groups.push((label, vec![m])),
+            Some(g) => g.1.push(pts),
+            None => groups.push((label, vec![pts])),
         }
     }
     let series: Vec<Series> = groups
         .iter()
-        .map(|(label, ms)| {
-            let len = ms.iter().map(|m| m.len()).min().unwrap_or(0);
-            let points = (0..len)
-                .filter_map(|i| {
-                    let (mut k, mut n) = (0u64, 0u64);
-                    for m in ms {
-                        let w = m[i].episodes.min(100);
-                        k += (m[i].success_rate * w as f64).round() as u64;
-                        n += w;
-                    }
-                    (n > 0).then(|| CurvePoint::wilson(ms[0][i].steps as f64, k, n))
-                })
-                .collect();
-            Series {
-                label: format!("{label} ({})", ms.len()),
-                points,
-            }
+        .map(|(label, runs)| Series {
+            label: format!("{label} ({} seeds)", runs.len()),
+            points: seed_band(runs),
         })
         .collect();
     learning_curve(&series, title, 900, 540).save_png(out)?;
     println!(
-        "{} runs in {} curves → {}",
+        "{} runs in {} curves ({metric}; line: mean over seeds, band: lowest to highest seed) → {}",
         runs.len(),
         series.len(),
         out.display()
@@ -345,9 +349,46 @@ pub fn curves(runs: &[PathBuf], out: &Path, title: &str) -> Result<()> {
     Ok(())
 }
 
+/// One run's curve: (env steps, success rate) per logged update.
+#[cfg(feature = "render")]
+type Curve = Vec<(f64, f64)>;
+
+/// Mean over runs and the lowest-to-highest band, point by point over the points all runs have
+/// (runs of one configuration log at the same steps; the x of the first run is used).
+#[cfg(feature = "render")]
+fn seed_band(runs: &[Curve]) -> Vec<halffield::plot::CurvePoint> {
+    let len = runs.iter().map(|r| r.len()).min().unwrap_or(0);
+    (0..len)
+        .map(|i| {
+            let ys: Vec<f64> = runs.iter().map(|r| r[i].1).collect();
+            halffield::plot::CurvePoint {
+                x: runs[0][i].0,
+                y: ys.iter().sum::<f64>() / ys.len() as f64,
+                lo: ys.iter().copied().fold(f64::INFINITY, f64::min),
+                hi: ys.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+            }
+        })
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::{TrainArgs, config, fresh_dir};
+
+    #[cfg(feature = "render")]
+    #[test]
+    fn curves_band_spans_the_seeds_and_the_line_is_their_mean() {
+        let runs = vec![
+            vec![(100.0, 0.2), (200.0, 0.6), (300.0, 0.9)],
+            vec![(100.0, 0.4), (200.0, 0.2)],
+            vec![(100.0, 0.0), (200.0, 0.4), (300.0, 1.0)],
+        ];
+        let b = super::seed_band(&runs);
+        assert_eq!(b.len(), 2, "only the points every seed has");
+        assert!((b[0].y - 0.2).abs() < 1e-12 && b[0].lo == 0.0 && b[0].hi == 0.4);
+        assert!((b[1].y - 0.4).abs() < 1e-12 && b[1].lo == 0.2 && b[1].hi == 0.6);
+        assert_eq!(b[1].x, 200.0);
+    }
     use halffield::hfo::TaskConfig;
     use halffield::learn::Algo;
 

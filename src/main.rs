@@ -99,9 +99,14 @@ enum Cmd {
         #[arg(long)]
         out: PathBuf,
     },
-    /// Learning curves of several `train` runs in one PNG (runs of one algorithm are pooled:
-    /// mean success, Wilson 95 % band); needs the `learn` and `render` features.
+    /// Learning curves of several `train` runs in one PNG (runs of one algorithm form one curve:
+    /// mean over seeds, band from the lowest to the highest seed); needs the `learn` and `render`
+    /// features.
     Curves {
+        /// What to plot: `train` (last-100-episode training success), `eval` or `eval-greedy`
+        /// (the periodic evaluations of the config's `eval_every`).
+        #[arg(long, default_value = "train")]
+        metric: String,
         /// Run directories (each with config.toml and metrics.jsonl).
         #[arg(required = true)]
         runs: Vec<PathBuf>,
@@ -830,7 +835,12 @@ fn main() -> Result<()> {
             "`train` needs the learning module: build with `--features learn` (cargo run --release --features learn -- train …)"
         ),
         #[cfg(all(feature = "learn", feature = "render"))]
-        Some(Cmd::Curves { runs, out, title }) => learn_cli::curves(&runs, &out, &title),
+        Some(Cmd::Curves {
+            runs,
+            out,
+            title,
+            metric,
+        }) => learn_cli::curves(&runs, &out, &title, &metric),
         #[cfg(not(all(feature = "learn", feature = "render")))]
         Some(Cmd::Curves { .. }) => {
             bail!("`curves` needs the `learn` and `render` features (both on by default)")

@@ -128,6 +128,40 @@ fn bootstrap_timeouts_off_makes_every_episode_end_terminal() {
     }
 }
 
+/// `eval_every` fills the `eval_*` columns on the first update at or past each multiple (and only
+/// there), and does not touch the training RNG: the trained networks are the same without it.
+#[test]
+fn periodic_evaluation_is_logged_at_its_multiples_and_leaves_training_unchanged() {
+    let base = small(Algo::HaPpo, 4 * 512);
+    let with = Config {
+        eval_every: 1000,
+        periodic_eval_episodes: 5,
+        ..base.clone()
+    };
+    let (a, ma) = run(with, "empty-goal");
+    let (b, _) = run(base, "empty-goal");
+    assert_eq!(a.agent, b.agent);
+    // 512 steps per update: evaluations after updates 2 (1024 ≥ 1000) and 4 (2048 ≥ 2000).
+    let evaluated: Vec<u64> = ma
+        .iter()
+        .filter(|m| m.eval_success.is_some())
+        .map(|m| m.update)
+        .collect();
+    assert_eq!(evaluated, vec![2, 4]);
+    for m in &ma {
+        assert_eq!(m.eval_success.is_some(), m.eval_greedy_success.is_some());
+        if let Some(s) = m.eval_success {
+            assert!((0.0..=1.0).contains(&s));
+        }
+    }
+    let row = ma[1].csv();
+    assert_eq!(
+        row.split(',').count(),
+        Metrics::CSV_HEADER.split(',').count()
+    );
+    assert!(ma[0].csv().contains(",,"), "no evaluation: empty fields");
+}
+
 #[test]
 fn checkpoint_reloads_and_reproduces_the_same_actions() {
     let (t, _) = run(small(Algo::HaPpo, 1024), "empty-goal");

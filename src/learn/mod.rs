@@ -182,8 +182,8 @@ pub struct Config {
     pub checkpoint_every: u64,
     /// Evaluate the current policy every this many env steps during training (0 = never): the
     /// first update at or past each multiple runs `periodic_eval_episodes` episodes of the
-    /// stochastic and of the greedy policy, written to `metrics.csv` (`eval_success`,
-    /// `eval_greedy_success`, …) and `evals.csv`.
+    /// stochastic and of the greedy policy, written to that update's row of `metrics.csv` and
+    /// `metrics.jsonl` (`eval_success`, `eval_greedy_success`, their steps to goal).
     pub eval_every: u64,
     /// Episodes of each periodic evaluation.
     pub periodic_eval_episodes: u64,

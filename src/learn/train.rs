@@ -114,6 +114,17 @@ pub struct Metrics {
     pub cos_d: f64,
     /// The same for π^c's network.
     pub cos_c: f64,
+    /// Periodic evaluation (`eval_every`), on the updates that ran one: success rate of
+    /// `periodic_eval_episodes` episodes of the stochastic policy (empty elsewhere).
+    pub eval_success: Option<f64>,
+    /// Its mean steps to goal over the successful episodes.
+    pub eval_steps_to_goal: Option<f64>,
+    /// The same evaluation of the greedy policy (mode of both distributions).
+    pub eval_greedy_success: Option<f64>,
+    /// Its mean steps to goal.
+    pub eval_greedy_steps_to_goal: Option<f64>,
+    /// Wall seconds spent in periodic evaluations so far (not counted in `steps_per_sec`).
+    pub eval_secs: f64,
 }
 
 /// Cosine similarity of two gradients of one network.
@@ -136,12 +147,13 @@ fn cosine(a: &Grads, b: &Grads) -> f64 {
 
 impl Metrics {
     /// CSV header.
-    pub const CSV_HEADER: &'static str = "update,steps,episodes,ep_return,success_rate,ep_len,policy_loss,value_loss,qd_loss,entropy,approx_kl,clip_frac,grad_norm,lr,steps_per_sec,secs,rollout_secs,learn_secs,kl_d,kl_c,active_d,active_c,cos_d,cos_c";
+    pub const CSV_HEADER: &'static str = "update,steps,episodes,ep_return,success_rate,ep_len,policy_loss,value_loss,qd_loss,entropy,approx_kl,clip_frac,grad_norm,lr,steps_per_sec,secs,rollout_secs,learn_secs,kl_d,kl_c,active_d,active_c,cos_d,cos_c,eval_success,eval_steps_to_goal,eval_greedy_success,eval_greedy_steps_to_goal,eval_secs";
 
-    /// One CSV row.
+    /// One CSV row (an update without a periodic evaluation leaves its `eval_*` fields empty).
     pub fn csv(&self) -> String {
+        let o = |v: Option<f64>| v.map(|x| x.to_string()).unwrap_or_default();
         format!(
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
             self.update,
             self.steps,
             self.episodes,
@@ -165,7 +177,12 @@ impl Metrics {
             self.active_d,
             self.active_c,
             self.cos_d,
-            self.cos_c
+            self.cos_c,
+            o(self.eval_success),
+            o(self.eval_steps_to_goal),
+            o(self.eval_greedy_success),
+            o(self.eval_greedy_steps_to_goal),
+            self.eval_secs
         )
     }
 }
@@ -200,6 +217,8 @@ pub struct Trainer {
     episodes: u64,
     t0: Instant,
     steps_at_start: u64,
+    next_eval: u64,
+    eval_secs: f64,
 }
 
 impl Trainer {
@@ -279,6 +298,8 @@ impl Trainer {
             window: VecDeque::new(),
             episodes: 0,
             t0: Instant::now(),
+            next_eval: 0,
+            eval_secs: 0.0,
         })
     }
 
@@ -436,9 +457,53 @@ impl Trainer {
         m.success_rate = self.window.iter().filter(|w| w.1).count() as f64 / n;
         m.ep_len = self.window.iter().map(|w| w.2 as f64).sum::<f64>() / n;
         m.lr = lr as f64;
+        self.periodic_eval(&mut m)?;
+        m.eval_secs = self.eval_secs;
         m.secs = self.t0.elapsed().as_secs_f64();
-        m.steps_per_sec = (self.state.steps - self.steps_at_start) as f64 / m.secs.max(1e-9);
+        m.steps_per_sec =
+            (self.state.steps - self.steps_at_start) as f64 / (m.secs - self.eval_secs).max(1e-9);
         Ok(m)
+    }
+
+    /// The periodic evaluation (`eval_every` env steps; none when 0): on the first update at or
+    /// past each multiple of `eval_every`, `periodic_eval_episodes` episodes of the stochastic and
+    /// of the greedy policy (normaliser frozen) on the training task with its scripted players,
+    /// seeded `seed + 1_000_003 · k` for the k-th evaluation (no training RNG is touched, so a run
+    /// trains the same networks with or without it).
+    fn periodic_eval(&mut self, m: &mut Metrics) -> Result<()> {
+        let every = self.cfg.eval_every;
+        if every == 0 {
+            return Ok(());
+        }
+        if self.next_eval == 0 {
+            // The first multiple past where this trainer started (a resumed run continues).
+            self.next_eval = (self.steps_at_start / every + 1) * every;
+        }
+        if self.state.steps < self.next_eval {
+            return Ok(());
+        }
+        let t = Instant::now();
+        let ck = Checkpoint {
+            version: VERSION,
+            config: self.cfg.clone(),
+            task: self.task.clone(),
+            agent: self.agent.clone(),
+            train: None,
+        };
+        let seed = self
+            .cfg
+            .seed
+            .wrapping_add(1_000_003u64.wrapping_mul(self.state.steps / every));
+        let n = self.cfg.periodic_eval_episodes;
+        let sto = evaluate_agent(&ck, n, seed, false, |_| {})?;
+        let gre = evaluate_agent(&ck, n, seed, true, |_| {})?;
+        m.eval_success = Some(sto.success_rate);
+        m.eval_steps_to_goal = Some(sto.avg_steps_to_goal);
+        m.eval_greedy_success = Some(gre.success_rate);
+        m.eval_greedy_steps_to_goal = Some(gre.avg_steps_to_goal);
+        self.next_eval = (self.state.steps / every + 1) * every;
+        self.eval_secs += t.elapsed().as_secs_f64();
+        Ok(())
     }
 
     /// Episodes in the metrics window (up to 100).
