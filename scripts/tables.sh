@@ -30,12 +30,18 @@ if [ ! -x "$BIN" ]; then
 fi
 mkdir -p "$OUT"
 # The final evaluation is done below with 1,000 episodes, so the trainer's own is switched off.
-# `pappo-factored` is PAPPO with `pappo_clip = "factored"` (see src/learn/pappo.rs).
+# `pappo` is PAPPO with its default (factored) clip; `pappo-printed` is eq. 5 as printed
+# (`pappo_clip = "printed"`, see src/learn/pappo.rs); `pappo-factored` names the default explicitly.
 config_for() { # config_for ALGO → path of its config file
     local f="$OUT/$1.toml"
     printf 'eval_episodes = 0\n' > "$f"
     if [ "$1" = pappo-factored ]; then printf 'pappo_clip = "factored"\n' >> "$f"; fi
+    if [ "$1" = pappo-printed ]; then printf 'pappo_clip = "printed"\n' >> "$f"; fi
     echo "$f"
+}
+
+algo_of() { # algo_of NAME → the --algo of a row name (pappo-printed, pappo-factored → pappo)
+    case "$1" in pappo-*) echo pappo ;; *) echo "$1" ;; esac
 }
 
 run() { # run TRAIN_TASK EVAL_TASK ALGO SEED STEPS DIR
@@ -43,7 +49,7 @@ run() { # run TRAIN_TASK EVAL_TASK ALGO SEED STEPS DIR
     if [ ! -f "$dir/done" ]; then
         rm -rf "$dir"; mkdir -p "$(dirname "$dir")"
         echo "$(date +%T) train $algo $train_task seed $seed, $steps steps → $dir"
-        nice -n 10 "$BIN" train --algo "${algo%-factored}" --task "$train_task" --steps "$steps" \
+        nice -n 10 "$BIN" train --algo "$(algo_of "$algo")" --task "$train_task" --steps "$steps" \
             --seed "$seed" --config "$(config_for "$algo")" --out "$dir" > "$dir.log" 2>&1
         touch "$dir/done"
     fi

@@ -1,33 +1,41 @@
 //! Learning: PPO, H-PPO, PAPPO and HA-PPO (seed 000) on HFO's parameterized action space, as a
-//! consumer of the public `hfo` API (VecEnv, ActionSpec, TaskConfig) only.
+//! consumer of the public `hfo` API (VecEnv, ActionSpec, TaskConfig).
 //!
-//! # Tensor library: hand-written MLPs on `matrixmultiply` sgemm (measured, then chosen)
-//! The networks are tiny (obs 59 → 128 → 128 → a few outputs by default), so an update is a
-//! handful of small GEMMs plus Adam. The deps.md workload (policy MLP 59-256-256-8 and value MLP
-//! 59-256-256-1, batch 64: forward, backward, one Adam step each), release, 1 thread, on this 2-core
-//! machine under load (load average 5–6 from three other builds), medians of 2,000 calls
-//! (`cargo run --release --features learn --example learn_bench`):
+//! # How it works
+//! A run ([`train::train`]) repeats one *update* until `total_steps` env steps are spent:
+//! 1. **Rollout.** `num_envs` envs of the task (a [`VecEnv`](crate::hfo::VecEnv) with the
+//!    Agent2D-like scripted players, stepped on `max(env_threads, threads)` threads) advance
+//!    `horizon` steps. Each step the raw observations update the running normaliser
+//!    ([`normalize`]), the [`agent`]'s three networks act on the normalised batch: π^d samples
+//!    the discrete action (softmax), π^c the parameters of every slot (Gaussians with tanh mean
+//!    and softplus std, [`dist`]), V(s) and the Q^d(s, ·) head are recorded with both log-probs
+//!    in the [`buffer`]. An episode cut by the time limit is bootstrapped from V(final obs)
+//!    (`bootstrap_timeouts`, the default) or stored as terminal (as baselines' ppo2).
+//! 2. **Advantages.** [`gae`] gives Â and the λ-returns (terminated vs truncated apart); HA-PPO
+//!    also forms Â^c = Â + V − Q^d for the parameter policy ([`happo`]).
+//! 3. **Epochs.** `epochs` passes over the buffer in shuffled minibatches. Per minibatch the
+//!    advantages are normalised, and the assembled loss ([`loss`]: the algorithm's clipped policy
+//!    objective from [`ppo`], [`hppo`], [`pappo`] or [`happo`], the value and Q^d losses, the
+//!    entropy bonus, L2) is differentiated by hand through the distribution and the MLPs
+//!    ([`nn`]). The minibatch is cut into [`loss::GRAD_SHARDS`] shards whose gradients are
+//!    computed on up to `threads` threads and added in shard order; one global grad-norm clip
+//!    over the three networks, then one Adam step each with the (annealed) learning rate.
+//! 4. **Logging.** One row of [`train::Metrics`] per update (`metrics.csv`, `metrics.jsonl`;
+//!    every `eval_every` steps also a periodic evaluation of the stochastic and the greedy
+//!    policy), `latest.json` / `best.json` checkpoints ([`checkpoint`]; resumable), and at the
+//!    end the run report ([`report`]).
 //!
-//! | implementation | update, batch 64 | act, batch 1 | act, batch 16 | new crates / clean build |
-//! |---|---|---|---|---|
-//! | this module (`matrixmultiply` 0.3.11 sgemm, hand backward) | 2.1 ms (best of 3 runs; 2.1–6.2 ms as the load moved) | 12.3 µs | 97 µs | 0 (already in the tree via nalgebra), seconds |
-//! | burn 0.22.1 `flex` + `autodiff` (deps.md, contended) | 1.79 ms | 9.9 µs | 40.7 µs | 195 crates, 5 min |
-//! | candle 0.11.1, 1 thread (deps.md, contended) | 3.89 ms | 7.8 µs | 58.6 µs | 161 crates, 5.4 min |
-//!
-//! Breakdown of ours: forward 0.6 ms, backward 1.2 ms, global clip + Adam 0.24 ms (the GEMMs run
-//! at ≈ 35 GFLOP/s, near one contended AVX2 core's practical peak). So per update it is on par with
-//! burn (within ≈ 1.2×, measured under different load) and ≈ 2× faster than candle, and the
-//! training loop is learner-bound (≈ 88 % of wall time in the update at the default config: see
-//! `rollout_secs` / `learn_secs` in metrics.csv). It was chosen over burn because it adds no
-//! dependency (the 5-minute, 195-crate build would be paid by every CI run on 2 cores), it is
-//! single-threaded by construction (the second core stays with the environments), it is
-//! bit-reproducible for a fixed seed (`tests/learn_smoke.rs`), and the only cost, a hand-written
-//! backward pass for a ReLU MLP with softmax / Gaussian heads, is small and checked against finite
-//! differences (`nn.rs` tests, `tests/learn_units.rs`). Swapping in burn later only touches `nn.rs`.
+//! Every random draw comes from the run's seed through named streams, the shard count does not
+//! depend on the thread count, and the env results do not either, so a run is bit-identical for
+//! a given seed on any `threads` (`tests/learn_smoke.rs`). The gradients are checked against
+//! finite differences of the whole assembled loss of every algorithm (`tests/learn_grad.rs`).
+//! The tensor library is our own (hand-written MLPs on `matrixmultiply`'s sgemm); the
+//! measurement behind that choice (against burn and candle) is in `docs/learn_bench.md`.
 //!
 //! # Layout (cleanrl-style: one file per algorithm)
 //! - [`nn`]: MLP, backward, Adam, orthogonal init, global grad-norm clipping.
 //! - [`dist`]: the parameterized distribution (softmax + tanh-mean / softplus-std Gaussians).
+//! - [`loss`]: the assembled loss of a minibatch shard and its gradients.
 //! - [`buffer`], [`gae`]: rollout buffer `[T][B]` and GAE (terminated vs truncated).
 //! - [`normalize`]: running observation normalisation.
 //! - [`ppo`], [`hppo`], [`pappo`], [`happo`]: the per-sample objectives.

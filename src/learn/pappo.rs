@@ -1,5 +1,7 @@
 //! PAPPO (seed 000 eq. 5): one integrated objective over both policies,
-//! `L = −min(r^d r^c A, clip(r^d) A, clip(r^c) A)`.
+//! `L = −min(r^d r^c A, clip(r^d) A, clip(r^c) A)` as printed ([`policy_loss`],
+//! `pappo_clip = "printed"`), and the factored form the trainer uses by default
+//! ([`policy_loss_factored`]).
 //! The gradient is that of the selected term: the joint term moves both log-probs; a clip term
 //! moves only its own policy, and only while its ratio is inside [1 − ε, 1 + ε].
 //!
@@ -22,8 +24,10 @@
 //!
 //! [`policy_loss_factored`] keeps the other ratio inside each clip term; inside the trust region
 //! it is the joint PPO surrogate `r^d r^c A`, which is what "update both policies with the whole
-//! advantage estimator" needs. It is selected with `pappo_clip = "factored"` in the config; the
-//! default stays eq. 5 as printed.
+//! advantage estimator" needs. It is the default (`pappo_clip = "factored"`), so `--algo pappo`
+//! learns: over 5 agents on `empty-goal` at 1M steps it evaluated at 0.9914 ± 0.0066 against eq. 5's
+//! 0.2970 ± 0.2227 (README, "Results next to the paper"). Eq. 5 as printed stays available as
+//! `pappo_clip = "printed"` (the older spelling `"eq5"` is still read), for the finding above.
 
 /// Per-sample policy loss: `(loss, dL/dlog π^d, dL/dlog π^c)`.
 pub fn policy_loss(ratio_d: f32, ratio_c: f32, adv: f32, eps: f32) -> (f32, f32, f32) {
@@ -40,7 +44,7 @@ pub fn policy_loss(ratio_d: f32, ratio_c: f32, adv: f32, eps: f32) -> (f32, f32,
     }
 }
 
-/// The factored variant (`pappo_clip = "factored"`): each clip keeps the other policy's ratio,
+/// The factored variant (`pappo_clip = "factored"`, the default): each clip keeps the other policy's ratio,
 /// `L = −min(r^d r^c A, clip(r^d) r^c A, r^d clip(r^c) A)`. Inside the trust region all three
 /// terms are the joint term, so every sample moves both policies (as in H-PPO and PPO); a policy
 /// whose ratio left [1 − ε, 1 + ε] on the improving side stops moving on that sample, as in PPO.
