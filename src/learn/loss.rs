@@ -10,9 +10,7 @@
 //!     + c3·Σ w²` (weights of all three networks, not biases),
 //!
 //! with `r^d = exp(log π^d − log π^d_old)`, `r^c` likewise, and `ℓ_algo` the per-sample policy
-//! loss of [`ppo`](crate::learn::ppo), [`hppo`](crate::learn::hppo),
-//! [`pappo`](crate::learn::pappo) (either clip form) or [`happo`](crate::learn::happo).
-//! [`shard_grads`] evaluates the sample terms of a contiguous *shard* of the minibatch rows
+//! loss of [`ppo`], [`hppo`], [`pappo`] (either clip form) or [`happo`]. [`shard_grads`] evaluates the sample terms of a contiguous *shard* of the minibatch rows
 //! (forward the three networks, per-sample derivatives with respect to the log-probs, entropy and
 //! value outputs, then the networks' backward passes), with the factor `1/m` of the whole
 //! minibatch, so the shards' gradients add up to the minibatch's. The trainer always cuts a
