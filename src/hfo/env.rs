@@ -26,15 +26,15 @@
 use crate::hfo::Status;
 use crate::hfo::actions::{self, Action, ActionError};
 use crate::hfo::features::{self, FeatureSet};
-use crate::hfo::npc::{BasicNpcs, Npc, NpcFactory, NpcRole};
+use crate::hfo::npc::{Npc, NpcFactory, NpcRole};
 use crate::hfo::rewards::{self, Potentials, RewardMemory, RewardTerms};
-use crate::hfo::skills;
 use crate::hfo::spec::{ActionSpec, ObservationSpec};
 use crate::hfo::tasks::{StepMode, SuccessRule, TaskConfig};
 use crate::seed::{Rng, Seed, Stream};
 use crate::sim::{
     Command, Event, Match, MatchState, PlayerId, RefereeMessage, Roster, Side, SimError, Slot,
 };
+use crate::skills;
 
 /// Errors of the environment.
 #[derive(Debug, thiserror::Error)]
@@ -173,11 +173,6 @@ pub struct Env {
 }
 
 impl Env {
-    /// An environment with the built-in NPCs.
-    pub fn new(task: TaskConfig) -> Result<Env, EnvError> {
-        Env::with_npcs(task, Box::new(BasicNpcs))
-    }
-
     /// An environment whose scripted players come from `factory`.
     pub fn with_npcs(task: TaskConfig, factory: Box<dyn NpcFactory>) -> Result<Env, EnvError> {
         task.validate().map_err(EnvError::InvalidTask)?;
@@ -346,8 +341,9 @@ impl Env {
         self.m.as_ref()
     }
 
-    /// Mutable access to the match (trace replays restore recorded states through it).
-    pub fn sim_mut(&mut self) -> Option<&mut Match> {
+    /// Mutable access to the match: crate-internal, for the trace replay that restores recorded
+    /// trial starts (a caller outside could rewrite the state behind the observation's back).
+    pub(crate) fn sim_mut(&mut self) -> Option<&mut Match> {
         self.m.as_mut()
     }
 
@@ -427,12 +423,22 @@ impl Env {
                 }
             } else {
                 match self.task.features {
-                    FeatureSet::Low => {
-                        features::low_level(st, cfg, i, self.last_ok[k], &mut self.feat)
-                    }
-                    FeatureSet::High => {
-                        features::high_level(st, cfg, i, self.last_ok[k], &mut self.feat)
-                    }
+                    FeatureSet::Low => features::extract(
+                        FeatureSet::Low,
+                        st,
+                        cfg,
+                        i,
+                        self.last_ok[k],
+                        &mut self.feat,
+                    ),
+                    FeatureSet::High => features::extract(
+                        FeatureSet::High,
+                        st,
+                        cfg,
+                        i,
+                        self.last_ok[k],
+                        &mut self.feat,
+                    ),
                 }
             }
             let dst = &mut self.obs[k * self.obs_dim..(k + 1) * self.obs_dim];
@@ -650,17 +656,16 @@ impl Env {
             let id = self.agents[k];
             let scorer_is_me = id.side == Side::Left && scorer == Some(id.unum as i32);
             let scorer_is_mate = id.side == Side::Left && scorer.is_some() && !scorer_is_me;
-            let mut memory = self.memory[k];
-            let terms = rewards::reward(
-                self.task.reward,
-                self.prev_pot[k].as_ref(),
-                &self.now_pot[k],
+            let (terms, memory) = rewards::reward(&rewards::Transition {
+                kind: self.task.reward,
+                prev: self.prev_pot[k].as_ref(),
+                now: &self.now_pot[k],
                 status,
                 scorer_is_me,
                 scorer_is_mate,
-                opp_has_ball,
-                &mut memory,
-            );
+                opponent_has_ball: opp_has_ball,
+                memory: self.memory[k],
+            });
             self.rewards[k] = terms.total as f32;
             self.info.reward_terms.push(terms);
             if terminal {

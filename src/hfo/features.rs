@@ -108,8 +108,7 @@ pub const PLAYER_SPEED_MAX: f64 = 0.75;
 pub const BALL_SPEED_MAX: f64 = 5.0;
 /// Stamina normaliser.
 pub const STAMINA_MAX: f64 = 8000.0;
-/// librcsc's safety buffer on the kickable radius in its own kickable test, m.
-pub const KICKABLE_BUFFER: f64 = 0.055;
+pub use crate::skills::KICKABLE_BUFFER;
 /// The open-goal-angle search's distance limit (HFO passes 99999).
 const GOAL_ANGLE_MAX_DIST: f64 = 99_999.0;
 /// Gap capacity of the open-angle search: at most one gap more than the opponents processed.
@@ -176,55 +175,17 @@ pub fn slot_counts(state: &MatchState, me: usize) -> (usize, usize) {
     (own - 1, state.players.len() - own)
 }
 
-/// librcsc's kickable test in full state: the ball centre within `kickable_area − 0.055` m
-/// (1.03 m for type 0) of the player's centre — stricter than the server's 1.085 m (§3.4).
+/// HFO's `kickable` feature: librcsc's full-state test, [`crate::skills::ball_kickable`].
 pub fn kickable(player: &PlayerState, ball: &BallState, cfg: &SimConfig) -> bool {
-    let ty = cfg
-        .player_types
-        .get(player.player_type)
-        .unwrap_or(&cfg.player_types[0]);
-    player.pos.dist(ball.pos) < cfg.kickable_area(ty) - KICKABLE_BUFFER
+    crate::skills::ball_kickable(player, ball.pos, cfg)
 }
 
-/// The low-level feature vector of player `me` (index into `state.players`), §3.2.
+/// The feature vector of player `me` (index into `state.players`): the low-level set (§3.2) or
+/// the high-level set (§4), chosen by `set`.
 ///
 /// `last_action_ok` is HFO's last-action status (§5.6, §3.4: Dash/Turn true unless frozen, NOOP
 /// false, Kick true iff the ball was kickable, false at step 0). `out` is cleared and filled with
-/// [`feature_count`]`(Low, T, O)` values, T and O from [`slot_counts`].
-///
-/// # Panics
-/// If `me` is not an index into `state.players`.
-pub fn low_level(
-    state: &MatchState,
-    cfg: &SimConfig,
-    me: usize,
-    last_action_ok: bool,
-    out: &mut Vec<f32>,
-) {
-    let (t, o) = slot_counts(state, me);
-    let view = View::new(state, cfg, me);
-    fill_low(&view, t, o, last_action_ok, out);
-}
-
-/// The high-level feature vector of player `me` (index into `state.players`), §4.
-///
-/// Arguments as for [`low_level`]; `out` holds [`feature_count`]`(High, T, O)` values.
-///
-/// # Panics
-/// If `me` is not an index into `state.players`.
-pub fn high_level(
-    state: &MatchState,
-    cfg: &SimConfig,
-    me: usize,
-    last_action_ok: bool,
-    out: &mut Vec<f32>,
-) {
-    let (t, o) = slot_counts(state, me);
-    let view = View::new(state, cfg, me);
-    fill_high(&view, t, o, last_action_ok, out);
-}
-
-/// [`low_level`] or [`high_level`], chosen by `set`.
+/// [`feature_count`]`(set, T, O)` values, T and O from [`slot_counts`].
 ///
 /// # Panics
 /// If `me` is not an index into `state.players`.
@@ -236,9 +197,11 @@ pub fn extract(
     last_action_ok: bool,
     out: &mut Vec<f32>,
 ) {
+    let (t, o) = slot_counts(state, me);
+    let view = View::new(state, cfg, me);
     match set {
-        FeatureSet::Low => low_level(state, cfg, me, last_action_ok, out),
-        FeatureSet::High => high_level(state, cfg, me, last_action_ok, out),
+        FeatureSet::Low => fill_low(&view, t, o, last_action_ok, out),
+        FeatureSet::High => fill_high(&view, t, o, last_action_ok, out),
     }
 }
 
@@ -891,16 +854,18 @@ mod tests {
         }
     }
 
-    fn low(state: &MatchState, me: usize) -> Vec<f32> {
+    fn features(set: FeatureSet, state: &MatchState, me: usize) -> Vec<f32> {
         let mut out = Vec::new();
-        low_level(state, &SimConfig::default(), me, true, &mut out);
+        extract(set, state, &SimConfig::default(), me, true, &mut out);
         out
     }
 
+    fn low(state: &MatchState, me: usize) -> Vec<f32> {
+        features(FeatureSet::Low, state, me)
+    }
+
     fn high(state: &MatchState, me: usize) -> Vec<f32> {
-        let mut out = Vec::new();
-        high_level(state, &SimConfig::default(), me, true, &mut out);
-        out
+        features(FeatureSet::High, state, me)
     }
 
     #[track_caller]
@@ -1411,11 +1376,11 @@ mod tests {
         let cfg = SimConfig::default();
         let s = three_v_two();
         let mut out = Vec::new();
-        low_level(&s, &cfg, 2, true, &mut out);
+        extract(FeatureSet::Low, &s, &cfg, 2, true, &mut out);
         let (ptr, cap) = (out.as_ptr(), out.capacity());
         for _ in 0..10 {
-            low_level(&s, &cfg, 2, false, &mut out);
-            high_level(&s, &cfg, 2, false, &mut out);
+            extract(FeatureSet::Low, &s, &cfg, 2, false, &mut out);
+            extract(FeatureSet::High, &s, &cfg, 2, false, &mut out);
         }
         assert_eq!((out.as_ptr(), out.capacity()), (ptr, cap));
     }

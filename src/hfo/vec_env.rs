@@ -28,7 +28,7 @@
 
 use crate::hfo::actions::Action;
 use crate::hfo::env::{Env, EnvError, StepInfo};
-use crate::hfo::npc::{BasicNpcs, NpcFactory};
+use crate::hfo::npc::NpcFactory;
 use crate::hfo::tasks::{StepMode, TaskConfig};
 use crate::seed::{Seed, Stream};
 use std::sync::Arc;
@@ -44,23 +44,16 @@ pub struct VecEnv {
     obs_per_env: usize,
     agents: usize,
     /// Envs per block: block `b` is envs `b*chunk ..`, stepped by worker `b − 1` for `b ≥ 1`.
-    #[cfg_attr(not(feature = "parallel"), allow(dead_code))]
+    #[cfg_attr(
+        not(feature = "parallel"),
+        expect(dead_code, reason = "the block size is read by the worker pool only")
+    )]
     chunk: usize,
     #[cfg(feature = "parallel")]
     pool: Option<pool::Pool>,
 }
 
 impl VecEnv {
-    /// `n` envs of `task`; `threads` threads in all (1 = the calling thread only; more needs the
-    /// `parallel` feature and starts `min(threads, n) − 1` worker threads, which live as long as
-    /// the `VecEnv`).
-    ///
-    /// The scripted players are `hfo`'s minimal [`BasicNpcs`]; the Agent2D-like goalie, defenders
-    /// and attackers come with [`VecEnv::with_npcs`] (`agents::make_vec_env` does that).
-    pub fn new(task: &TaskConfig, n: usize, threads: usize) -> Result<VecEnv, EnvError> {
-        VecEnv::with_npcs(task, n, threads, Arc::new(BasicNpcs))
-    }
-
     /// As [`VecEnv::new`], with every env's scripted players built by `npcs`.
     pub fn with_npcs(
         task: &TaskConfig,
@@ -82,7 +75,10 @@ impl VecEnv {
             let _ = threads;
             n
         };
-        #[cfg_attr(not(feature = "parallel"), allow(unused_mut))]
+        #[cfg_attr(
+            not(feature = "parallel"),
+            expect(unused_mut, reason = "only the worker pool mutates it")
+        )]
         let mut envs = make(chunk)?;
         let agents = envs[0].agent_ids().len();
         let obs_per_env = envs[0].obs_dim() * agents;
@@ -156,42 +152,29 @@ impl VecEnv {
         self.obs_per_env
     }
 
-    /// Resets every env from the root seed.
+    /// Resets every env, as [`Env::reset`] does one: `Some(root)` starts env `i` on a new match
+    /// from the `i`-th child seed of `root` (stream `Env`); `None` starts every env's next trial.
     /// (Each block on its own thread, like `step`; every env is reset even if one fails, and the
     /// first failing env's error is returned.)
-    pub fn reset(&mut self, seed: u64) -> Result<&[f32], EnvError> {
-        let all = BlockMut {
-            first: 0,
-            envs: &mut self.envs,
-            actions: &[],
-            out: Out {
-                obs: &mut self.obs,
-                rewards: &mut self.rewards,
-                infos: &mut self.infos,
-                term: &mut self.terminated,
-                trunc: &mut self.truncated,
-            },
-        };
-        #[cfg(feature = "parallel")]
-        if let Some(pool) = &mut self.pool {
-            pool.run(all, self.chunk, Job::Reset(seed))?;
-            return Ok(&self.obs);
-        }
-        all.run(Job::Reset(seed), self.agents, self.obs_per_env)
-            .map_err(|f| f.first)?;
+    pub fn reset(&mut self, seed: Option<u64>) -> Result<&[f32], EnvError> {
+        self.run(Job::Reset(seed), &[])?;
         Ok(&self.obs)
     }
 
     /// Steps every env. `actions` holds `agents` actions per env, env-major.
     pub fn step(&mut self, actions: &[Action]) -> Result<(), EnvError> {
-        let a = self.agents;
-        if actions.len() != a * self.envs.len() {
+        if actions.len() != self.agents * self.envs.len() {
             return Err(EnvError::ActionCount {
-                expected: a * self.envs.len(),
+                expected: self.agents * self.envs.len(),
                 got: actions.len(),
             });
         }
-        let ope = self.obs_per_env;
+        self.run(Job::Step, actions)
+    }
+
+    /// Runs `job` over every env: the blocks on the worker pool (with `parallel`), or all of
+    /// them on the calling thread.
+    fn run(&mut self, job: Job, actions: &[Action]) -> Result<(), EnvError> {
         let all = BlockMut {
             first: 0,
             envs: &mut self.envs,
@@ -206,9 +189,10 @@ impl VecEnv {
         };
         #[cfg(feature = "parallel")]
         if let Some(pool) = &mut self.pool {
-            return pool.run(all, self.chunk, Job::Step);
+            return pool.run(all, self.chunk, job);
         }
-        all.run(Job::Step, a, ope).map_err(|f| f.first)
+        all.run(job, self.agents, self.obs_per_env)
+            .map_err(|f| f.first)
     }
 
     /// Observations `[env][agent][feature]`.
@@ -265,8 +249,8 @@ struct Failed {
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Job {
     Step,
-    /// `reset(Some(..))` of every env from this root seed.
-    Reset(u64),
+    /// `reset` of every env: `Some(root)` from the root seed's per-env seeds, `None` the next trial.
+    Reset(Option<u64>),
 }
 
 impl BlockMut<'_> {
@@ -277,13 +261,13 @@ impl BlockMut<'_> {
         }
     }
 
-    /// Resets every env from `root`'s per-env seeds, even after a failure.
-    fn reset(self, root: u64, ope: usize) -> Result<(), Failed> {
-        let root = Seed(root);
+    /// Resets every env (from `root`'s per-env seeds, or to its next trial), even after a failure.
+    fn reset(self, root: Option<u64>, ope: usize) -> Result<(), Failed> {
+        let root = root.map(Seed);
         let mut failed: Option<Failed> = None;
         for (k, env) in self.envs.iter_mut().enumerate() {
             let i = (self.first + k) as u64;
-            match env.reset(Some(root.child(Stream::Env, i).0)) {
+            match env.reset(root.map(|r| r.child(Stream::Env, i).0)) {
                 Ok((obs, info)) => {
                     self.out.obs[k * ope..(k + 1) * ope].copy_from_slice(obs);
                     self.out.infos[k].clone_from(info);
@@ -554,7 +538,8 @@ mod pool {
             let t = &self.to_worker;
             let (kind, seed) = match job {
                 Job::Step => (0, 0),
-                Job::Reset(seed) => (1, seed),
+                Job::Reset(Some(seed)) => (1, seed),
+                Job::Reset(None) => (2, 0),
             };
             t.kind.store(kind, Ordering::Relaxed);
             t.seed.store(seed, Ordering::Relaxed);
@@ -586,7 +571,8 @@ mod pool {
             let t = &self.to_worker;
             let job = match t.kind.load(Ordering::Relaxed) {
                 0 => Job::Step,
-                _ => Job::Reset(t.seed.load(Ordering::Relaxed)),
+                1 => Job::Reset(Some(t.seed.load(Ordering::Relaxed))),
+                _ => Job::Reset(None),
             };
             let raw = RawBlock {
                 first: t.first.load(Ordering::Relaxed),
@@ -953,7 +939,7 @@ mod tests {
             let mut v = VecEnv::new(&t, 6, 3).unwrap();
             assert_eq!(v.threads(), 3);
             let weak = pool::shared_weak(v.pool.as_ref().unwrap());
-            v.reset(1).unwrap();
+            v.reset(Some(1)).unwrap();
             let acts = noops(&v);
             for _ in 0..50 {
                 v.step(&acts).unwrap();
@@ -974,7 +960,7 @@ mod tests {
             let mut v = VecEnv::new(&t, 4, threads).unwrap();
             // Env 3 (in the last worker's block) gets NPCs that panic on their first command.
             v.envs[3] = Env::with_npcs(t.clone(), Box::new(PanicNpcs)).unwrap();
-            v.reset(2).unwrap();
+            v.reset(Some(2)).unwrap();
             let acts = noops(&v);
             for _ in 0..3 {
                 let r = panic::catch_unwind(AssertUnwindSafe(|| v.step(&acts)));

@@ -1,0 +1,444 @@
+//! `halffield train`, the main job, `halffield eval --checkpoint` and `halffield curves` (the
+//! `learn` feature): training with a progress bar and Ctrl-C handling, then the run report.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result, bail};
+use indicatif::{ProgressBar, ProgressStyle};
+
+use halffield::hfo::TaskConfig;
+use halffield::learn::checkpoint::Checkpoint;
+use halffield::learn::train::{TrainSummary, Trainer, evaluate_agent_on, train as run_train};
+use halffield::learn::{Algo, Config};
+
+static STOP: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+#[cfg(unix)]
+extern "C" fn on_sigint(_: libc::c_int) {
+    STOP.store(true, std::sync::atomic::Ordering::SeqCst);
+    // A second Ctrl-C kills the process as usual.
+    // SAFETY: `signal` is async-signal-safe.
+    unsafe {
+        libc::signal(libc::SIGINT, libc::SIG_DFL);
+    }
+}
+
+/// First Ctrl-C: finish the current update, write `latest.json`, exit.
+fn catch_ctrl_c() {
+    #[cfg(unix)]
+    // SAFETY: installs a handler that only stores an atomic and resets the disposition.
+    unsafe {
+        libc::signal(
+            libc::SIGINT,
+            on_sigint as extern "C" fn(libc::c_int) as libc::sighandler_t,
+        );
+    }
+}
+
+use crate::report::{Report, write_report};
+use crate::train::TrainArgs;
+
+/// The run's config: the preset, then the `--config` file's keys, then the explicit flags
+/// (`--algo`, `--threads`, `--steps`, `--seed`), each layer over the one before.
+pub fn config(a: &TrainArgs) -> Result<Config> {
+    let parse = |name: &str| {
+        Algo::parse(name).ok_or_else(|| {
+            anyhow::anyhow!(
+                "unknown algorithm `{name}`: use one of {}",
+                Algo::NAMES.join(", ")
+            )
+        })
+    };
+    let flag_algo = a.algo.as_deref().map(parse).transpose()?;
+    let mut cfg = Config::preset(&a.preset, flag_algo.unwrap_or(Algo::HaPpo))
+        .ok_or_else(|| anyhow::anyhow!("unknown preset `{}`: use fast or paper", a.preset))?;
+    if let Some(p) = &a.config {
+        let text =
+            std::fs::read_to_string(p).with_context(|| format!("cannot read {}", p.display()))?;
+        // Keys in the file override the preset; unknown keys are an error.
+        let mut base = toml::Table::try_from(&cfg)?;
+        let over: toml::Table = toml::from_str(&text)
+            .map_err(|e| anyhow::anyhow!("invalid config {}: {e}", p.display()))?;
+        for (k, v) in over {
+            base.insert(k, v);
+        }
+        cfg = base
+            .try_into()
+            .map_err(|e| anyhow::anyhow!("invalid config {}: {e}", p.display()))?;
+    }
+    if let Some(algo) = flag_algo {
+        cfg.algo = algo;
+    }
+    if let Some(t) = a.threads {
+        cfg.threads = t;
+    }
+    if let Some(s) = a.steps {
+        cfg.total_steps = s;
+    }
+    if let Some(s) = a.seed {
+        cfg.seed = s;
+    }
+    cfg.validate()
+        .map_err(|e| anyhow::anyhow!("invalid config: {e}"))?;
+    Ok(cfg)
+}
+
+pub fn train(a: TrainArgs) -> Result<()> {
+    let trainer = match &a.resume {
+        Some(p) => {
+            let mut ck = Checkpoint::load(p)?;
+            if let Some(s) = a.steps {
+                ck.config.total_steps = s;
+            }
+            if let Some(t) = a.threads {
+                if t == 0 {
+                    bail!("--threads must be at least 1");
+                }
+                ck.config.threads = t;
+            }
+            Trainer::resume(ck)?
+        }
+        None => Trainer::new(config(&a)?, crate::util::load_task(&a.task)?)?,
+    };
+    let s = train_with_progress(trainer, &a.out)?;
+    print_summary(&s.0, s.1.as_ref());
+    Ok(())
+}
+
+/// Trains with a progress bar and Ctrl-C handling, then writes the run report (when the run
+/// finished and its config asks for an evaluation).
+fn train_with_progress(trainer: Trainer, out: &Path) -> Result<(TrainSummary, Option<Report>)> {
+    let total = trainer.cfg.total_steps;
+    println!(
+        "training {} on {} for {} steps (seed {}, lr {}, {} envs × {} horizon) → {}",
+        trainer.cfg.algo.name(),
+        trainer.task.name,
+        total,
+        trainer.cfg.seed,
+        trainer.cfg.lr,
+        trainer.cfg.num_envs,
+        trainer.cfg.horizon,
+        out.display()
+    );
+    let pb = ProgressBar::new(total);
+    pb.set_style(
+        ProgressStyle::with_template(
+            "{spinner} [{bar:30}] {pos}/{len} steps ({elapsed}, eta {eta}) {msg}",
+        )
+        .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    catch_ctrl_c();
+    let mut announced = false;
+    let s = run_train(trainer, out, |m| {
+        pb.set_position(m.steps);
+        pb.set_message(format!(
+            "{:.0} steps/s  success {:.2}  return {:.2}  ep len {:.0}",
+            m.steps_per_sec, m.success_rate, m.ep_return, m.ep_len
+        ));
+        if m.steps >= total && !announced {
+            announced = true;
+            pb.set_message("evaluating and writing the report".to_string());
+        }
+        !STOP.load(std::sync::atomic::Ordering::SeqCst)
+    })?;
+    let report = if s.checkpoint.config.eval_episodes > 0 && !s.stopped {
+        Some(write_report(out, &s.checkpoint)?)
+    } else {
+        None
+    };
+    pb.finish_and_clear();
+    Ok((s, report))
+}
+
+fn print_summary(s: &TrainSummary, report: Option<&Report>) {
+    if s.stopped {
+        println!(
+            "interrupted at {} steps: resumable checkpoint {} (halffield train --resume {} --out {})",
+            s.last.steps,
+            s.out.join("latest.json").display(),
+            s.out.join("latest.json").display(),
+            s.out.display()
+        );
+        return;
+    }
+    let m = &s.last;
+    println!(
+        "done: {} steps in {:.1} s ({:.0} steps/s); last 100 training episodes: success {:.3}, return {:.3}",
+        m.steps, m.secs, m.steps_per_sec, m.success_rate, m.ep_return
+    );
+    let Some(rep) = report else {
+        println!(
+            "files in {}: config.toml task.toml metrics.csv metrics.jsonl latest.json best.json",
+            s.out.display()
+        );
+        return;
+    };
+    match rep.first_99 {
+        Some((steps, secs)) => println!(
+            "training success first reached 0.99 (100-episode window) at {steps} steps, {secs:.1} s"
+        ),
+        None => println!("the training success window never reached 0.99"),
+    }
+    for (r, how) in [(&rep.eval, "stochastic"), (&rep.greedy, "greedy")] {
+        if let Some(r) = r {
+            println!(
+                "evaluation ({} episodes, {how}): success {:.4} wilson95 [{:.4}, {:.4}], avg steps to goal {:.1}",
+                r.episodes, r.success_rate, r.wilson95[0], r.wilson95[1], r.avg_steps_to_goal
+            );
+        }
+    }
+    for n in &rep.notes {
+        println!("note: {n}");
+    }
+    let names: Vec<&str> = rep.files.iter().map(|(f, _)| f.as_str()).collect();
+    println!(
+        "files in {}: {} report.md",
+        s.out.display(),
+        names.join(" ")
+    );
+    println!("report: {}", s.out.join("report.md").display());
+}
+
+/// `halffield` with no subcommand: HA-PPO on `empty-goal` with the default config, into a fresh
+/// `runs/ha-ppo-empty-goal-seed0[-N]` directory (an existing run is never overwritten).
+pub fn main_job() -> Result<()> {
+    let cfg = Config::default();
+    let task = TaskConfig::preset("empty-goal")
+        .ok_or_else(|| anyhow::anyhow!("the empty-goal preset is missing"))?;
+    let base = PathBuf::from("runs").join(format!(
+        "{}-{}-seed{}",
+        cfg.algo.name(),
+        task.name,
+        cfg.seed
+    ));
+    let out = fresh_dir(&base);
+    println!(
+        "halffield main job: train {} on {} ({} steps, default config), evaluate {} episodes, write the report. \
+         `halffield --help` lists the subcommands.",
+        cfg.algo.name(),
+        task.name,
+        cfg.total_steps,
+        cfg.eval_episodes
+    );
+    if out != base {
+        println!(
+            "{} already exists: this run goes to {} (resume an interrupted run with `halffield train --resume DIR/latest.json --out DIR`)",
+            base.display(),
+            out.display()
+        );
+    }
+    let trainer = Trainer::new(cfg, task)?;
+    let s = train_with_progress(trainer, &out)?;
+    print_summary(&s.0, s.1.as_ref());
+    Ok(())
+}
+
+/// `base`, or `base-2`, `base-3`, … : the first that does not exist.
+fn fresh_dir(base: &Path) -> PathBuf {
+    if !base.exists() {
+        return base.to_path_buf();
+    }
+    let name = base
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    (2u32..)
+        .map(|i| base.with_file_name(format!("{name}-{i}")))
+        .find(|p| !p.exists())
+        .unwrap_or_else(|| base.to_path_buf())
+}
+
+pub fn eval(
+    path: &Path,
+    task: Option<TaskConfig>,
+    episodes: u64,
+    seed: u64,
+    greedy: bool,
+    json: bool,
+) -> Result<()> {
+    if episodes == 0 {
+        bail!("--episodes must be at least 1");
+    }
+    let ck = Checkpoint::load(path)?;
+    let task = task.unwrap_or_else(|| ck.task.clone());
+    let pb = if json {
+        ProgressBar::hidden()
+    } else {
+        ProgressBar::new(episodes)
+    };
+    let r = evaluate_agent_on(&ck, &task, episodes, seed, greedy, |n| pb.set_position(n))?;
+    pb.finish_and_clear();
+    if json {
+        println!("{}", serde_json::to_string_pretty(&r)?);
+    } else {
+        println!(
+            "checkpoint {} ({} steps trained)",
+            path.display(),
+            ck.train.as_ref().map(|t| t.steps).unwrap_or(0)
+        );
+        crate::util::print_eval(&r);
+    }
+    Ok(())
+}
+
+/// `halffield curves`: the learning curves of several runs in one figure (seed 000 Fig. 4 style).
+/// Runs with the same label (algorithm, plus " printed" for PAPPO with eq. 5 as printed) form one
+/// series: at each update its line is the mean over the runs (seeds) and its band spans the
+/// lowest to the highest run, so the figure shows the spread across seeds (not a pooled binomial
+/// interval). `metric` is `train` (each run's last-100-episode training success), `eval` or
+/// `eval-greedy` (the periodic evaluations of `eval_every`, stochastic or greedy policy).
+#[cfg(feature = "render")]
+pub fn curves(runs: &[PathBuf], out: &Path, title: &str, metric: &str) -> Result<()> {
+    use halffield::learn::PappoClip;
+    use halffield::learn::train::{Metrics, read_metrics};
+    use halffield::render::plot::{Series, learning_curve};
+    if runs.is_empty() {
+        bail!("give at least one run directory");
+    }
+    let pick: fn(&Metrics) -> Option<f64> = match metric {
+        "train" => |m| (m.episodes > 0).then_some(m.success_rate),
+        "eval" => |m| m.eval_success,
+        "eval-greedy" => |m| m.eval_greedy_success,
+        _ => bail!("unknown --metric `{metric}`: use train, eval or eval-greedy"),
+    };
+    let mut groups: Vec<(String, Vec<Curve>)> = Vec::new();
+    for r in runs {
+        let cfg_path = r.join("config.toml");
+        let text = std::fs::read_to_string(&cfg_path)
+            .with_context(|| format!("{} is not a run directory", r.display()))?;
+        let cfg: Config = toml::from_str(&text)
+            .map_err(|e| anyhow::anyhow!("invalid {}: {e}", cfg_path.display()))?;
+        let mut label = cfg.algo.name().to_string();
+        if cfg.algo == Algo::Pappo && cfg.pappo_clip == PappoClip::Eq5 {
+            label.push_str(" printed");
+        }
+        let pts: Vec<(f64, f64)> = read_metrics(&r.join("metrics.jsonl"))?
+            .iter()
+            .filter_map(|m| pick(m).map(|y| (m.steps as f64, y)))
+            .collect();
+        if pts.is_empty() && metric != "train" {
+            bail!(
+                "{} has no `{metric}` points (periodic evaluation needs `eval_every` in the config)",
+                r.display()
+            );
+        }
+        match groups.iter_mut().find(|g| g.0 == label) {
+            Some(g) => g.1.push(pts),
+            None => groups.push((label, vec![pts])),
+        }
+    }
+    let series: Vec<Series> = groups
+        .iter()
+        .map(|(label, runs)| Series {
+            label: format!("{label} ({} seeds)", runs.len()),
+            points: seed_band(runs),
+        })
+        .collect();
+    learning_curve(&series, title, 900, 540).save_png(out)?;
+    println!(
+        "{} runs in {} curves ({metric}; line: mean over seeds, band: lowest to highest seed) → {}",
+        runs.len(),
+        series.len(),
+        out.display()
+    );
+    Ok(())
+}
+
+/// One run's curve: (env steps, success rate) per logged update.
+#[cfg(feature = "render")]
+type Curve = Vec<(f64, f64)>;
+
+/// Mean over runs and the lowest-to-highest band, point by point over the points all runs have
+/// (runs of one configuration log at the same steps; the x of the first run is used).
+#[cfg(feature = "render")]
+fn seed_band(runs: &[Curve]) -> Vec<halffield::render::plot::CurvePoint> {
+    let len = runs.iter().map(|r| r.len()).min().unwrap_or(0);
+    (0..len)
+        .map(|i| {
+            let ys: Vec<f64> = runs.iter().map(|r| r[i].1).collect();
+            halffield::render::plot::CurvePoint {
+                x: runs[0][i].0,
+                y: ys.iter().sum::<f64>() / ys.len() as f64,
+                lo: ys.iter().copied().fold(f64::INFINITY, f64::min),
+                hi: ys.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+            }
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{config, fresh_dir};
+    use crate::train::TrainArgs;
+    use halffield::learn::Algo;
+
+    #[cfg(feature = "render")]
+    #[test]
+    fn curves_band_spans_the_seeds_and_the_line_is_their_mean() {
+        let runs = vec![
+            vec![(100.0, 0.2), (200.0, 0.6), (300.0, 0.9)],
+            vec![(100.0, 0.4), (200.0, 0.2)],
+            vec![(100.0, 0.0), (200.0, 0.4), (300.0, 1.0)],
+        ];
+        let b = super::seed_band(&runs);
+        assert_eq!(b.len(), 2, "only the points every seed has");
+        assert!((b[0].y - 0.2).abs() < 1e-12 && b[0].lo == 0.0 && b[0].hi == 0.4);
+        assert!((b[1].y - 0.4).abs() < 1e-12 && b[1].lo == 0.2 && b[1].hi == 0.6);
+        assert_eq!(b[1].x, 200.0);
+    }
+
+    fn args(algo: Option<&str>, file: &std::path::Path) -> TrainArgs {
+        TrainArgs {
+            algo: algo.map(str::to_string),
+            task: "empty-goal".into(),
+            threads: None,
+            steps: None,
+            seed: None,
+            preset: "fast".into(),
+            config: Some(file.to_path_buf()),
+            resume: None,
+            out: "unused".into(),
+        }
+    }
+
+    #[test]
+    fn explicit_algo_is_not_overridden_by_the_config_files_algo_key() {
+        let tmp = tempfile::tempdir().unwrap();
+        let file = tmp.path().join("c.toml");
+        std::fs::write(&file, "algo = \"ppo\"\nthreads = 2\n").unwrap();
+        // Every explicit --algo wins, ha-ppo (the flag's old default value) included.
+        for (flag, want) in [
+            ("ha-ppo", Algo::HaPpo),
+            ("pappo", Algo::Pappo),
+            ("h-ppo", Algo::HPpo),
+        ] {
+            let cfg = config(&args(Some(flag), &file)).unwrap();
+            assert_eq!(cfg.algo, want, "--algo {flag}");
+            assert_eq!(cfg.threads, 2);
+        }
+        // Without --algo the file's key is used.
+        assert_eq!(config(&args(None, &file)).unwrap().algo, Algo::Ppo);
+        // --threads wins over the file too; 0 is a clear error.
+        let mut a = args(None, &file);
+        a.threads = Some(1);
+        assert_eq!(config(&a).unwrap().threads, 1);
+        a.threads = Some(0);
+        let e = config(&a).unwrap_err().to_string();
+        assert!(e.contains("threads"), "{e}");
+    }
+
+    #[test]
+    fn the_main_job_never_reuses_an_existing_run_directory() {
+        let tmp = tempfile::tempdir().unwrap();
+        let base = tmp.path().join("ha-ppo-empty-goal-seed0");
+        assert_eq!(fresh_dir(&base), base);
+        std::fs::create_dir(&base).unwrap();
+        let second = tmp.path().join("ha-ppo-empty-goal-seed0-2");
+        assert_eq!(fresh_dir(&base), second);
+        std::fs::create_dir(&second).unwrap();
+        assert_eq!(
+            fresh_dir(&base),
+            tmp.path().join("ha-ppo-empty-goal-seed0-3")
+        );
+    }
+}
