@@ -305,3 +305,26 @@ fn missing_and_corrupt_checkpoints_give_clear_errors() {
     let e = Checkpoint::load(&p).unwrap_err();
     assert!(e.to_string().contains("corrupt"), "{e}");
 }
+
+/// PAPPO's clip: the factored form is the default (so `--algo pappo` learns), eq. 5 as printed is
+/// `pappo_clip = "printed"`, and configs written before the rename (`"eq5"`) still load.
+#[test]
+fn pappo_clip_defaults_to_factored_and_reads_printed_and_eq5() {
+    use halffield::learn::PappoClip;
+    assert_eq!(Config::default().pappo_clip, PappoClip::Factored);
+    for (text, want) in [
+        ("pappo_clip = \"printed\"", PappoClip::Eq5),
+        ("pappo_clip = \"eq5\"", PappoClip::Eq5),
+        ("pappo_clip = \"factored\"", PappoClip::Factored),
+    ] {
+        let c: Config = toml::from_str(text).unwrap();
+        assert_eq!(c.pappo_clip, want, "{text}");
+    }
+    let written = toml::to_string(&Config {
+        pappo_clip: PappoClip::Eq5,
+        ..Config::default()
+    })
+    .unwrap();
+    assert!(written.contains("pappo_clip = \"printed\""), "{written}");
+    assert!(toml::from_str::<Config>("pappo_clip = \"eq 5\"").is_err());
+}
