@@ -259,3 +259,11 @@ pub fn add_grads(dst: &mut Grads, src: &Grads) {
         }
     }
 }
+
+/// Copies `src` into `dst` (the same shapes), without allocating.
+pub fn copy_grads(dst: &mut Grads, src: &Grads) {
+    for ((dw, db), (sw, sb)) in dst.layers.iter_mut().zip(&src.layers) {
+        dw.copy_from_slice(sw);
+        db.copy_from_slice(sb);
+    }
+}

@@ -30,7 +30,9 @@ use crate::learn::agent::{Agent, LearnedPolicy};
 use crate::learn::buffer::RolloutBuffer;
 use crate::learn::checkpoint::{Checkpoint, CheckpointError, TrainState, VERSION};
 use crate::learn::gae::{GaeInput, compute_gae};
-use crate::learn::loss::{Batch, GRAD_SHARDS, ShardStats, Workspace, add_grads, shard_grads};
+use crate::learn::loss::{
+    Batch, GRAD_SHARDS, ShardStats, Workspace, add_grads, copy_grads, shard_grads,
+};
 use crate::learn::nn::{Adam, Grads, clip_global_norm};
 use crate::learn::{Algo, Config, happo};
 use crate::seed::{Seed, Stream};
@@ -129,13 +131,29 @@ pub struct Metrics {
 
 /// Cosine similarity of two gradients of one network.
 fn cosine(a: &Grads, b: &Grads) -> f64 {
+    // f32 sums over chunks of 8 (vectorised), accumulated in f64, tensor by tensor.
+    let dots = |x: &[f32], y: &[f32]| -> (f64, f64, f64) {
+        let (mut ab, mut aa, mut bb) = (0f64, 0f64, 0f64);
+        for (cx, cy) in x.chunks(8).zip(y.chunks(8)) {
+            let (mut s_ab, mut s_aa, mut s_bb) = (0f32, 0f32, 0f32);
+            for (p, q) in cx.iter().zip(cy) {
+                s_ab += p * q;
+                s_aa += p * p;
+                s_bb += q * q;
+            }
+            ab += s_ab as f64;
+            aa += s_aa as f64;
+            bb += s_bb as f64;
+        }
+        (ab, aa, bb)
+    };
     let (mut ab, mut aa, mut bb) = (0f64, 0f64, 0f64);
     for ((wa, ba), (wb, bb_)) in a.layers.iter().zip(&b.layers) {
-        for (x, y) in wa.iter().chain(ba).zip(wb.iter().chain(bb_)) {
-            let (x, y) = (*x as f64, *y as f64);
-            ab += x * y;
-            aa += x * x;
-            bb += y * y;
+        for (x, y) in [(wa, wb), (ba, bb_)] {
+            let (p, q, r) = dots(x, y);
+            ab += p;
+            aa += q;
+            bb += r;
         }
     }
     if aa > 0.0 && bb > 0.0 {
@@ -518,6 +536,7 @@ impl Trainer {
         let mut acc = ShardStats::default();
         let mut grad_norm = 0f64;
         let mut mbs = 0f64;
+        // The previous minibatch's π^d and π^c gradients (for the cosines), reused buffers.
         let mut prev: Option<(Grads, Grads)> = None;
         let (mut cos_d, mut cos_c, mut pairs) = (0f64, 0f64, 0f64);
         let mut mb_data = MinibatchData::default();
@@ -548,7 +567,13 @@ impl Trainer {
                     cos_c += cosine(pc, gc);
                     pairs += 1.0;
                 }
-                prev = Some((gd.clone(), gc.clone()));
+                match &mut prev {
+                    Some((pd, pc)) => {
+                        copy_grads(pd, gd);
+                        copy_grads(pc, gc);
+                    }
+                    None => prev = Some((gd.clone(), gc.clone())),
+                }
                 self.agent.pol_d.add_l2(cfg.l2, gd);
                 self.agent.pol_c.add_l2(cfg.l2, gc);
                 self.agent.val.add_l2(cfg.l2, gv);
