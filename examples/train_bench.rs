@@ -2,7 +2,8 @@
 //! (fast) config of HA-PPO on `empty-goal`, `UPDATES` updates (16 envs × 128 steps each) per run,
 //! runs alternating 1, 2, 1, 2, … `ROUNDS` times so that both see the same machine load. Prints
 //! env steps/s (the `steps_per_sec` column of `metrics.csv` after the last update), the seconds
-//! of rollout and of update, the ratio, the load average before and after, and checks that the
+//! of rollout and of update, the ratio, the load average before and after, Amdahl's ceiling from
+//! the one-thread run's share of time in the gradient shards (`shard_secs`), and checks that the
 //! two thread counts trained bit-identical networks.
 //!
 //! `cargo run --release --all-features --example train_bench [UPDATES] [ROUNDS]` (defaults 12, 3)
@@ -17,8 +18,8 @@ fn loadavg() -> String {
         .unwrap_or_else(|_| "?".into())
 }
 
-/// (steps/s, rollout s, update s, networks)
-fn run(threads: usize, updates: u64) -> (f64, f64, f64, halffield::learn::agent::Agent) {
+/// (steps/s, rollout s, update s, networks, shard s)
+fn run(threads: usize, updates: u64) -> (f64, f64, f64, halffield::learn::agent::Agent, f64) {
     let cfg = Config {
         threads,
         total_steps: updates * 16 * 128,
@@ -27,14 +28,15 @@ fn run(threads: usize, updates: u64) -> (f64, f64, f64, halffield::learn::agent:
     };
     let task = TaskConfig::preset("empty-goal").expect("preset");
     let mut t = Trainer::new(cfg, task).expect("trainer");
-    let (mut roll, mut learn, mut sps) = (0.0, 0.0, 0.0);
+    let (mut roll, mut learn, mut sps, mut shards) = (0.0, 0.0, 0.0, 0.0);
     while !t.done() {
         let m = t.iterate().expect("update");
         roll += m.rollout_secs;
         learn += m.learn_secs;
+        shards += m.shard_secs;
         sps = m.steps_per_sec;
     }
-    (sps, roll, learn, t.agent)
+    (sps, roll, learn, t.agent, shards)
 }
 
 fn main() {
@@ -44,9 +46,17 @@ fn main() {
     println!("load average before: {}", loadavg());
     let mut ratios = Vec::new();
     for r in 0..rounds {
-        let (s1, r1, l1, a1) = run(1, updates);
-        let (s2, r2, l2, a2) = run(2, updates);
+        let (s1, r1, l1, a1, sh1) = run(1, updates);
+        let (s2, r2, l2, a2, _) = run(2, updates);
         let same = a1 == a2;
+        // Amdahl's ceiling from the one-thread run: the shards halve, the rest stays serial
+        // (the rollout counted as serial, although its env steps also use the second thread).
+        let total = r1 + l1;
+        println!(
+            "round {r}, one thread: shards {:.0} % of the wall time, ceiling for 2 threads {:.2}×",
+            100.0 * sh1 / total,
+            total / (total - sh1 / 2.0)
+        );
         println!(
             "round {r}: 1 thread {s1:.0} steps/s (rollout {r1:.2} s, update {l1:.2} s); \
              2 threads {s2:.0} steps/s (rollout {r2:.2} s, update {l2:.2} s); \

@@ -127,6 +127,8 @@ pub struct Metrics {
     pub eval_greedy_steps_to_goal: Option<f64>,
     /// Wall seconds spent in periodic evaluations so far (not counted in `steps_per_sec`).
     pub eval_secs: f64,
+    /// Seconds of this update's gradient shards (the part of `learn_secs` that `threads` splits).
+    pub shard_secs: f64,
 }
 
 /// Cosine similarity of two gradients of one network.
@@ -165,13 +167,13 @@ fn cosine(a: &Grads, b: &Grads) -> f64 {
 
 impl Metrics {
     /// CSV header.
-    pub const CSV_HEADER: &'static str = "update,steps,episodes,ep_return,success_rate,ep_len,policy_loss,value_loss,qd_loss,entropy,approx_kl,clip_frac,grad_norm,lr,steps_per_sec,secs,rollout_secs,learn_secs,kl_d,kl_c,active_d,active_c,cos_d,cos_c,eval_success,eval_steps_to_goal,eval_greedy_success,eval_greedy_steps_to_goal,eval_secs";
+    pub const CSV_HEADER: &'static str = "update,steps,episodes,ep_return,success_rate,ep_len,policy_loss,value_loss,qd_loss,entropy,approx_kl,clip_frac,grad_norm,lr,steps_per_sec,secs,rollout_secs,learn_secs,kl_d,kl_c,active_d,active_c,cos_d,cos_c,eval_success,eval_steps_to_goal,eval_greedy_success,eval_greedy_steps_to_goal,eval_secs,shard_secs";
 
     /// One CSV row (an update without a periodic evaluation leaves its `eval_*` fields empty).
     pub fn csv(&self) -> String {
         let o = |v: Option<f64>| v.map(|x| x.to_string()).unwrap_or_default();
         format!(
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
             self.update,
             self.steps,
             self.episodes,
@@ -200,7 +202,8 @@ impl Metrics {
             o(self.eval_steps_to_goal),
             o(self.eval_greedy_success),
             o(self.eval_greedy_steps_to_goal),
-            self.eval_secs
+            self.eval_secs,
+            self.shard_secs
         )
     }
 }
@@ -535,6 +538,7 @@ impl Trainer {
             .collect();
         let mut acc = ShardStats::default();
         let mut grad_norm = 0f64;
+        let mut shard_secs = 0f64;
         let mut mbs = 0f64;
         // The previous minibatch's π^d and π^c gradients (for the cosines), reused buffers.
         let mut prev: Option<(Grads, Grads)> = None;
@@ -549,9 +553,11 @@ impl Trainer {
                 let per = m.div_ceil(GRAD_SHARDS);
                 let agent = &self.agent;
                 let shard = |s: usize| mb_data.batch(s * per..((s + 1) * per).min(m), d, p);
+                let t_shards = Instant::now();
                 let stats = run_shards(&mut ws, cfg.threads, |s, w| {
                     shard_grads(agent, &cfg, &shard(s), inv, w)
                 });
+                shard_secs += t_shards.elapsed().as_secs_f64();
                 for s in &stats {
                     acc.add(s);
                 }
@@ -600,6 +606,7 @@ impl Trainer {
             cos_d: cos_d / pairs.max(1.0),
             cos_c: cos_c / pairs.max(1.0),
             grad_norm: grad_norm / mbs.max(1.0),
+            shard_secs,
             ..Metrics::default()
         }
     }
