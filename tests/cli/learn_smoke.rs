@@ -70,6 +70,8 @@ fn every_algorithm_runs_and_is_bit_reproducible() {
                     secs: 0.0,
                     rollout_secs: 0.0,
                     learn_secs: 0.0,
+                    shard_secs: 0.0,
+                    eval_secs: 0.0,
                     steps_per_sec: 0.0,
                     ..m.clone()
                 })
