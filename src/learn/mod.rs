@@ -1,33 +1,41 @@
 //! Learning: PPO, H-PPO, PAPPO and HA-PPO (seed 000) on HFO's parameterized action space, as a
-//! consumer of the public `hfo` API (VecEnv, ActionSpec, TaskConfig) only.
+//! consumer of the public `hfo` API (VecEnv, ActionSpec, TaskConfig).
 //!
-//! # Tensor library: hand-written MLPs on `matrixmultiply` sgemm (measured, then chosen)
-//! The networks are tiny (obs 59 → 128 → 128 → a few outputs by default), so an update is a
-//! handful of small GEMMs plus Adam. The deps.md workload (policy MLP 59-256-256-8 and value MLP
-//! 59-256-256-1, batch 64: forward, backward, one Adam step each), release, 1 thread, on this 2-core
-//! machine under load (load average 5–6 from three other builds), medians of 2,000 calls
-//! (`cargo run --release --features learn --example learn_bench`):
+//! # How it works
+//! A run ([`train::train`]) repeats one *update* until `total_steps` env steps are spent:
+//! 1. **Rollout.** `num_envs` envs of the task (a [`VecEnv`](crate::hfo::VecEnv) with the
+//!    Agent2D-like scripted players, stepped on `max(env_threads, threads)` threads) advance
+//!    `horizon` steps. Each step the raw observations update the running normaliser
+//!    ([`normalize`]), the [`agent`]'s three networks act on the normalised batch: π^d samples
+//!    the discrete action (softmax), π^c the parameters of every slot (Gaussians with tanh mean
+//!    and softplus std, [`dist`]), V(s) and the Q^d(s, ·) head are recorded with both log-probs
+//!    in the [`buffer`]. An episode cut by the time limit is bootstrapped from V(final obs)
+//!    (`bootstrap_timeouts`, the default) or stored as terminal (as baselines' ppo2).
+//! 2. **Advantages.** [`gae`] gives Â and the λ-returns (terminated vs truncated apart); HA-PPO
+//!    also forms Â^c = Â + V − Q^d for the parameter policy ([`happo`]).
+//! 3. **Epochs.** `epochs` passes over the buffer in shuffled minibatches. Per minibatch the
+//!    advantages are normalised, and the assembled loss ([`loss`]: the algorithm's clipped policy
+//!    objective from [`ppo`], [`hppo`], [`pappo`] or [`happo`], the value and Q^d losses, the
+//!    entropy bonus, L2) is differentiated by hand through the distribution and the MLPs
+//!    ([`nn`]). The minibatch is cut into [`loss::GRAD_SHARDS`] shards whose gradients are
+//!    computed on up to `threads` threads and added in shard order; one global grad-norm clip
+//!    over the three networks, then one Adam step each with the (annealed) learning rate.
+//! 4. **Logging.** One row of [`train::Metrics`] per update (`metrics.csv`, `metrics.jsonl`;
+//!    every `eval_every` steps also a periodic evaluation of the stochastic and the greedy
+//!    policy), `latest.json` / `best.json` checkpoints ([`checkpoint`]; resumable), and at the
+//!    end the run report ([`report`]).
 //!
-//! | implementation | update, batch 64 | act, batch 1 | act, batch 16 | new crates / clean build |
-//! |---|---|---|---|---|
-//! | this module (`matrixmultiply` 0.3.11 sgemm, hand backward) | 2.1 ms (best of 3 runs; 2.1–6.2 ms as the load moved) | 12.3 µs | 97 µs | 0 (already in the tree via nalgebra), seconds |
-//! | burn 0.22.1 `flex` + `autodiff` (deps.md, contended) | 1.79 ms | 9.9 µs | 40.7 µs | 195 crates, 5 min |
-//! | candle 0.11.1, 1 thread (deps.md, contended) | 3.89 ms | 7.8 µs | 58.6 µs | 161 crates, 5.4 min |
-//!
-//! Breakdown of ours: forward 0.6 ms, backward 1.2 ms, global clip + Adam 0.24 ms (the GEMMs run
-//! at ≈ 35 GFLOP/s, near one contended AVX2 core's practical peak). So per update it is on par with
-//! burn (within ≈ 1.2×, measured under different load) and ≈ 2× faster than candle, and the
-//! training loop is learner-bound (≈ 88 % of wall time in the update at the default config: see
-//! `rollout_secs` / `learn_secs` in metrics.csv). It was chosen over burn because it adds no
-//! dependency (the 5-minute, 195-crate build would be paid by every CI run on 2 cores), it is
-//! single-threaded by construction (the second core stays with the environments), it is
-//! bit-reproducible for a fixed seed (`tests/learn_smoke.rs`), and the only cost, a hand-written
-//! backward pass for a ReLU MLP with softmax / Gaussian heads, is small and checked against finite
-//! differences (`nn.rs` tests, `tests/learn_units.rs`). Swapping in burn later only touches `nn.rs`.
+//! Every random draw comes from the run's seed through named streams, the shard count does not
+//! depend on the thread count, and the env results do not either, so a run is bit-identical for
+//! a given seed on any `threads` (`tests/learn_smoke.rs`). The gradients are checked against
+//! finite differences of the whole assembled loss of every algorithm (`tests/learn_grad.rs`).
+//! The tensor library is our own (hand-written MLPs on `matrixmultiply`'s sgemm); the
+//! measurement behind that choice (against burn and candle) is in `docs/learn_bench.md`.
 //!
 //! # Layout (cleanrl-style: one file per algorithm)
 //! - [`nn`]: MLP, backward, Adam, orthogonal init, global grad-norm clipping.
 //! - [`dist`]: the parameterized distribution (softmax + tanh-mean / softplus-std Gaussians).
+//! - [`loss`]: the assembled loss of a minibatch shard and its gradients.
 //! - [`buffer`], [`gae`]: rollout buffer `[T][B]` and GAE (terminated vs truncated).
 //! - [`normalize`]: running observation normalisation.
 //! - [`ppo`], [`hppo`], [`pappo`], [`happo`]: the per-sample objectives.
@@ -41,6 +49,7 @@ pub mod dist;
 pub mod gae;
 pub mod happo;
 pub mod hppo;
+pub mod loss;
 pub mod nn;
 pub mod normalize;
 pub mod pappo;
@@ -95,10 +104,13 @@ impl Algo {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum PappoClip {
-    /// Seed 000 eq. 5 as printed: `min(r^d r^c A, clip(r^d) A, clip(r^c) A)`.
-    #[default]
+    /// Seed 000 eq. 5 as printed: `min(r^d r^c A, clip(r^d) A, clip(r^c) A)` (`"printed"`; the
+    /// older name `"eq5"` is still read). It barely learns: see [`pappo`].
+    #[serde(rename = "printed", alias = "eq5")]
     Eq5,
-    /// `min(r^d r^c A, clip(r^d) r^c A, r^d clip(r^c) A)` (see [`pappo::policy_loss_factored`]).
+    /// The default: `min(r^d r^c A, clip(r^d) r^c A, r^d clip(r^c) A)` (see
+    /// [`pappo::policy_loss_factored`]).
+    #[default]
     Factored,
 }
 
@@ -120,8 +132,13 @@ pub struct Config {
     pub anneal_lr: bool,
     /// Parallel envs ("workers").
     pub num_envs: usize,
-    /// Env-step threads (more than 1 needs the `parallel` feature).
+    /// Env-step threads (more than 1 needs the `parallel` feature); the VecEnv gets
+    /// `max(env_threads, threads)`.
     pub env_threads: usize,
+    /// Threads of the whole trainer (`train --threads N`): the rollout's env steps and each
+    /// minibatch's gradient shards. Results are bit-identical for any value (the shard count is
+    /// fixed, [`loss::GRAD_SHARDS`]); values above [`loss::GRAD_SHARDS`] only help the env steps.
+    pub threads: usize,
     /// Rollout horizon per env.
     pub horizon: usize,
     /// Minibatch size.
@@ -150,6 +167,9 @@ pub struct Config {
     pub norm_adv: bool,
     /// Running observation normalisation.
     pub norm_obs: bool,
+    /// Bootstrap episodes cut by the time limit from V(final observation) (true, the default), or
+    /// treat every episode end as terminal (false, as OpenAI baselines' ppo2, which seed 000 used).
+    pub bootstrap_timeouts: bool,
     /// Reward multiplier applied before storing.
     pub reward_scale: f32,
     /// Initial Gaussian std (unit parameter space).
@@ -166,6 +186,13 @@ pub struct Config {
     pub report_video_episodes: u64,
     /// Write `latest.json` every this many updates.
     pub checkpoint_every: u64,
+    /// Evaluate the current policy every this many env steps during training (0 = never): the
+    /// first update at or past each multiple runs `periodic_eval_episodes` episodes of the
+    /// stochastic and of the greedy policy, written to that update's row of `metrics.csv` and
+    /// `metrics.jsonl` (`eval_success`, `eval_greedy_success`, their steps to goal).
+    pub eval_every: u64,
+    /// Episodes of each periodic evaluation.
+    pub periodic_eval_episodes: u64,
 }
 
 impl Default for Config {
@@ -182,6 +209,7 @@ impl Default for Config {
             anneal_lr: true,
             num_envs: 16,
             env_threads: 1,
+            threads: 1,
             horizon: 128,
             minibatch: 256,
             epochs: 4,
@@ -196,14 +224,17 @@ impl Default for Config {
             l2: 5e-5,
             norm_adv: true,
             norm_obs: true,
+            bootstrap_timeouts: true,
             reward_scale: 1.0,
             init_std: 0.5,
-            pappo_clip: PappoClip::Eq5,
+            pappo_clip: PappoClip::Factored,
             eval_episodes: 1000,
             eval_greedy: false,
             report_heatmap_episodes: 200,
             report_video_episodes: 3,
             checkpoint_every: 10,
+            eval_every: 0,
+            periodic_eval_episodes: 100,
         }
     }
 }
@@ -251,6 +282,12 @@ impl Config {
     pub fn validate(&self) -> Result<(), String> {
         if self.num_envs == 0 || self.horizon == 0 || self.minibatch == 0 || self.epochs == 0 {
             return Err("num_envs, horizon, minibatch and epochs must be at least 1".into());
+        }
+        if self.threads == 0 || self.env_threads == 0 {
+            return Err("threads and env_threads must be at least 1".into());
+        }
+        if self.eval_every > 0 && self.periodic_eval_episodes == 0 {
+            return Err("periodic_eval_episodes must be at least 1 when eval_every is set".into());
         }
         if self.hidden.is_empty() || self.hidden.contains(&0) {
             return Err("hidden must list at least one non-zero width".into());

@@ -17,6 +17,8 @@
 use std::collections::VecDeque;
 use std::io::Write;
 use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
@@ -27,11 +29,12 @@ use crate::hfo::{EnvError, TaskConfig, VecEnv};
 use crate::learn::agent::{Agent, LearnedPolicy};
 use crate::learn::buffer::RolloutBuffer;
 use crate::learn::checkpoint::{Checkpoint, CheckpointError, TrainState, VERSION};
-use crate::learn::dist::{Coefs, ParamDist};
 use crate::learn::gae::{GaeInput, compute_gae};
-use crate::learn::nn::{Adam, Cache, Grads, clip_global_norm};
-use crate::learn::ppo::value_loss;
-use crate::learn::{Algo, Config, PappoClip, happo, hppo, pappo, ppo};
+use crate::learn::loss::{
+    Batch, GRAD_SHARDS, ShardStats, Workspace, add_grads, copy_grads, shard_grads,
+};
+use crate::learn::nn::{Adam, Grads, clip_global_norm};
+use crate::learn::{Algo, Config, happo};
 use crate::seed::{Seed, Stream};
 
 /// Learner errors.
@@ -113,17 +116,46 @@ pub struct Metrics {
     pub cos_d: f64,
     /// The same for π^c's network.
     pub cos_c: f64,
+    /// Periodic evaluation (`eval_every`), on the updates that ran one: success rate of
+    /// `periodic_eval_episodes` episodes of the stochastic policy (empty elsewhere).
+    pub eval_success: Option<f64>,
+    /// Its mean steps to goal over the successful episodes.
+    pub eval_steps_to_goal: Option<f64>,
+    /// The same evaluation of the greedy policy (mode of both distributions).
+    pub eval_greedy_success: Option<f64>,
+    /// Its mean steps to goal.
+    pub eval_greedy_steps_to_goal: Option<f64>,
+    /// Wall seconds spent in periodic evaluations so far (not counted in `steps_per_sec`).
+    pub eval_secs: f64,
+    /// Seconds of this update's gradient shards (the part of `learn_secs` that `threads` splits).
+    pub shard_secs: f64,
 }
 
 /// Cosine similarity of two gradients of one network.
 fn cosine(a: &Grads, b: &Grads) -> f64 {
+    // f32 sums over chunks of 8 (vectorised), accumulated in f64, tensor by tensor.
+    let dots = |x: &[f32], y: &[f32]| -> (f64, f64, f64) {
+        let (mut ab, mut aa, mut bb) = (0f64, 0f64, 0f64);
+        for (cx, cy) in x.chunks(8).zip(y.chunks(8)) {
+            let (mut s_ab, mut s_aa, mut s_bb) = (0f32, 0f32, 0f32);
+            for (p, q) in cx.iter().zip(cy) {
+                s_ab += p * q;
+                s_aa += p * p;
+                s_bb += q * q;
+            }
+            ab += s_ab as f64;
+            aa += s_aa as f64;
+            bb += s_bb as f64;
+        }
+        (ab, aa, bb)
+    };
     let (mut ab, mut aa, mut bb) = (0f64, 0f64, 0f64);
     for ((wa, ba), (wb, bb_)) in a.layers.iter().zip(&b.layers) {
-        for (x, y) in wa.iter().chain(ba).zip(wb.iter().chain(bb_)) {
-            let (x, y) = (*x as f64, *y as f64);
-            ab += x * y;
-            aa += x * x;
-            bb += y * y;
+        for (x, y) in [(wa, wb), (ba, bb_)] {
+            let (p, q, r) = dots(x, y);
+            ab += p;
+            aa += q;
+            bb += r;
         }
     }
     if aa > 0.0 && bb > 0.0 {
@@ -135,12 +167,13 @@ fn cosine(a: &Grads, b: &Grads) -> f64 {
 
 impl Metrics {
     /// CSV header.
-    pub const CSV_HEADER: &'static str = "update,steps,episodes,ep_return,success_rate,ep_len,policy_loss,value_loss,qd_loss,entropy,approx_kl,clip_frac,grad_norm,lr,steps_per_sec,secs,rollout_secs,learn_secs,kl_d,kl_c,active_d,active_c,cos_d,cos_c";
+    pub const CSV_HEADER: &'static str = "update,steps,episodes,ep_return,success_rate,ep_len,policy_loss,value_loss,qd_loss,entropy,approx_kl,clip_frac,grad_norm,lr,steps_per_sec,secs,rollout_secs,learn_secs,kl_d,kl_c,active_d,active_c,cos_d,cos_c,eval_success,eval_steps_to_goal,eval_greedy_success,eval_greedy_steps_to_goal,eval_secs,shard_secs";
 
-    /// One CSV row.
+    /// One CSV row (an update without a periodic evaluation leaves its `eval_*` fields empty).
     pub fn csv(&self) -> String {
+        let o = |v: Option<f64>| v.map(|x| x.to_string()).unwrap_or_default();
         format!(
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
             self.update,
             self.steps,
             self.episodes,
@@ -164,7 +197,13 @@ impl Metrics {
             self.active_d,
             self.active_c,
             self.cos_d,
-            self.cos_c
+            self.cos_c,
+            o(self.eval_success),
+            o(self.eval_steps_to_goal),
+            o(self.eval_greedy_success),
+            o(self.eval_greedy_steps_to_goal),
+            self.eval_secs,
+            self.shard_secs
         )
     }
 }
@@ -188,6 +227,8 @@ pub struct Trainer {
     episodes: u64,
     t0: Instant,
     steps_at_start: u64,
+    next_eval: u64,
+    eval_secs: f64,
 }
 
 impl Trainer {
@@ -196,7 +237,7 @@ impl Trainer {
         cfg.validate().map_err(LearnError::Config)?;
         // The same Agent2D-like scripted players as the evaluation (`Env::new`), so a policy is
         // evaluated against the goalie it trained with.
-        let venv = VecEnv::new(&task, cfg.num_envs, cfg.env_threads)?;
+        let venv = VecEnv::new(&task, cfg.num_envs, cfg.env_threads.max(cfg.threads))?;
         if venv.env(0).agent_ids().len() != 1 {
             return Err(LearnError::Config(format!(
                 "task `{}` has {} learning agents; the learners control exactly one",
@@ -226,7 +267,11 @@ impl Trainer {
         let state = ck.train.ok_or_else(|| {
             LearnError::Config("checkpoint has no training state to resume".into())
         })?;
-        let venv = VecEnv::new(&ck.task, ck.config.num_envs, ck.config.env_threads)?;
+        let venv = VecEnv::new(
+            &ck.task,
+            ck.config.num_envs,
+            ck.config.env_threads.max(ck.config.threads),
+        )?;
         if venv.obs_per_env() != ck.agent.obs_dim() {
             return Err(LearnError::Config(format!(
                 "checkpoint observation width {} does not match task `{}` ({})",
@@ -267,6 +312,8 @@ impl Trainer {
             window: VecDeque::new(),
             episodes: 0,
             t0: Instant::now(),
+            next_eval: 0,
+            eval_secs: 0.0,
         })
     }
 
@@ -290,6 +337,13 @@ impl Trainer {
             agent: self.agent.clone(),
             train: Some(self.state.clone()),
         }
+    }
+
+    /// Collects one rollout without updating (the next [`Trainer::iterate`] collects its own), and
+    /// returns the buffer: for inspecting what the learner stores.
+    pub fn collect_rollout(&mut self) -> Result<&RolloutBuffer> {
+        self.rollout()?;
+        Ok(&self.buf)
     }
 
     /// Collects one rollout into the buffer.
@@ -328,12 +382,14 @@ impl Trainer {
                 let r = self.venv.rewards()[e];
                 let (term, trunc) = (self.venv.terminated()[e], self.venv.truncated()[e]);
                 self.buf.rewards[i] = r * self.cfg.reward_scale;
-                self.buf.terminated[i] = term;
-                self.buf.truncated[i] = trunc && !term;
+                // Without `bootstrap_timeouts` every episode end is terminal (baselines' ppo2).
+                let cut = trunc && !term && self.cfg.bootstrap_timeouts;
+                self.buf.terminated[i] = term || (trunc && !cut);
+                self.buf.truncated[i] = cut;
                 self.buf.final_values[i] = 0.0;
                 self.ep_ret[e] += r as f64;
                 self.ep_len[e] += 1;
-                if trunc && !term {
+                if cut {
                     if let Some(f) = &self.venv.infos()[e].final_obs {
                         trunc_envs.push(e);
                         fobs.extend_from_slice(f);
@@ -415,9 +471,53 @@ impl Trainer {
         m.success_rate = self.window.iter().filter(|w| w.1).count() as f64 / n;
         m.ep_len = self.window.iter().map(|w| w.2 as f64).sum::<f64>() / n;
         m.lr = lr as f64;
+        self.periodic_eval(&mut m)?;
+        m.eval_secs = self.eval_secs;
         m.secs = self.t0.elapsed().as_secs_f64();
-        m.steps_per_sec = (self.state.steps - self.steps_at_start) as f64 / m.secs.max(1e-9);
+        m.steps_per_sec =
+            (self.state.steps - self.steps_at_start) as f64 / (m.secs - self.eval_secs).max(1e-9);
         Ok(m)
+    }
+
+    /// The periodic evaluation (`eval_every` env steps; none when 0): on the first update at or
+    /// past each multiple of `eval_every`, `periodic_eval_episodes` episodes of the stochastic and
+    /// of the greedy policy (normaliser frozen) on the training task with its scripted players,
+    /// seeded `seed + 1_000_003 · k` for the k-th evaluation (no training RNG is touched, so a run
+    /// trains the same networks with or without it).
+    fn periodic_eval(&mut self, m: &mut Metrics) -> Result<()> {
+        let every = self.cfg.eval_every;
+        if every == 0 {
+            return Ok(());
+        }
+        if self.next_eval == 0 {
+            // The first multiple past where this trainer started (a resumed run continues).
+            self.next_eval = (self.steps_at_start / every + 1) * every;
+        }
+        if self.state.steps < self.next_eval {
+            return Ok(());
+        }
+        let t = Instant::now();
+        let ck = Checkpoint {
+            version: VERSION,
+            config: self.cfg.clone(),
+            task: self.task.clone(),
+            agent: self.agent.clone(),
+            train: None,
+        };
+        let seed = self
+            .cfg
+            .seed
+            .wrapping_add(1_000_003u64.wrapping_mul(self.state.steps / every));
+        let n = self.cfg.periodic_eval_episodes;
+        let sto = evaluate_agent(&ck, n, seed, false, |_| {})?;
+        let gre = evaluate_agent(&ck, n, seed, true, |_| {})?;
+        m.eval_success = Some(sto.success_rate);
+        m.eval_steps_to_goal = Some(sto.avg_steps_to_goal);
+        m.eval_greedy_success = Some(gre.success_rate);
+        m.eval_greedy_steps_to_goal = Some(gre.avg_steps_to_goal);
+        self.next_eval = (self.state.steps / every + 1) * every;
+        self.eval_secs += t.elapsed().as_secs_f64();
+        Ok(())
     }
 
     /// Episodes in the metrics window (up to 100).
@@ -425,152 +525,217 @@ impl Trainer {
         self.window.len()
     }
 
-    /// The PPO epochs over the buffer.
+    /// The PPO epochs over the buffer. Each minibatch is cut into [`GRAD_SHARDS`] shards whose
+    /// gradients are computed on up to `cfg.threads` threads ([`shard_grads`]) and added in shard
+    /// order; the sum, L2, the global clip and Adam follow on the calling thread.
     fn update(&mut self, adv: &[f32], adv_c: &[f32], ret: &[f32], lr: f32) -> Metrics {
         let cfg = self.cfg.clone();
         let n = self.buf.len();
-        let (d, p2, k_n) = (
-            self.agent.obs_dim(),
-            self.agent.pol_c.out(),
-            self.agent.n_choices(),
-        );
-        let vw = self.agent.val.out();
-        let p = p2 / 2;
+        let (d, p) = (self.agent.obs_dim(), self.agent.n_params());
         let mut idx: Vec<usize> = (0..n).collect();
-        let (mut cd, mut cc, mut cv) = (Cache::default(), Cache::default(), Cache::default());
-        let mut gd = self.agent.pol_d.zero_grads();
-        let mut gc = self.agent.pol_c.zero_grads();
-        let mut gv = self.agent.val.zero_grads();
-        let mut acc = Metrics::default();
-        let mut samples = 0f64;
+        let mut ws: Vec<Workspace> = (0..GRAD_SHARDS)
+            .map(|_| Workspace::new(&self.agent))
+            .collect();
+        let mut acc = ShardStats::default();
+        let mut grad_norm = 0f64;
+        let mut shard_secs = 0f64;
         let mut mbs = 0f64;
+        // The previous minibatch's π^d and π^c gradients (for the cosines), reused buffers.
         let mut prev: Option<(Grads, Grads)> = None;
-        let mut pairs = 0f64;
-        let mut x = Vec::new();
+        let (mut cos_d, mut cos_c, mut pairs) = (0f64, 0f64, 0f64);
+        let mut mb_data = MinibatchData::default();
         for _ in 0..cfg.epochs {
             self.state.rng.shuffle(&mut idx);
             for mb in idx.chunks(cfg.minibatch) {
+                mb_data.gather(&self.buf, mb, adv, adv_c, ret, d, p, cfg.norm_adv);
                 let m = mb.len();
-                x.clear();
-                for &i in mb {
-                    x.extend_from_slice(&self.buf.obs[i * d..(i + 1) * d]);
-                }
-                self.agent.pol_d.forward(&x, m, &mut cd);
-                self.agent.pol_c.forward(&x, m, &mut cc);
-                self.agent.val.forward(&x, m, &mut cv);
-                let stats = |v: &mut Vec<f32>| {
-                    if cfg.norm_adv && v.len() > 1 {
-                        let mean = v.iter().sum::<f32>() / v.len() as f32;
-                        let var = v.iter().map(|a| (a - mean) * (a - mean)).sum::<f32>()
-                            / (v.len() - 1) as f32;
-                        let sd = var.sqrt() + 1e-8;
-                        v.iter_mut().for_each(|a| *a = (*a - mean) / sd);
-                    }
-                };
-                let mut a: Vec<f32> = mb.iter().map(|&i| adv[i]).collect();
-                stats(&mut a);
-                let mut ac: Vec<f32> = mb.iter().map(|&i| adv_c[i]).collect();
-                stats(&mut ac);
-                let mut dlog = vec![0.0f32; m * k_n];
-                let mut dhead = vec![0.0f32; m * p2];
-                let mut dval = vec![0.0f32; m * vw];
                 let inv = 1.0 / m as f32;
-                for (r, &i) in mb.iter().enumerate() {
-                    let dist = ParamDist {
-                        logits: &cd.output()[r * k_n..(r + 1) * k_n],
-                        head: &cc.output()[r * p2..(r + 1) * p2],
-                        slots: &self.agent.slots,
-                    };
-                    let k = self.buf.act_d[i];
-                    let xs = &self.buf.act_c[i * p..(i + 1) * p];
-                    let (lpd, lpc) = (dist.logp_d(k), dist.logp_c(k, xs));
-                    let (dd, dc) = (lpd - self.buf.logp_d[i], lpc - self.buf.logp_c[i]);
-                    let (rd, rc) = (dd.exp(), dc.exp());
-                    let (pl, g_d, g_c) = match cfg.algo {
-                        Algo::Ppo => ppo::policy_loss(rd, rc, a[r], cfg.clip),
-                        Algo::HPpo => hppo::policy_loss(rd, rc, a[r], cfg.clip),
-                        Algo::Pappo => match cfg.pappo_clip {
-                            PappoClip::Eq5 => pappo::policy_loss(rd, rc, a[r], cfg.clip),
-                            PappoClip::Factored => {
-                                pappo::policy_loss_factored(rd, rc, a[r], cfg.clip)
-                            }
-                        },
-                        Algo::HaPpo => happo::policy_loss(rd, rc, a[r], ac[r], cfg.clip),
-                    };
-                    let coefs = Coefs {
-                        logp_d: g_d * inv,
-                        logp_c: g_c * inv,
-                        ent_d: -cfg.ent_coef * inv,
-                        ent_c: -cfg.ent_coef * inv,
-                    };
-                    dist.grad_logits(k, &coefs, &mut dlog[r * k_n..(r + 1) * k_n]);
-                    dist.grad_head(k, xs, &coefs, &mut dhead[r * p2..(r + 1) * p2]);
-                    let vout = &cv.output()[r * vw..(r + 1) * vw];
-                    let (vl, dv) = value_loss(
-                        cfg.value_loss,
-                        vout[0],
-                        self.buf.values[i],
-                        ret[i],
-                        cfg.clip,
-                    );
-                    dval[r * vw] = cfg.vf_coef * dv * inv;
-                    if cfg.algo == Algo::HaPpo {
-                        let dq = vout[1 + k] - ret[i];
-                        dval[r * vw + 1 + k] = cfg.qd_coef * dq * inv;
-                        acc.qd_loss += 0.5 * (dq * dq) as f64;
-                    }
-                    let lr_joint = dd + dc;
-                    let rj = lr_joint.exp();
-                    acc.policy_loss += pl as f64;
-                    acc.value_loss += vl as f64;
-                    acc.entropy += (dist.entropy_d() + dist.entropy_c(k)) as f64;
-                    acc.approx_kl += ((rj - 1.0) - lr_joint) as f64;
-                    acc.clip_frac += f64::from(u8::from((rj - 1.0).abs() > cfg.clip));
-                    acc.kl_d += ((rd - 1.0) - dd) as f64;
-                    acc.kl_c += ((rc - 1.0) - dc) as f64;
-                    acc.active_d += f64::from(u8::from(g_d != 0.0));
-                    acc.active_c += f64::from(u8::from(g_c != 0.0));
-                    samples += 1.0;
+                let per = m.div_ceil(GRAD_SHARDS);
+                let agent = &self.agent;
+                let shard = |s: usize| mb_data.batch(s * per..((s + 1) * per).min(m), d, p);
+                let t_shards = Instant::now();
+                let stats = run_shards(&mut ws, cfg.threads, |s, w| {
+                    shard_grads(agent, &cfg, &shard(s), inv, w)
+                });
+                shard_secs += t_shards.elapsed().as_secs_f64();
+                for s in &stats {
+                    acc.add(s);
                 }
-                gd.zero();
-                gc.zero();
-                gv.zero();
-                self.agent.pol_d.backward(&cd, &dlog, &mut gd);
-                self.agent.pol_c.backward(&cc, &dhead, &mut gc);
+                let (first, rest) = ws.split_at_mut(1);
+                let [gd, gc, gv] = &mut first[0].g;
+                for w in rest.iter() {
+                    add_grads(gd, &w.g[0]);
+                    add_grads(gc, &w.g[1]);
+                    add_grads(gv, &w.g[2]);
+                }
                 if let Some((pd, pc)) = &prev {
-                    acc.cos_d += cosine(pd, &gd);
-                    acc.cos_c += cosine(pc, &gc);
+                    cos_d += cosine(pd, gd);
+                    cos_c += cosine(pc, gc);
                     pairs += 1.0;
                 }
-                prev = Some((gd.clone(), gc.clone()));
-                self.agent.val.backward(&cv, &dval, &mut gv);
-                self.agent.pol_d.add_l2(cfg.l2, &mut gd);
-                self.agent.pol_c.add_l2(cfg.l2, &mut gc);
-                self.agent.val.add_l2(cfg.l2, &mut gv);
-                acc.grad_norm +=
-                    clip_global_norm(&mut [&mut gd, &mut gc, &mut gv], cfg.max_grad_norm as f64);
+                match &mut prev {
+                    Some((pd, pc)) => {
+                        copy_grads(pd, gd);
+                        copy_grads(pc, gc);
+                    }
+                    None => prev = Some((gd.clone(), gc.clone())),
+                }
+                self.agent.pol_d.add_l2(cfg.l2, gd);
+                self.agent.pol_c.add_l2(cfg.l2, gc);
+                self.agent.val.add_l2(cfg.l2, gv);
+                grad_norm += clip_global_norm(&mut [gd, gc, gv], cfg.max_grad_norm as f64);
                 mbs += 1.0;
                 let [ad, ac_, av] = &mut self.state.adam;
-                ad.step(&mut self.agent.pol_d, &gd, lr);
-                ac_.step(&mut self.agent.pol_c, &gc, lr);
-                av.step(&mut self.agent.val, &gv, lr);
+                ad.step(&mut self.agent.pol_d, gd, lr);
+                ac_.step(&mut self.agent.pol_c, gc, lr);
+                av.step(&mut self.agent.val, gv, lr);
             }
         }
-        let s = samples.max(1.0);
-        acc.policy_loss /= s;
-        acc.value_loss /= s;
-        acc.qd_loss /= s;
-        acc.entropy /= s;
-        acc.approx_kl /= s;
-        acc.clip_frac /= s;
-        acc.kl_d /= s;
-        acc.kl_c /= s;
-        acc.active_d /= s;
-        acc.active_c /= s;
-        acc.cos_d /= pairs.max(1.0);
-        acc.cos_c /= pairs.max(1.0);
-        acc.grad_norm /= mbs.max(1.0);
-        acc
+        let s = acc.samples.max(1.0);
+        Metrics {
+            policy_loss: acc.policy_loss / s,
+            value_loss: acc.value_loss / s,
+            qd_loss: acc.qd_loss / s,
+            entropy: acc.entropy / s,
+            approx_kl: acc.approx_kl / s,
+            clip_frac: acc.clip_frac / s,
+            kl_d: acc.kl_d / s,
+            kl_c: acc.kl_c / s,
+            active_d: acc.active_d / s,
+            active_c: acc.active_c / s,
+            cos_d: cos_d / pairs.max(1.0),
+            cos_c: cos_c / pairs.max(1.0),
+            grad_norm: grad_norm / mbs.max(1.0),
+            shard_secs,
+            ..Metrics::default()
+        }
+    }
+}
+
+/// Runs `f(shard, workspace)` for every shard, on the calling thread and up to `threads − 1`
+/// scoped helpers that claim shards from a shared counter: a helper the OS has not scheduled yet
+/// leaves its shards to the calling thread, so a busy machine costs at most the one-thread time.
+/// Which thread computes a shard does not change its result; the results are returned in shard
+/// order.
+fn run_shards<F>(ws: &mut [Workspace], threads: usize, f: F) -> Vec<ShardStats>
+where
+    F: Fn(usize, &mut Workspace) -> ShardStats + Sync,
+{
+    let n = ws.len();
+    let helpers = threads.min(n).saturating_sub(1);
+    if helpers == 0 {
+        return ws.iter_mut().enumerate().map(|(s, w)| f(s, w)).collect();
+    }
+    let next = AtomicUsize::new(0);
+    let slots: Vec<Mutex<(&mut Workspace, Option<ShardStats>)>> =
+        ws.iter_mut().map(|w| Mutex::new((w, None))).collect();
+    let work = || {
+        loop {
+            let s = next.fetch_add(1, Ordering::Relaxed);
+            if s >= n {
+                break;
+            }
+            // Each slot is locked by the one thread that claimed it.
+            let mut slot = slots[s].lock().unwrap_or_else(|e| e.into_inner());
+            let r = f(s, slot.0);
+            slot.1 = Some(r);
+        }
+    };
+    std::thread::scope(|scope| {
+        let hs: Vec<_> = (0..helpers).map(|_| scope.spawn(work)).collect();
+        work();
+        for h in hs {
+            // A panic on a helper (a bug) is resumed on the calling thread.
+            if let Err(e) = h.join() {
+                std::panic::resume_unwind(e);
+            }
+        }
+    });
+    slots
+        .into_iter()
+        .map(|m| {
+            m.into_inner()
+                .unwrap_or_else(|e| e.into_inner())
+                .1
+                .unwrap_or_default()
+        })
+        .collect()
+}
+
+/// One minibatch gathered from the rollout buffer into contiguous rows (advantages normalised).
+#[derive(Default)]
+struct MinibatchData {
+    obs: Vec<f32>,
+    act_d: Vec<usize>,
+    act_c: Vec<f32>,
+    logp_d: Vec<f32>,
+    logp_c: Vec<f32>,
+    v_old: Vec<f32>,
+    adv: Vec<f32>,
+    adv_c: Vec<f32>,
+    ret: Vec<f32>,
+}
+
+/// Per-minibatch advantage normalisation (unbiased std, + 1e-8).
+fn normalize_adv(v: &mut [f32]) {
+    if v.len() > 1 {
+        let mean = v.iter().sum::<f32>() / v.len() as f32;
+        let var = v.iter().map(|a| (a - mean) * (a - mean)).sum::<f32>() / (v.len() - 1) as f32;
+        let sd = var.sqrt() + 1e-8;
+        v.iter_mut().for_each(|a| *a = (*a - mean) / sd);
+    }
+}
+
+impl MinibatchData {
+    #[allow(clippy::too_many_arguments, reason = "the buffer's columns")]
+    fn gather(
+        &mut self,
+        buf: &RolloutBuffer,
+        mb: &[usize],
+        adv: &[f32],
+        adv_c: &[f32],
+        ret: &[f32],
+        d: usize,
+        p: usize,
+        norm_adv: bool,
+    ) {
+        self.obs.clear();
+        self.act_c.clear();
+        for &i in mb {
+            self.obs.extend_from_slice(&buf.obs[i * d..(i + 1) * d]);
+            self.act_c.extend_from_slice(&buf.act_c[i * p..(i + 1) * p]);
+        }
+        let col = |dst: &mut Vec<f32>, src: &[f32]| {
+            dst.clear();
+            dst.extend(mb.iter().map(|&i| src[i]));
+        };
+        col(&mut self.logp_d, &buf.logp_d);
+        col(&mut self.logp_c, &buf.logp_c);
+        col(&mut self.v_old, &buf.values);
+        col(&mut self.adv, adv);
+        col(&mut self.adv_c, adv_c);
+        col(&mut self.ret, ret);
+        self.act_d.clear();
+        self.act_d.extend(mb.iter().map(|&i| buf.act_d[i]));
+        if norm_adv {
+            normalize_adv(&mut self.adv);
+            normalize_adv(&mut self.adv_c);
+        }
+    }
+
+    fn batch(&self, rows: std::ops::Range<usize>, d: usize, p: usize) -> Batch<'_> {
+        let r = rows.start.min(rows.end)..rows.end;
+        Batch {
+            obs: &self.obs[r.start * d..r.end * d],
+            act_d: &self.act_d[r.clone()],
+            act_c: &self.act_c[r.start * p..r.end * p],
+            logp_d: &self.logp_d[r.clone()],
+            logp_c: &self.logp_c[r.clone()],
+            v_old: &self.v_old[r.clone()],
+            adv: &self.adv[r.clone()],
+            adv_c: &self.adv_c[r.clone()],
+            ret: &self.ret[r],
+        }
     }
 }
 

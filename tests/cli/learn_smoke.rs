@@ -70,6 +70,8 @@ fn every_algorithm_runs_and_is_bit_reproducible() {
                     secs: 0.0,
                     rollout_secs: 0.0,
                     learn_secs: 0.0,
+                    shard_secs: 0.0,
+                    eval_secs: 0.0,
                     steps_per_sec: 0.0,
                     ..m.clone()
                 })
@@ -78,6 +80,88 @@ fn every_algorithm_runs_and_is_bit_reproducible() {
         assert_eq!(strip(&ma), strip(&mb), "{algo:?}");
         assert_eq!(a.agent, b.agent, "{algo:?}");
     }
+}
+
+/// `threads` changes who computes each gradient shard and how many threads step the envs, never
+/// the numbers: two updates of every algorithm with 1, 2 and 3 threads give the same bits.
+#[test]
+fn every_algorithm_is_bit_identical_for_any_thread_count() {
+    for algo in [Algo::Ppo, Algo::HPpo, Algo::Pappo, Algo::HaPpo] {
+        let runs: Vec<_> = [1, 2, 3]
+            .into_iter()
+            .map(|threads| {
+                // An odd minibatch (two unequal shards) and a last short one.
+                let cfg = Config {
+                    threads,
+                    minibatch: 97,
+                    ..small(algo, 1024)
+                };
+                run(cfg, "empty-goal").0
+            })
+            .collect();
+        for t in &runs[1..] {
+            assert_eq!(t.agent, runs[0].agent, "{algo:?} threads {}", t.cfg.threads);
+            assert_eq!(t.state, runs[0].state, "{algo:?} threads {}", t.cfg.threads);
+        }
+    }
+}
+
+/// `bootstrap_timeouts = false` (baselines' ppo2) stores every time-out as a terminal step; the
+/// default bootstraps it (GAE's truncated branch). Checked on a task with a short time limit.
+#[test]
+fn bootstrap_timeouts_off_makes_every_episode_end_terminal() {
+    let mut task = TaskConfig::preset("empty-goal").unwrap();
+    task.sim.hfo.max_trial_time = 20;
+    for boot in [true, false] {
+        let cfg = Config {
+            bootstrap_timeouts: boot,
+            ..small(Algo::HaPpo, 512)
+        };
+        let mut t = Trainer::new(cfg, task.clone()).unwrap();
+        let buf = t.collect_rollout().unwrap();
+        let trunc = buf.truncated.iter().filter(|&&x| x).count();
+        let term = buf.terminated.iter().filter(|&&x| x).count();
+        if boot {
+            assert!(trunc > 0, "time-outs must be stored as truncations");
+        } else {
+            assert_eq!(trunc, 0, "no truncation may be bootstrapped");
+            assert!(term > 0);
+        }
+    }
+}
+
+/// `eval_every` fills the `eval_*` columns on the first update at or past each multiple (and only
+/// there), and does not touch the training RNG: the trained networks are the same without it.
+#[test]
+fn periodic_evaluation_is_logged_at_its_multiples_and_leaves_training_unchanged() {
+    let base = small(Algo::HaPpo, 4 * 512);
+    let with = Config {
+        eval_every: 1000,
+        periodic_eval_episodes: 5,
+        ..base.clone()
+    };
+    let (a, ma) = run(with, "empty-goal");
+    let (b, _) = run(base, "empty-goal");
+    assert_eq!(a.agent, b.agent);
+    // 512 steps per update: evaluations after updates 2 (1024 ≥ 1000) and 4 (2048 ≥ 2000).
+    let evaluated: Vec<u64> = ma
+        .iter()
+        .filter(|m| m.eval_success.is_some())
+        .map(|m| m.update)
+        .collect();
+    assert_eq!(evaluated, vec![2, 4]);
+    for m in &ma {
+        assert_eq!(m.eval_success.is_some(), m.eval_greedy_success.is_some());
+        if let Some(s) = m.eval_success {
+            assert!((0.0..=1.0).contains(&s));
+        }
+    }
+    let row = ma[1].csv();
+    assert_eq!(
+        row.split(',').count(),
+        Metrics::CSV_HEADER.split(',').count()
+    );
+    assert!(ma[0].csv().contains(",,"), "no evaluation: empty fields");
 }
 
 #[test]

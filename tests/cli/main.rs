@@ -8,6 +8,7 @@ mod common;
 mod architecture;
 mod commands;
 mod learn_cli;
+mod learn_grad;
 mod learn_smoke;
 mod learn_units;
 mod own_learner;

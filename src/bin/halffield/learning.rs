@@ -38,15 +38,19 @@ fn catch_ctrl_c() {
 use crate::report::{Report, write_report};
 use crate::train::TrainArgs;
 
-fn config(a: &TrainArgs) -> Result<Config> {
-    let algo = Algo::parse(&a.algo).ok_or_else(|| {
-        anyhow::anyhow!(
-            "unknown algorithm `{}`: use one of {}",
-            a.algo,
-            Algo::NAMES.join(", ")
-        )
-    })?;
-    let mut cfg = Config::preset(&a.preset, algo)
+/// The run's config: the preset, then the `--config` file's keys, then the explicit flags
+/// (`--algo`, `--threads`, `--steps`, `--seed`), each layer over the one before.
+pub fn config(a: &TrainArgs) -> Result<Config> {
+    let parse = |name: &str| {
+        Algo::parse(name).ok_or_else(|| {
+            anyhow::anyhow!(
+                "unknown algorithm `{name}`: use one of {}",
+                Algo::NAMES.join(", ")
+            )
+        })
+    };
+    let flag_algo = a.algo.as_deref().map(parse).transpose()?;
+    let mut cfg = Config::preset(&a.preset, flag_algo.unwrap_or(Algo::HaPpo))
         .ok_or_else(|| anyhow::anyhow!("unknown preset `{}`: use fast or paper", a.preset))?;
     if let Some(p) = &a.config {
         let text =
@@ -61,9 +65,12 @@ fn config(a: &TrainArgs) -> Result<Config> {
         cfg = base
             .try_into()
             .map_err(|e| anyhow::anyhow!("invalid config {}: {e}", p.display()))?;
-        if a.algo != "ha-ppo" {
-            cfg.algo = algo;
-        }
+    }
+    if let Some(algo) = flag_algo {
+        cfg.algo = algo;
+    }
+    if let Some(t) = a.threads {
+        cfg.threads = t;
     }
     if let Some(s) = a.steps {
         cfg.total_steps = s;
@@ -82,6 +89,12 @@ pub fn train(a: TrainArgs) -> Result<()> {
             let mut ck = Checkpoint::load(p)?;
             if let Some(s) = a.steps {
                 ck.config.total_steps = s;
+            }
+            if let Some(t) = a.threads {
+                if t == 0 {
+                    bail!("--threads must be at least 1");
+                }
+                ck.config.threads = t;
             }
             Trainer::resume(ck)?
         }
@@ -269,18 +282,26 @@ pub fn eval(
 }
 
 /// `halffield curves`: the learning curves of several runs in one figure (seed 000 Fig. 4 style).
-/// Runs with the same label (algorithm, plus the PAPPO clip form when not eq. 5) are pooled: at
-/// each update the success rate is the mean over the runs, and the band the Wilson 95 % interval
-/// of the pooled last-100-episode windows.
+/// Runs with the same label (algorithm, plus " printed" for PAPPO with eq. 5 as printed) form one
+/// series: at each update its line is the mean over the runs (seeds) and its band spans the
+/// lowest to the highest run, so the figure shows the spread across seeds (not a pooled binomial
+/// interval). `metric` is `train` (each run's last-100-episode training success), `eval` or
+/// `eval-greedy` (the periodic evaluations of `eval_every`, stochastic or greedy policy).
 #[cfg(feature = "render")]
-pub fn curves(runs: &[PathBuf], out: &Path, title: &str) -> Result<()> {
+pub fn curves(runs: &[PathBuf], out: &Path, title: &str, metric: &str) -> Result<()> {
     use halffield::learn::PappoClip;
-    use halffield::learn::train::read_metrics;
-    use halffield::render::plot::{CurvePoint, Series, learning_curve};
+    use halffield::learn::train::{Metrics, read_metrics};
+    use halffield::render::plot::{Series, learning_curve};
     if runs.is_empty() {
         bail!("give at least one run directory");
     }
-    let mut groups: Vec<(String, Vec<Vec<halffield::learn::train::Metrics>>)> = Vec::new();
+    let pick: fn(&Metrics) -> Option<f64> = match metric {
+        "train" => |m| (m.episodes > 0).then_some(m.success_rate),
+        "eval" => |m| m.eval_success,
+        "eval-greedy" => |m| m.eval_greedy_success,
+        _ => bail!("unknown --metric `{metric}`: use train, eval or eval-greedy"),
+    };
+    let mut groups: Vec<(String, Vec<Curve>)> = Vec::new();
     for r in runs {
         let cfg_path = r.join("config.toml");
         let text = std::fs::read_to_string(&cfg_path)
@@ -288,39 +309,34 @@ pub fn curves(runs: &[PathBuf], out: &Path, title: &str) -> Result<()> {
         let cfg: Config = toml::from_str(&text)
             .map_err(|e| anyhow::anyhow!("invalid {}: {e}", cfg_path.display()))?;
         let mut label = cfg.algo.name().to_string();
-        if cfg.algo == Algo::Pappo && cfg.pappo_clip == PappoClip::Factored {
-            label.push_str(" factored");
+        if cfg.algo == Algo::Pappo && cfg.pappo_clip == PappoClip::Eq5 {
+            label.push_str(" printed");
         }
-        let m = read_metrics(&r.join("metrics.jsonl"))?;
+        let pts: Vec<(f64, f64)> = read_metrics(&r.join("metrics.jsonl"))?
+            .iter()
+            .filter_map(|m| pick(m).map(|y| (m.steps as f64, y)))
+            .collect();
+        if pts.is_empty() && metric != "train" {
+            bail!(
+                "{} has no `{metric}` points (periodic evaluation needs `eval_every` in the config)",
+                r.display()
+            );
+        }
         match groups.iter_mut().find(|g| g.0 == label) {
-            Some(g) => g.1.push(m),
-            None => groups.push((label, vec![m])),
+            Some(g) => g.1.push(pts),
+            None => groups.push((label, vec![pts])),
         }
     }
     let series: Vec<Series> = groups
         .iter()
-        .map(|(label, ms)| {
-            let len = ms.iter().map(|m| m.len()).min().unwrap_or(0);
-            let points = (0..len)
-                .filter_map(|i| {
-                    let (mut k, mut n) = (0u64, 0u64);
-                    for m in ms {
-                        let w = m[i].episodes.min(100);
-                        k += (m[i].success_rate * w as f64).round() as u64;
-                        n += w;
-                    }
-                    (n > 0).then(|| CurvePoint::wilson(ms[0][i].steps as f64, k, n))
-                })
-                .collect();
-            Series {
-                label: format!("{label} ({})", ms.len()),
-                points,
-            }
+        .map(|(label, runs)| Series {
+            label: format!("{label} ({} seeds)", runs.len()),
+            points: seed_band(runs),
         })
         .collect();
     learning_curve(&series, title, 900, 540).save_png(out)?;
     println!(
-        "{} runs in {} curves → {}",
+        "{} runs in {} curves ({metric}; line: mean over seeds, band: lowest to highest seed) → {}",
         runs.len(),
         series.len(),
         out.display()
@@ -328,9 +344,88 @@ pub fn curves(runs: &[PathBuf], out: &Path, title: &str) -> Result<()> {
     Ok(())
 }
 
+/// One run's curve: (env steps, success rate) per logged update.
+#[cfg(feature = "render")]
+type Curve = Vec<(f64, f64)>;
+
+/// Mean over runs and the lowest-to-highest band, point by point over the points all runs have
+/// (runs of one configuration log at the same steps; the x of the first run is used).
+#[cfg(feature = "render")]
+fn seed_band(runs: &[Curve]) -> Vec<halffield::render::plot::CurvePoint> {
+    let len = runs.iter().map(|r| r.len()).min().unwrap_or(0);
+    (0..len)
+        .map(|i| {
+            let ys: Vec<f64> = runs.iter().map(|r| r[i].1).collect();
+            halffield::render::plot::CurvePoint {
+                x: runs[0][i].0,
+                y: ys.iter().sum::<f64>() / ys.len() as f64,
+                lo: ys.iter().copied().fold(f64::INFINITY, f64::min),
+                hi: ys.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+            }
+        })
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
-    use super::fresh_dir;
+    use super::{config, fresh_dir};
+    use crate::train::TrainArgs;
+    use halffield::learn::Algo;
+
+    #[cfg(feature = "render")]
+    #[test]
+    fn curves_band_spans_the_seeds_and_the_line_is_their_mean() {
+        let runs = vec![
+            vec![(100.0, 0.2), (200.0, 0.6), (300.0, 0.9)],
+            vec![(100.0, 0.4), (200.0, 0.2)],
+            vec![(100.0, 0.0), (200.0, 0.4), (300.0, 1.0)],
+        ];
+        let b = super::seed_band(&runs);
+        assert_eq!(b.len(), 2, "only the points every seed has");
+        assert!((b[0].y - 0.2).abs() < 1e-12 && b[0].lo == 0.0 && b[0].hi == 0.4);
+        assert!((b[1].y - 0.4).abs() < 1e-12 && b[1].lo == 0.2 && b[1].hi == 0.6);
+        assert_eq!(b[1].x, 200.0);
+    }
+
+    fn args(algo: Option<&str>, file: &std::path::Path) -> TrainArgs {
+        TrainArgs {
+            algo: algo.map(str::to_string),
+            task: "empty-goal".into(),
+            threads: None,
+            steps: None,
+            seed: None,
+            preset: "fast".into(),
+            config: Some(file.to_path_buf()),
+            resume: None,
+            out: "unused".into(),
+        }
+    }
+
+    #[test]
+    fn explicit_algo_is_not_overridden_by_the_config_files_algo_key() {
+        let tmp = tempfile::tempdir().unwrap();
+        let file = tmp.path().join("c.toml");
+        std::fs::write(&file, "algo = \"ppo\"\nthreads = 2\n").unwrap();
+        // Every explicit --algo wins, ha-ppo (the flag's old default value) included.
+        for (flag, want) in [
+            ("ha-ppo", Algo::HaPpo),
+            ("pappo", Algo::Pappo),
+            ("h-ppo", Algo::HPpo),
+        ] {
+            let cfg = config(&args(Some(flag), &file)).unwrap();
+            assert_eq!(cfg.algo, want, "--algo {flag}");
+            assert_eq!(cfg.threads, 2);
+        }
+        // Without --algo the file's key is used.
+        assert_eq!(config(&args(None, &file)).unwrap().algo, Algo::Ppo);
+        // --threads wins over the file too; 0 is a clear error.
+        let mut a = args(None, &file);
+        a.threads = Some(1);
+        assert_eq!(config(&a).unwrap().threads, 1);
+        a.threads = Some(0);
+        let e = config(&a).unwrap_err().to_string();
+        assert!(e.contains("threads"), "{e}");
+    }
 
     #[test]
     fn the_main_job_never_reuses_an_existing_run_directory() {

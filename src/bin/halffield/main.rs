@@ -43,8 +43,8 @@ enum Cmd {
     Eval(eval::EvalArgs),
     /// Train a learner (ppo, h-ppo, pappo, ha-ppo) on a task; needs the `learn` feature.
     Train(train::TrainArgs),
-    /// Learning curves of several `train` runs in one PNG (runs of one algorithm are pooled:
-    /// mean success, Wilson 95 % band); needs the `learn` and `render` features.
+    /// Learning curves of several `train` runs in one PNG (one curve per algorithm: mean over seeds,
+    /// band from the lowest to the highest seed); needs the `learn` and `render` features.
     Curves(train::CurvesArgs),
     /// List the task presets and their settings.
     Tasks(tasks::TasksArgs),

@@ -8,12 +8,17 @@ use anyhow::Result;
 /// The arguments of `halffield train`.
 #[derive(clap::Args)]
 pub struct TrainArgs {
-    /// Algorithm: ppo, h-ppo, pappo, ha-ppo.
-    #[arg(long, default_value = "ha-ppo")]
-    pub algo: String,
+    /// Algorithm: ppo, h-ppo, pappo, ha-ppo [default: the `--config` file's `algo`, else
+    /// ha-ppo]; an explicit `--algo` wins over the file.
+    #[arg(long)]
+    pub algo: Option<String>,
     /// Task preset or TOML file.
     #[arg(long, default_value = "empty-goal")]
     pub task: String,
+    /// Threads of the trainer (env steps and gradient shards; results are bit-identical for
+    /// any value) [default: the config's `threads`, else 1].
+    #[arg(long)]
+    pub threads: Option<usize>,
     /// Total env steps (overrides the config).
     #[arg(long)]
     pub steps: Option<u64>,
@@ -46,6 +51,10 @@ pub struct CurvesArgs {
     /// Title.
     #[arg(long, default_value = "SUCCESS RATE DURING TRAINING")]
     pub title: String,
+    /// What to plot: `train` (last-100-episode training success), `eval` or `eval-greedy` (the
+    /// periodic evaluations of the config's `eval_every`).
+    #[arg(long, default_value = "train")]
+    pub metric: String,
 }
 
 /// Runs `halffield train`.
@@ -65,7 +74,7 @@ pub fn run(_a: TrainArgs) -> Result<()> {
 /// Runs `halffield curves`.
 #[cfg(all(feature = "learn", feature = "render"))]
 pub fn curves(a: CurvesArgs) -> Result<()> {
-    crate::learning::curves(&a.runs, &a.out, &a.title)
+    crate::learning::curves(&a.runs, &a.out, &a.title, &a.metric)
 }
 
 /// Without the `learn` and `render` features: a clear error.
