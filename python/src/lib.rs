@@ -45,7 +45,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
 create_exception!(
-    _native,
+    halffield,
     HalffieldError,
     PyValueError,
     "An error reported by the halffield library (bad task, option, action or state)."

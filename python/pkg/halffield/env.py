@@ -89,8 +89,7 @@ class HalffieldEnv(gym.Env):
 
     def reset(self, *, seed: Optional[int] = None, options: Optional[dict] = None):
         super().reset(seed=seed)
-        if options:
-            raise HalffieldError(f"reset options are not used by halffield, got {sorted(options)}")
+        del options  # halffield's reset takes no options (accepted for API compatibility)
         if seed is None and not self._started:
             seed = int(self.np_random.integers(0, 2**63 - 1))
         if seed is not None and seed < 0:

@@ -112,8 +112,7 @@ class HalffieldVectorEnv(gym.vector.VectorEnv):
         return self._native.threads()
 
     def reset(self, *, seed: Optional[int] = None, options: Optional[dict] = None):
-        if options:
-            raise HalffieldError(f"reset options are not used by halffield, got {sorted(options)}")
+        del options  # halffield's reset takes no options (accepted for API compatibility)
         if seed is None:
             seed = int(np.random.SeedSequence().generate_state(1, np.uint64)[0] >> np.uint64(1))
         elif not isinstance(seed, (int, np.integer)) or seed < 0:
