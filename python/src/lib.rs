@@ -38,11 +38,11 @@ use halffield::seed::{Seed, Stream};
 use halffield::sim::Side;
 use numpy::{PyArray1, PyArray2, PyArray3, PyReadonlyArray1, PyReadonlyArray2, PyReadwriteArray1};
 use numpy::{PyArrayMethods, PyReadwriteArray2, PyUntypedArrayMethods};
-use std::sync::Mutex;
 use pyo3::create_exception;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
+use std::sync::Mutex;
 
 create_exception!(
     halffield,
@@ -85,7 +85,9 @@ fn merge(base: &mut serde_json::Value, over: serde_json::Value, path: &str) -> R
             }
             Ok(())
         }
-        (_, v) => Err(format!("task option `{path}` must be a table of options, got {v}")),
+        (_, v) => Err(format!(
+            "task option `{path}` must be a table of options, got {v}"
+        )),
     }
 }
 
@@ -107,8 +109,7 @@ fn build_task(name: &str, toml_text: Option<&str>, overrides: &str) -> Result<Ta
     }
     let mut tree = serde_json::to_value(&base).map_err(|e| e.to_string())?;
     merge(&mut tree, over, "")?;
-    let t: TaskConfig =
-        serde_json::from_value(tree).map_err(|e| format!("task options: {e}"))?;
+    let t: TaskConfig = serde_json::from_value(tree).map_err(|e| format!("task options: {e}"))?;
     t.validate().map_err(|e| format!("invalid task: {e}"))?;
     Ok(t)
 }
@@ -402,7 +403,7 @@ impl NativeEnv {
     }
 
     /// The parameterized space: [(choice name, [(param name, low, high)])].
-    fn param_spec(&self) -> Vec<(String, Vec<(String, f64, f64)>)> {
+    fn param_spec(&self) -> Vec<ChoiceSpec> {
         match &self.mode {
             ActionMode::Parameterized(s) => spec_list(s),
             _ => Vec::new(),
@@ -482,7 +483,7 @@ impl NativeEnv {
         for px in frame.rgba.chunks_exact(4) {
             rgb.extend_from_slice(&px[..3]);
         }
-        Ok(PyArray1::from_vec(py, rgb).reshape([h, w, 3])?)
+        PyArray1::from_vec(py, rgb).reshape([h, w, 3])
     }
 }
 
@@ -499,7 +500,7 @@ fn agent_ids(env: &Env) -> Vec<(String, u8)> {
         .collect()
 }
 
-fn spec_list(s: &ActionSpec) -> Vec<(String, Vec<(String, f64, f64)>)> {
+fn spec_list(s: &ActionSpec) -> Vec<ChoiceSpec> {
     s.choices
         .iter()
         .map(|c| {
@@ -513,6 +514,9 @@ fn spec_list(s: &ActionSpec) -> Vec<(String, Vec<(String, f64, f64)>)> {
         })
         .collect()
 }
+
+/// One parameterized choice: (HFO name, [(parameter name, low, high)]).
+type ChoiceSpec = (String, Vec<(String, f64, f64)>);
 
 /// The stepping engine of a batch.
 enum Backend {
@@ -553,7 +557,9 @@ fn loop_block(
             if pending[k] {
                 let (o, info) = env.reset(None)?;
                 out.obs[k * ope..(k + 1) * ope].copy_from_slice(o);
-                out.rew[k * a..(k + 1) * a].iter_mut().for_each(|r| *r = 0.0);
+                out.rew[k * a..(k + 1) * a]
+                    .iter_mut()
+                    .for_each(|r| *r = 0.0);
                 out.term[k] = false;
                 out.trunc[k] = false;
                 out.status[k] = status_code(info.status);
@@ -579,7 +585,6 @@ fn loop_block(
             first_err.get_or_insert(e);
         }
     }
-    let _ = out.final_obs;
     first_err.map_or(Ok(()), Err)
 }
 
