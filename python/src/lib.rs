@@ -331,7 +331,8 @@ fn info_dict<'py>(py: Python<'py>, info: &StepInfo, dim: usize) -> PyResult<Boun
     d.set_item("status_name", info.status.hfo_name())?;
     d.set_item("success", info.success)?;
     d.set_item("cycle", info.cycle)?;
-    d.set_item("episode", info.episode)?;
+    // Not `episode`: SB3's Monitor and Gymnasium's RecordEpisodeStatistics own that key.
+    d.set_item("episode_index", info.episode)?;
     d.set_item("episode_steps", info.episode_steps)?;
     d.set_item("hidden_steps", info.hidden_steps)?;
     d.set_item("last_action_ok", info.last_action_ok.clone())?;

@@ -11,8 +11,9 @@ from seed ``s`` (bit for bit reproducible); ``reset()`` continues the match with
 the first ``reset()`` without a seed draws one from Gymnasium's ``np_random``.
 
 ``info`` holds ``status`` (HFO's number), ``status_name`` (``"GOAL"``, ...), ``success``,
-``cycle``, ``episode``, ``episode_steps``, ``last_action_ok`` and ``reward_terms``
-(``move_to_ball``, ``kickable_bonus``, ``kick_to_goal``, ``end_of_trial``, ``total``).
+``is_success`` (``success`` under the name SB3 logs), ``cycle``, ``episode_index``,
+``episode_steps``, ``last_action_ok`` and ``reward_terms`` (``move_to_ball``,
+``kickable_bonus``, ``kick_to_goal``, ``end_of_trial``, ``total``).
 """
 
 from __future__ import annotations
@@ -129,6 +130,7 @@ class HalffieldEnv(gym.Env):
 def _single_info(info: dict) -> dict:
     """The native info of a one-agent env, per-agent lists unwrapped."""
     info = dict(info)
+    info["is_success"] = info["success"]
     info["reward_terms"] = info["reward_terms"][0]
     info["last_action_ok"] = info["last_action_ok"][0]
     fo = info.pop("final_obs")
