@@ -26,11 +26,12 @@
 
 use std::path::{Path, PathBuf};
 
+use halffield::agents::{EvalReport, evaluate};
 use halffield::agents::{Policy, PolicyInput};
-use halffield::eval::{EvalReport, evaluate, wilson95};
 use halffield::hfo::spec::ActionSpec;
 use halffield::hfo::{Action, TaskConfig, VecEnv};
 use halffield::seed::{Rng, Seed, Stream};
+use halffield::stats::wilson95;
 
 /// A linear policy: scores = W·[obs, 1]; the action type is the arg-max of the first three
 /// scores, the parameters are tanh of the rest.
@@ -148,7 +149,7 @@ pub fn run(s: &Settings) -> Result<(Vec<Generation>, EvalReport), Box<dyn std::e
     let mut std = vec![0.5f32; d];
     let mut history = Vec::new();
     let mut steps = 0u64;
-    let mut obs = venv.reset(s.seed)?.to_vec();
+    let mut obs = venv.reset(Some(s.seed))?.to_vec();
     for g in 0..s.generations {
         // Sample the population around the mean.
         let cands: Vec<Linear> = (0..s.population)
@@ -207,7 +208,7 @@ pub fn run(s: &Settings) -> Result<(Vec<Generation>, EvalReport), Box<dyn std::e
         );
     }
     // The final policy (the CEM mean), judged by halffield's evaluation protocol.
-    let mut env = halffield::agents::make_env(task)?;
+    let mut env = halffield::hfo::Env::new(task)?;
     let mut policy = Linear::new(mean, dim);
     let report = evaluate(
         &mut env,
@@ -230,7 +231,7 @@ pub fn run(s: &Settings) -> Result<(Vec<Generation>, EvalReport), Box<dyn std::e
 
 #[cfg(feature = "render")]
 fn plot(history: &[Generation], out: &Path) -> Result<(), Box<dyn std::error::Error>> {
-    use halffield::plot::{CurvePoint, Series, learning_curve};
+    use halffield::render::plot::{CurvePoint, Series, learning_curve};
     let points = history
         .iter()
         .map(|&(x, k, n)| CurvePoint::wilson(x as f64, k, n))

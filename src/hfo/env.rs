@@ -26,15 +26,15 @@
 use crate::hfo::Status;
 use crate::hfo::actions::{self, Action, ActionError};
 use crate::hfo::features::{self, FeatureSet};
-use crate::hfo::npc::{BasicNpcs, Npc, NpcFactory, NpcRole};
+use crate::hfo::npc::{Npc, NpcFactory, NpcRole};
 use crate::hfo::rewards::{self, Potentials, RewardMemory, RewardTerms};
-use crate::hfo::skills;
 use crate::hfo::spec::{ActionSpec, ObservationSpec};
 use crate::hfo::tasks::{StepMode, SuccessRule, TaskConfig};
 use crate::seed::{Rng, Seed, Stream};
 use crate::sim::{
     Command, Event, Match, MatchState, PlayerId, RefereeMessage, Roster, Side, SimError, Slot,
 };
+use crate::skills;
 
 /// Errors of the environment.
 #[derive(Debug, thiserror::Error)]
@@ -173,11 +173,6 @@ pub struct Env {
 }
 
 impl Env {
-    /// An environment with the built-in NPCs.
-    pub fn new(task: TaskConfig) -> Result<Env, EnvError> {
-        Env::with_npcs(task, Box::new(BasicNpcs))
-    }
-
     /// An environment whose scripted players come from `factory`.
     pub fn with_npcs(task: TaskConfig, factory: Box<dyn NpcFactory>) -> Result<Env, EnvError> {
         task.validate().map_err(EnvError::InvalidTask)?;
@@ -346,8 +341,9 @@ impl Env {
         self.m.as_ref()
     }
 
-    /// Mutable access to the match (trace replays restore recorded states through it).
-    pub fn sim_mut(&mut self) -> Option<&mut Match> {
+    /// Mutable access to the match: crate-internal, for the trace replay that restores recorded
+    /// trial starts (a caller outside could rewrite the state behind the observation's back).
+    pub(crate) fn sim_mut(&mut self) -> Option<&mut Match> {
         self.m.as_mut()
     }
 

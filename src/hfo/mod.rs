@@ -3,26 +3,25 @@
 //! # How it works
 //! 1. [`tasks`]: a [`TaskConfig`] names the teams, features, reward, step semantics and server
 //!    parameters of a scenario; presets cover the literature's tasks.
-//! 2. [`actions`] turns HFO actions into the server commands librcsc would send; [`skills`] are the
-//!    behaviours behind the mid- and high-level actions (and the scripted players).
+//! 2. [`actions`] turns HFO actions into the server commands librcsc would send, through the body
+//!    skills of [`crate::skills`] for the mid- and high-level actions.
 //! 3. [`features`] computes HFO's low- and high-level state features as pure functions of the state.
 //! 4. [`rewards`] computes named reward terms as a pure function of the transition.
 //! 5. [`Env`] and [`VecEnv`] run the match: reset/step with `terminated` and `truncated` kept apart.
 
-pub mod actions;
-pub mod env;
+pub(crate) mod actions;
+pub(crate) mod env;
 pub mod features;
 pub mod npc;
 pub mod rewards;
-pub mod skills;
 pub mod spec;
-pub mod tasks;
-pub mod vec_env;
+pub(crate) mod tasks;
+pub(crate) mod vec_env;
 
-pub use actions::Action;
+pub use actions::{Action, ActionError, denormalize_target, to_command};
 pub use env::{CycleRecord, Env, EnvError, Step, StepInfo};
 pub use features::FeatureSet;
-pub use tasks::{StepMode, TaskConfig};
+pub use tasks::{NpcParams, PRESETS, StepMode, SuccessRule, TaskConfig};
 pub use vec_env::VecEnv;
 
 use serde::{Deserialize, Serialize};

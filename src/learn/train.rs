@@ -21,7 +21,7 @@ use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
 
-use crate::eval::{EvalReport, evaluate};
+use crate::agents::{EvalReport, evaluate};
 use crate::hfo::spec::ActionSpec;
 use crate::hfo::{EnvError, TaskConfig, VecEnv};
 use crate::learn::agent::{Agent, LearnedPolicy};
@@ -169,17 +169,6 @@ impl Metrics {
     }
 }
 
-/// The training envs: the same Agent2D-like scripted players as the evaluation
-/// ([`crate::agents::make_env`]), so a policy is evaluated against the goalie it trained with.
-pub fn make_vec_env(task: &TaskConfig, n: usize, threads: usize) -> Result<VecEnv> {
-    Ok(VecEnv::with_npcs(
-        task,
-        n,
-        threads,
-        std::sync::Arc::new(crate::agents::Agent2dNpcs),
-    )?)
-}
-
 /// The training loop state.
 pub struct Trainer {
     /// Configuration.
@@ -205,7 +194,9 @@ impl Trainer {
     /// A fresh trainer.
     pub fn new(cfg: Config, task: TaskConfig) -> Result<Trainer> {
         cfg.validate().map_err(LearnError::Config)?;
-        let venv = make_vec_env(&task, cfg.num_envs, cfg.env_threads)?;
+        // The same Agent2D-like scripted players as the evaluation (`Env::new`), so a policy is
+        // evaluated against the goalie it trained with.
+        let venv = VecEnv::new(&task, cfg.num_envs, cfg.env_threads)?;
         if venv.env(0).agent_ids().len() != 1 {
             return Err(LearnError::Config(format!(
                 "task `{}` has {} learning agents; the learners control exactly one",
@@ -235,7 +226,7 @@ impl Trainer {
         let state = ck.train.ok_or_else(|| {
             LearnError::Config("checkpoint has no training state to resume".into())
         })?;
-        let venv = make_vec_env(&ck.task, ck.config.num_envs, ck.config.env_threads)?;
+        let venv = VecEnv::new(&ck.task, ck.config.num_envs, ck.config.env_threads)?;
         if venv.obs_per_env() != ck.agent.obs_dim() {
             return Err(LearnError::Config(format!(
                 "checkpoint observation width {} does not match task `{}` ({})",
@@ -257,7 +248,9 @@ impl Trainer {
         agent.norm.training = true;
         let b = cfg.num_envs;
         let obs = venv
-            .reset(cfg.seed.wrapping_add(state.updates.wrapping_mul(7919)))?
+            .reset(Some(
+                cfg.seed.wrapping_add(state.updates.wrapping_mul(7919)),
+            ))?
             .to_vec();
         let buf = RolloutBuffer::new(cfg.horizon, b, agent.obs_dim(), agent.n_params());
         Ok(Trainer {
@@ -588,10 +581,8 @@ pub struct TrainSummary {
     pub out: PathBuf,
     /// Metrics of the last update.
     pub last: Metrics,
-    /// Final evaluation (if `eval_episodes > 0` and the run was not stopped early).
-    pub eval: Option<EvalReport>,
-    /// The report (`report.md` and the files it lists), when the run was evaluated.
-    pub report: Option<crate::learn::report::Report>,
+    /// The final checkpoint (also written to `latest.json`).
+    pub checkpoint: Checkpoint,
     /// The run was stopped by `progress` before its budget (resume from `latest.json`).
     pub stopped: bool,
 }
@@ -601,6 +592,19 @@ fn io_err(path: &Path) -> impl Fn(std::io::Error) -> LearnError + '_ {
         path: path.display().to_string(),
         err,
     }
+}
+
+/// Reads `metrics.jsonl` (one [`Metrics`] per line), naming the file and line of a bad one.
+pub fn read_metrics(path: &Path) -> Result<Vec<Metrics>> {
+    let text = std::fs::read_to_string(path).map_err(io_err(path))?;
+    text.lines()
+        .filter(|l| !l.trim().is_empty())
+        .enumerate()
+        .map(|(i, l)| {
+            serde_json::from_str(l)
+                .map_err(|e| LearnError::Config(format!("{}:{}: {e}", path.display(), i + 1)))
+        })
+        .collect()
 }
 
 /// Evaluates a checkpointed agent on its task with the frozen normaliser.
@@ -624,7 +628,7 @@ pub fn evaluate_agent_on(
     greedy: bool,
     progress: impl FnMut(u64),
 ) -> Result<EvalReport> {
-    let mut env = crate::agents::make_env(task.clone())?;
+    let mut env = crate::hfo::Env::new(task.clone())?;
     if env.obs_dim() != ck.agent.obs_dim() || env.agent_ids().len() != 1 {
         return Err(LearnError::Config(format!(
             "checkpoint observation width {} (one agent) does not match task `{}` ({} agent(s) of width {})",
@@ -647,10 +651,9 @@ pub fn evaluate_agent_on(
 
 /// Trains `trainer` to its budget, writing into `out`: `config.toml`, `task.toml`, `metrics.csv`,
 /// `metrics.jsonl`, `latest.json` (every `checkpoint_every` updates and at the end), `best.json`
-/// (best 100-episode success rate) and, when `eval_episodes > 0`, the report of
-/// [`crate::learn::report::write_report`] (`eval.json`, learning curve, heatmap, video,
-/// `report.md`). `progress` sees every update's metrics; it
-/// returns false to stop early (the latest checkpoint is written first).
+/// (best 100-episode success rate). `progress` sees every update's metrics; it returns false to
+/// stop early (the latest checkpoint is written first). The run report (evaluation, learning
+/// curve, heatmap, video) is the `halffield` binary's, written from the final checkpoint.
 pub fn train(
     mut trainer: Trainer,
     out: &Path,
@@ -709,16 +712,10 @@ pub fn train(
     }
     let ck = trainer.checkpoint();
     ck.save(&latest)?;
-    let report = if trainer.cfg.eval_episodes > 0 && !stopped {
-        Some(crate::learn::report::write_report(out, &ck)?)
-    } else {
-        None
-    };
     Ok(TrainSummary {
         out: out.to_path_buf(),
         last,
-        eval: report.as_ref().and_then(|r| r.eval.clone()),
-        report,
+        checkpoint: ck,
         stopped,
     })
 }
