@@ -12,7 +12,7 @@
 //!    low- or mid-level space, gym-soccer's flat vector raw or scaled from [−1, 1], or a table of
 //!    high-level actions). The Python layer maps each Gymnasium space onto that pair.
 //! 3. [`NativeEnv`] wraps one [`Env`] with the Agent2D-like scripted players
-//!    (`halffield::agents::make_env`) and returns fresh numpy arrays per step (a single env is
+//!    (`Env::new`) and returns fresh numpy arrays per step (a single env is
 //!    dominated by Python anyway).
 //! 4. [`NativeVecEnv`] steps N envs without a Python loop and writes observations, rewards,
 //!    flags and statuses into numpy arrays the caller owns (in place), with the GIL released while
@@ -24,7 +24,7 @@
 //!      inside `hfo::VecEnv`, so this mode runs its own loop over `Env`s (optionally split over
 //!      scoped threads); it is by construction the same as a Python loop over single envs that
 //!      calls `reset()` after each episode, which the tests check bit for bit.
-//!    - `same-step`: the Rust `hfo::VecEnv` (`agents::make_vec_env`, with its persistent worker
+//!    - `same-step`: the Rust `hfo::VecEnv` (`VecEnv::new`, with its persistent worker
 //!      threads): the ending step returns the next episode's first observation and the terminal
 //!      one goes to `final_obs`.
 //!
@@ -32,7 +32,7 @@
 //!    modes (what `hfo::VecEnv::reset` does); [`child_seed`] exposes it for tests.
 
 use halffield::hfo::spec::{ActionSpec, ObservationSpec};
-use halffield::hfo::tasks::PRESETS;
+use halffield::hfo::PRESETS;
 use halffield::hfo::{Action, Env, EnvError, StepInfo, TaskConfig, VecEnv};
 use halffield::seed::{Seed, Stream};
 use halffield::sim::Side;
@@ -379,7 +379,7 @@ impl NativeEnv {
     #[pyo3(signature = (task_toml, action_space))]
     fn new(task_toml: &str, action_space: &str) -> PyResult<Self> {
         let task = TaskConfig::from_toml_str(task_toml).map_err(err)?;
-        let env = halffield::agents::make_env(task.clone()).map_err(env_err)?;
+        let env = Env::new(task.clone()).map_err(env_err)?;
         let mode = ActionMode::parse(action_space, &task, &env).map_err(err)?;
         Ok(NativeEnv {
             env: Excl::new(env),
@@ -618,7 +618,7 @@ impl NativeVecEnv {
             return Err(err("threads must be at least 1"));
         }
         let task = TaskConfig::from_toml_str(task_toml).map_err(err)?;
-        let probe = halffield::agents::make_env(task.clone()).map_err(env_err)?;
+        let probe = Env::new(task.clone()).map_err(env_err)?;
         let mode = ActionMode::parse(action_space, &task, &probe).map_err(err)?;
         let agents = probe.agent_ids().len();
         let dim = probe.obs_dim();
@@ -626,7 +626,7 @@ impl NativeVecEnv {
             "next-step" => {
                 let mut envs = vec![probe];
                 for _ in 1..num_envs {
-                    envs.push(halffield::agents::make_env(task.clone()).map_err(env_err)?);
+                    envs.push(Env::new(task.clone()).map_err(env_err)?);
                 }
                 Backend::Loop {
                     envs,
@@ -635,7 +635,7 @@ impl NativeVecEnv {
                 }
             }
             "same-step" => Backend::Vec(
-                halffield::agents::make_vec_env(&task, num_envs, threads).map_err(env_err)?,
+                VecEnv::new(&task, num_envs, threads).map_err(env_err)?,
             ),
             other => {
                 return Err(err(format!(
@@ -701,7 +701,7 @@ impl NativeVecEnv {
                     first.map_or(Ok(()), Err)
                 }
                 Backend::Vec(v) => {
-                    let o = v.reset(seed)?;
+                    let o = v.reset(Some(seed))?;
                     obs.copy_from_slice(o);
                     for (s, info) in status.iter_mut().zip(v.infos()) {
                         *s = status_code(info.status);
