@@ -81,7 +81,9 @@ def main():
     ]
     if a.dry_run:
         for algo, task, seed, out in plan:
-            print(" ".join([a.halffield, "train", "--algo", algo, "--task", task, "--seed", str(seed), "--out", out]))
+            cmd = [a.halffield, "train", "--algo", algo, "--task", task, "--seed", str(seed), "--out", out]
+            cmd += (["--steps", str(a.steps)] if a.steps else []) + a.extra
+            print(" ".join(cmd))
         print(f"{len(plan)} runs")
         return
     if not os.path.exists(a.halffield):

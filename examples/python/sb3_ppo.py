@@ -37,6 +37,11 @@ def main():
     ap.add_argument("--num-envs", type=int, default=8)
     ap.add_argument("--eval-episodes", type=int, default=200)
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--n-steps", type=int, default=512, help="rollout length per env")
+    ap.add_argument("--n-epochs", type=int, default=10)
+    ap.add_argument("--batch-size", type=int, default=512)
+    ap.add_argument("--ent-coef", type=float, default=0.0)
+    ap.add_argument("--gamma", type=float, default=0.99)
     ap.add_argument("--save", default=None, help="save the model here (.zip)")
     a = ap.parse_args()
 
@@ -51,13 +56,13 @@ def main():
     model = PPO(
         "MlpPolicy",
         venv,
-        n_steps=256,
-        batch_size=256,
-        n_epochs=4,
+        n_steps=a.n_steps,
+        batch_size=a.batch_size,
+        n_epochs=a.n_epochs,
         learning_rate=3e-4,
-        gamma=0.99,
+        gamma=a.gamma,
         gae_lambda=0.95,
-        ent_coef=0.001,
+        ent_coef=a.ent_coef,
         policy_kwargs={"net_arch": [256, 256]},
         seed=a.seed,
         verbose=0,
@@ -71,6 +76,7 @@ def main():
 
     env = halffield.make(a.task, action_space="flat-unit")
     goals, steps_to_goal = 0, []
+    # Deterministic policy (the Gaussian's mean), fresh seeds.
     for ep in range(a.eval_episodes):
         obs, _ = env.reset(seed=10_000 + ep)
         n = 0

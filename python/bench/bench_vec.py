@@ -5,7 +5,9 @@ Usage: python bench/bench_vec.py [--task empty-goal] [--num-envs 64] [--steps 20
 
 Random actions are drawn with numpy for the whole batch each step (uniform kind, uniform
 parameters within HFO's bounds), as a random-policy rollout would; the time includes drawing
-them, the Python call, the Rust step and the output buffers. One line of JSON is printed.
+them, the Python call, the Rust step and the output buffers. One line of JSON is printed, with
+the rate per wall-clock second and per second of the process's CPU time (equal on a quiet
+machine; on a shared one the CPU-time rate is the one-core figure).
 """
 
 import argparse
@@ -44,34 +46,49 @@ def main():
     if a.action_space.startswith("parameterized"):
         boxes = space.spaces[1:]
         lows = np.concatenate([b.low for b in boxes]).astype(np.float64)
-        highs = np.concatenate([b.high for b in boxes]).astype(np.float64)
+        span = np.concatenate([b.high - b.low for b in boxes]).astype(np.float64)
         k = space.spaces[0].n
-        sizes = [b.shape[0] for b in boxes]
-        cuts = np.cumsum(sizes)[:-1]
+        edges = np.cumsum([0] + [b.shape[0] for b in boxes])
+        slices = [slice(edges[i], edges[i + 1]) for i in range(len(boxes))]
+
+        # (Generator.uniform with array bounds costs ~80 µs per batch here: scale random() instead.)
+        def draw():
+            p = rng.random((n, lows.shape[0]))
+            p *= span
+            p += lows
+            kinds = (rng.random(n) * k).astype(np.int64)
+            return (kinds, *(p[:, sl] for sl in slices))
+    elif a.action_space in ("flat", "flat-unit"):
+        low = space.low.astype(np.float64)
+        span = (space.high - space.low).astype(np.float64)
 
         def draw():
-            p = rng.uniform(lows, highs, size=(n, lows.shape[0]))
-            return (rng.integers(0, k, n), *np.split(p, cuts, axis=1))
-    elif a.action_space in ("flat", "flat-unit"):
-        def draw():
-            return rng.uniform(space.low, space.high, size=(n, 6))
+            p = rng.random((n, 6))
+            p *= span
+            p += low
+            return p
     else:
         def draw():
-            return rng.integers(0, space.n, n)
+            return (rng.random(n) * space.n).astype(np.int64)
 
     env.reset(seed=a.seed)
     batches = max(1, a.steps // n)
     ends = 0
     t0 = time.perf_counter()
+    c0 = time.process_time()
     for _ in range(batches):
         _, _, te, tr, _ = env.step(draw())
         ends += int(te.sum() + tr.sum())
     dt = time.perf_counter() - t0
+    cpu = time.process_time() - c0
     print(json.dumps({
         "task": a.task, "num_envs": n, "action_space": a.action_space,
         "autoreset_mode": a.autoreset_mode, "threads": env.threads, "copy": a.copy,
         "env_steps": batches * n, "seconds": round(dt, 3),
-        "env_steps_per_s": round(batches * n / dt), "episodes_ended": ends,
+        "env_steps_per_s": round(batches * n / dt),
+        # Per second of this process's CPU time: the one-core figure when other jobs share the cores.
+        "cpu_seconds": round(cpu, 3), "env_steps_per_cpu_s": round(batches * n / cpu),
+        "episodes_ended": ends,
         "cpu": os.cpu_count(),
     }))
 
