@@ -31,8 +31,8 @@
 //!    Env `i` of a batch seeded with `root` is seeded `Seed(root).child(Stream::Env, i)` in both
 //!    modes (what `hfo::VecEnv::reset` does); [`child_seed`] exposes it for tests.
 
-use halffield::hfo::spec::{ActionSpec, ObservationSpec};
 use halffield::hfo::PRESETS;
+use halffield::hfo::spec::{ActionSpec, ObservationSpec};
 use halffield::hfo::{Action, Env, EnvError, StepInfo, TaskConfig, VecEnv};
 use halffield::seed::{Seed, Stream};
 use halffield::sim::Side;
@@ -634,9 +634,7 @@ impl NativeVecEnv {
                     threads: threads.min(num_envs),
                 }
             }
-            "same-step" => Backend::Vec(
-                VecEnv::new(&task, num_envs, threads).map_err(env_err)?,
-            ),
+            "same-step" => Backend::Vec(VecEnv::new(&task, num_envs, threads).map_err(env_err)?),
             other => {
                 return Err(err(format!(
                     "unknown autoreset_mode `{other}`: next-step or same-step"

@@ -128,3 +128,20 @@ def test_vector_bad_arguments():
         venv.step((np.array([0, 7]), np.zeros((2, 2)), np.zeros((2, 1)), np.zeros((2, 2))))
     with pytest.raises(halffield.HalffieldError, match="seed"):
         venv.reset(seed=[1, 2])
+
+
+@pytest.mark.parametrize("mode", ["next-step", "same-step"])
+def test_results_do_not_depend_on_the_thread_count(mode):
+    def run(threads):
+        venv = halffield.make_vec("2v1", 6, action_space="flat", autoreset_mode=mode, threads=threads)
+        acts = _actions(venv.action_space, 300, 5)
+        out = [venv.reset(seed=8)[0].tobytes()]
+        for a in acts:
+            o, r, te, tr, _ = venv.step(a)
+            out.append(o.tobytes() + r.tobytes() + te.tobytes() + tr.tobytes())
+        return venv.threads, out
+
+    t1, one = run(1)
+    t2, two = run(2)
+    assert (t1, t2) == (1, 2)
+    assert one == two
