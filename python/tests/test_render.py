@@ -51,3 +51,35 @@ def test_human_mode_without_a_display_is_a_clear_error(monkeypatch):
         pytest.skip("display detection is for X11/Wayland")
     with pytest.raises(halffield.HalffieldError, match="needs a display"):
         halffield.make("empty-goal", render_mode="human")
+
+
+def test_human_mode_shows_the_rgb_array_frame_in_a_window(monkeypatch):
+    """Under Xvfb (installed by .ci/run) with pygame: the window holds exactly the rgb_array frame."""
+    import shutil
+    import subprocess
+    import time
+
+    pygame = pytest.importorskip("pygame")
+    xvfb = shutil.which("Xvfb")
+    if xvfb is None:
+        if os.environ.get("CI"):
+            pytest.fail("Xvfb is missing on CI (.ci/run installs it)")
+        pytest.skip("no Xvfb")
+    display = ":%d" % (90 + os.getpid() % 9)
+    proc = subprocess.Popen([xvfb, display, "-screen", "0", "800x600x24"], stderr=subprocess.DEVNULL)
+    try:
+        time.sleep(1.0)
+        monkeypatch.setenv("DISPLAY", display)
+        monkeypatch.setenv("SDL_AUDIODRIVER", "dummy")
+        env = halffield.make("against-keeper", render_mode="human", width=320, height=208)
+        env.reset(seed=0)
+        for _ in range(5):
+            env.step(env.action_space.sample())
+        shown = np.transpose(pygame.surfarray.array3d(pygame.display.get_surface()), (1, 0, 2))
+        frame = env.unwrapped._native.render(320, 208)
+        assert shown.shape == (208, 320, 3)
+        assert shown.tobytes() == frame.tobytes()
+        env.close()
+    finally:
+        proc.terminate()
+        proc.wait(timeout=10)
