@@ -30,17 +30,22 @@ FLAT_LOW = np.array([0.0, 0.0, -180.0, -180.0, 0.0, -180.0], dtype=np.float32)
 FLAT_HIGH = np.array([2.0, 100.0, 180.0, 180.0, 100.0, 180.0], dtype=np.float32)
 
 
-def build_task_toml(task: str, task_options: dict) -> str:
-    """The task (preset name or TOML path) with ``task_options`` applied, as TOML text."""
+def read_task_file(task: str) -> Optional[str]:
+    """The text of ``task`` if it names a TOML file (ends in .toml or has a path separator)."""
     if not isinstance(task, str):
         raise HalffieldError(f"task must be a preset name or a TOML path, got {task!r}")
-    toml_text: Optional[str] = None
     if task.endswith(".toml") or os.path.sep in task:
         try:
             with open(task, encoding="utf-8") as f:
-                toml_text = f.read()
+                return f.read()
         except OSError as e:
             raise HalffieldError(f"cannot read task file {task}: {e}") from e
+    return None
+
+
+def build_task_toml(task: str, task_options: dict) -> str:
+    """The task (preset name or TOML path) with ``task_options`` applied, as TOML text."""
+    toml_text = read_task_file(task)
     try:
         overrides = json.dumps(task_options)
     except TypeError as e:

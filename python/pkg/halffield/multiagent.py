@@ -21,7 +21,7 @@ from typing import Any, Optional
 import numpy as np
 
 from . import _native
-from ._common import HalffieldError, HumanWindow, build_task_toml, encode_one, observation_space
+from ._common import HalffieldError, HumanWindow, build_task_toml, encode_one, observation_space, read_task_file
 from ._common import action_space as make_action_space
 
 try:
@@ -53,7 +53,7 @@ class HalffieldParallelEnv(ParallelEnv):
             if not isinstance(v, int) or v < 0:
                 raise HalffieldError(f"{name} must be an integer ≥ 0, got {v!r}")
         # The players per side come from the task (with its options); then N of them are agents.
-        base = json.loads(_native.task_json(task, _read_toml(task), json.dumps(task_options)))
+        base = json.loads(_native.task_json(task, read_task_file(task), json.dumps(task_options)))
         off = base["offense_agents"] + base["offense_npcs"]
         de = base["defense_agents"] + base["defense_npcs"]
         if offense_agents > off or defense_agents > de:
@@ -159,14 +159,3 @@ class HalffieldParallelEnv(ParallelEnv):
             out[a] = d
         return out
 
-
-def _read_toml(task: str):
-    import os
-
-    if task.endswith(".toml") or os.path.sep in task:
-        try:
-            with open(task, encoding="utf-8") as f:
-                return f.read()
-        except OSError as e:
-            raise HalffieldError(f"cannot read task file {task}: {e}") from e
-    return None
