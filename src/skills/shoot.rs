@@ -1,6 +1,7 @@
 //! HFO's `ShootGenerator`: shot courses, their scores, and SHOOT.
 
 use super::*;
+use crate::sim::Vec2Ext;
 
 /// One shot course of the shoot generator.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -48,7 +49,7 @@ pub fn best_shot_course(
     let ty = ptype(cfg, p);
     let s = side_sign(p.id.side);
     let goal = Vec2::new(s * HALF_LENGTH, 0.0);
-    if limit_30m && p.pos.dist(goal) > 30.0 {
+    if limit_30m && p.pos.distance(goal) > 30.0 {
         return None;
     }
     let (b0, vb0) = (state.ball.pos, state.ball.vel);
@@ -59,7 +60,7 @@ pub fn best_shot_course(
     // Targets in the own frame.
     let b0_own = b0 * s;
     let self_own = p.pos * s;
-    let inset = |y: f64| (0.6 + 0.042 * Vec2::new(HALF_LENGTH, y).dist(b0_own)).min(1.5);
+    let inset = |y: f64| (0.6 + 0.042 * Vec2::new(HALF_LENGTH, y).distance(b0_own)).min(1.5);
     let y_lo = -GOAL_HALF_WIDTH + inset(-GOAL_HALF_WIDTH);
     let y_hi = GOAL_HALF_WIDTH - inset(GOAL_HALF_WIDTH);
     let x_own = if self_own.x > HALF_LENGTH - 1.0 && self_own.y.abs() < GOAL_HALF_WIDTH {
@@ -75,7 +76,7 @@ pub fn best_shot_course(
         let y_own = y_lo + (y_hi - y_lo) * i as f64 / 24.0;
         let target = Vec2::new(x_own, y_own) * s;
         let mv = target - b0;
-        let dist = mv.norm();
+        let dist = mv.length();
         let Some(u) = unit(mv) else { continue };
         let one_max = max_speed_along(u, vb0, a0, s_max);
         let mut v = ((dist + 5.0) * (1.0 - bd)).max(one_max.max(1.5));
@@ -130,6 +131,54 @@ fn score_course(c: &ShotCourse, u: Vec2, goalie_angle: Option<f64>, dist: f64, y
     score
 }
 
+/// A shot's ball path: from `b0` along the unit vector `u` at first speed `v`, for `steps` cycles.
+#[derive(Clone, Copy)]
+struct ShotPath {
+    b0: Vec2,
+    u: Vec2,
+    v: f64,
+    steps: u32,
+}
+
+impl ShotPath {
+    /// The ball's position after `1 − decay^c` of the geometric travel (`bdc` = decay^c).
+    #[inline]
+    fn ball_at(&self, bdc: f64, bd: f64) -> Vec2 {
+        self.b0 + self.u * (self.v * (1.0 - bdc) / (1.0 - bd))
+    }
+}
+
+/// Cycles a player at `at` (its type `ty`, the state `pl`) needs to put the ball at distance
+/// `td` in direction `dir` within `turn_tol`: dashes from the dash table over `dash_dist`, plus
+/// turns and one cycle for the turn (`FieldAnalyzer`'s estimate); `None` when the table says more
+/// than `c` dashes are needed anyway.
+#[expect(
+    clippy::too_many_arguments,
+    reason = "librcsc's estimate takes these inputs one by one"
+)]
+fn reach_steps(
+    cfg: &SimConfig,
+    ty: &PlayerType,
+    pl: &PlayerState,
+    table: &DashTable,
+    c: u32,
+    td: f64,
+    dir: f64,
+    dash_dist: f64,
+    turn_tol: f64,
+) -> Option<u32> {
+    if table.needs_more_than(dash_dist, c) {
+        return None;
+    }
+    let n_dash = table.cycles(dash_dist);
+    let n_turn = predict_turn_cycles(cfg, ty, pl.body, pl.vel.length(), td, dir, turn_tol, true);
+    Some(if n_turn == 0 {
+        n_dash
+    } else {
+        n_turn + n_dash + 1
+    })
+}
+
 /// `createShoot`: the course at first speed `v`, or `None` if an opponent gets there first.
 #[expect(
     clippy::too_many_arguments,
@@ -164,6 +213,7 @@ fn create_course(
         return Some(c);
     }
     let move_angle = u.angle();
+    let path = ShotPath { b0, u, v, steps };
     for o in opponents(state, me) {
         if o.tackle_cycles > 0 {
             continue;
@@ -179,9 +229,9 @@ fn create_course(
         }
         let table = tables.get(cfg, o.player_type);
         let reached = if o.goalie {
-            goalie_can_catch(state, cfg, me, o, &table, b0, u, v, steps, &mut c)
+            goalie_can_catch(state, cfg, me, o, &table, &path, &mut c)
         } else {
-            opponent_can_reach(cfg, o, &table, b0, u, v, steps, &mut c)
+            opponent_can_reach(cfg, o, &table, &path, &mut c)
         };
         if reached {
             return None;
@@ -201,35 +251,27 @@ fn min_reach_cycle(pos: Vec2, speed_max: f64, b0: Vec2, u: Vec2) -> Option<u32> 
 }
 
 /// `maybeGoalieCatch` with full-state knowledge (position counts 0).
-#[expect(
-    clippy::too_many_arguments,
-    reason = "librcsc's function takes these inputs one by one"
-)]
 fn goalie_can_catch(
     state: &MatchState,
     cfg: &SimConfig,
     me: usize,
     g: &PlayerState,
     table: &DashTable,
-    b0: Vec2,
-    u: Vec2,
-    v: f64,
-    steps: u32,
+    path: &ShotPath,
     course: &mut ShotCourse,
 ) -> bool {
     let gty = ptype(cfg, g);
-    let Some(c0) = min_reach_cycle(g.pos, real_speed_max(cfg, gty), b0, u) else {
+    let Some(c0) = min_reach_cycle(g.pos, real_speed_max(cfg, gty), path.b0, path.u) else {
         return false;
     };
     let s = side_sign(state.players[me].id.side);
-    let speed = g.vel.norm();
-    let noise = g.pos.dist(state.players[me].pos) * 0.02;
+    let noise = g.pos.distance(state.players[me].pos) * 0.02;
     let bd = cfg.ball.decay;
     let gd = gty.player_decay;
     let catch = catchable_area(cfg);
     let (mut bdc, mut gdc) = (bd.powi(c0 as i32), gd.powi(c0 as i32));
-    for c in c0..steps {
-        let ball = b0 + u * (v * (1.0 - bdc) / (1.0 - bd));
+    for c in c0..path.steps {
+        let ball = path.ball_at(bdc, bd);
         let gi = g.pos + g.vel * ((1.0 - gdc) / (1.0 - gd));
         bdc *= bd;
         gdc *= gd;
@@ -243,7 +285,7 @@ fn goalie_can_catch(
         } else {
             cfg.kickable_area(gty)
         };
-        let mut td = gi.dist(ball);
+        let mut td = gi.distance(ball);
         if in_box {
             td -= noise;
         }
@@ -255,24 +297,10 @@ fn goalie_can_catch(
             dash_dist -= control * 0.9;
             dash_dist *= 0.999;
         }
-        if table.needs_more_than(dash_dist, c) {
+        let dir = (ball - gi).angle();
+        let Some(n_step) = reach_steps(cfg, gty, g, table, c, td, dir, dash_dist, control + 0.1)
+        else {
             continue;
-        }
-        let n_dash = table.cycles(dash_dist);
-        let n_turn = predict_turn_cycles(
-            cfg,
-            gty,
-            g.body,
-            speed,
-            td,
-            (ball - gi).angle(),
-            control + 0.1,
-            true,
-        );
-        let n_step = if n_turn == 0 {
-            n_dash
-        } else {
-            n_turn + n_dash + 1
         };
         let bonus: i64 = if in_box { 0 } else { -1 };
         if (n_step as i64) <= c as i64 + bonus {
@@ -286,36 +314,28 @@ fn goalie_can_catch(
 }
 
 /// `opponentCanReach` with full-state knowledge.
-#[expect(
-    clippy::too_many_arguments,
-    reason = "librcsc's function takes these inputs one by one"
-)]
 fn opponent_can_reach(
     cfg: &SimConfig,
     o: &PlayerState,
     table: &DashTable,
-    b0: Vec2,
-    u: Vec2,
-    v: f64,
-    steps: u32,
+    path: &ShotPath,
     course: &mut ShotCourse,
 ) -> bool {
     let oty = ptype(cfg, o);
-    let Some(c0) = min_reach_cycle(o.pos, real_speed_max(cfg, oty), b0, u) else {
+    let Some(c0) = min_reach_cycle(o.pos, real_speed_max(cfg, oty), path.b0, path.u) else {
         return false;
     };
     let control = cfg.kickable_area(oty);
-    let speed = o.vel.norm();
     let bd = cfg.ball.decay;
     let od = oty.player_decay;
     let (mut bdc, mut odc) = (bd.powi(c0 as i32), od.powi(c0 as i32));
     let mut maybe = false;
-    for c in c0..steps {
-        let ball = b0 + u * (v * (1.0 - bdc) / (1.0 - bd));
+    for c in c0..path.steps {
+        let ball = path.ball_at(bdc, bd);
         let oi = o.pos + o.vel * ((1.0 - odc) / (1.0 - od));
         bdc *= bd;
         odc *= od;
-        let td = oi.dist(ball);
+        let td = oi.distance(ball);
         if td - control < 0.001 {
             return true;
         }
@@ -323,24 +343,9 @@ fn opponent_can_reach(
         if c > 1 {
             dash_dist -= control * 0.8;
         }
-        if table.needs_more_than(dash_dist, c) {
+        let dir = (ball - oi).angle();
+        let Some(n_step) = reach_steps(cfg, oty, o, table, c, td, dir, dash_dist, control) else {
             continue;
-        }
-        let n_dash = table.cycles(dash_dist);
-        let n_turn = predict_turn_cycles(
-            cfg,
-            oty,
-            o.body,
-            speed,
-            td,
-            (ball - oi).angle(),
-            control,
-            true,
-        );
-        let n_step = if n_turn == 0 {
-            n_dash
-        } else {
-            n_turn + n_dash + 1
         };
         if n_step < c {
             return true;
@@ -375,7 +380,7 @@ pub fn shoot(state: &MatchState, cfg: &SimConfig, me: usize) -> (Command, bool) 
 pub fn best_shot_target(state: &MatchState, from: Vec2, my_side_left: bool) -> Vec2 {
     let sign = if my_side_left { 1.0 } else { -1.0 };
     let gx = sign * HALF_LENGTH;
-    let inset = |p: Vec2| (0.6 + 0.042 * p.dist(from)).min(1.5);
+    let inset = |p: Vec2| (0.6 + 0.042 * p.distance(from)).min(1.5);
     let lo = -GOAL_HALF_WIDTH + inset(Vec2::new(gx, -GOAL_HALF_WIDTH));
     let hi = GOAL_HALF_WIDTH - inset(Vec2::new(gx, GOAL_HALF_WIDTH));
     let mut best = (f64::NEG_INFINITY, Vec2::new(gx, 0.0));

@@ -24,7 +24,11 @@ fn modules() -> BTreeMap<Module, String> {
                 if p.file_name().is_some_and(|n| n != "bin") {
                     walk(&p, out);
                 }
-            } else if p.extension().is_some_and(|x| x == "rs") {
+            } else if p.extension().is_some_and(|x| x == "rs")
+                && p.file_stem().is_some_and(|n| n != "tests")
+            {
+                // `tests.rs` files are `#[cfg(test)]` modules: a unit test may drive a layer
+                // through the ones above it.
                 out.push(p);
             }
         }
@@ -116,7 +120,7 @@ fn graph() -> BTreeMap<Module, BTreeSet<Module>> {
         .map(|(m, text)| {
             let targets = crate_paths(&code(text))
                 .iter()
-                .filter_map(|p| resolve(p))
+                .filter_map(&resolve)
                 // A file may name its own ancestors (e.g. `crate::sim::SimError` from
                 // `sim/world.rs`): those are the parent's items, not an import of a sibling.
                 .filter(|t| t != m && !m.starts_with(t))

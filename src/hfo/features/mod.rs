@@ -5,7 +5,7 @@
 //! # How it works
 //! 1. **Own frame.** librcsc reports the world in the observer's *team* frame. The offense (left
 //!    team) sees rcssserver's frame unchanged; a defense agent (right team) sees it rotated by 180°:
-//!    positions and velocities negated, body angles + π. [`low_level`] and [`high_level`] first copy
+//!    positions and velocities negated, body angles + π. [`extract`] first copies
 //!    the observer, the ball and every other player into that frame, on the stack.
 //! 2. **Full state.** HFO research runs `--fullstate`, so every position, velocity and body angle is
 //!    known exactly: all validity flags are +1 and every player present in the state is valid.
@@ -47,18 +47,25 @@
 //!   search from the largest float and the normalisation clamps it.
 //! * The high-level unum features are raw uniform numbers (1–11), not divided by 100.
 
-use std::f64::consts::{FRAC_PI_4, PI};
-
 use serde::{Deserialize, Serialize};
 
 use crate::sim::config::SimConfig;
 use crate::sim::field::{
     GOAL_HALF_WIDTH, HALF_LENGTH, HALF_WIDTH, PENALTY_AREA_LENGTH, PENALTY_AREA_WIDTH,
 };
-use crate::sim::state::{
-    BallState, MatchState, PlayMode, PlayerId, PlayerState, RefereeState, Side, Vec2,
-    normalize_angle,
-};
+use crate::sim::state::{BallState, MatchState, PlayerState, Vec2};
+
+mod encode;
+mod high;
+mod low;
+mod step0;
+mod view;
+
+use encode::*;
+use high::*;
+use low::*;
+pub use step0::*;
+use view::*;
 
 /// Which HFO feature vector.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize, Default)]
@@ -180,45 +187,12 @@ pub fn kickable(player: &PlayerState, ball: &BallState, cfg: &SimConfig) -> bool
     crate::skills::ball_kickable(player, ball.pos, cfg)
 }
 
-/// The low-level feature vector of player `me` (index into `state.players`), §3.2.
+/// The feature vector of player `me` (index into `state.players`): the low-level set (§3.2) or
+/// the high-level set (§4), chosen by `set`.
 ///
 /// `last_action_ok` is HFO's last-action status (§5.6, §3.4: Dash/Turn true unless frozen, NOOP
 /// false, Kick true iff the ball was kickable, false at step 0). `out` is cleared and filled with
-/// [`feature_count`]`(Low, T, O)` values, T and O from [`slot_counts`].
-///
-/// # Panics
-/// If `me` is not an index into `state.players`.
-pub fn low_level(
-    state: &MatchState,
-    cfg: &SimConfig,
-    me: usize,
-    last_action_ok: bool,
-    out: &mut Vec<f32>,
-) {
-    let (t, o) = slot_counts(state, me);
-    let view = View::new(state, cfg, me);
-    fill_low(&view, t, o, last_action_ok, out);
-}
-
-/// The high-level feature vector of player `me` (index into `state.players`), §4.
-///
-/// Arguments as for [`low_level`]; `out` holds [`feature_count`]`(High, T, O)` values.
-///
-/// # Panics
-/// If `me` is not an index into `state.players`.
-pub fn high_level(
-    state: &MatchState,
-    cfg: &SimConfig,
-    me: usize,
-    last_action_ok: bool,
-    out: &mut Vec<f32>,
-) {
-    let (t, o) = slot_counts(state, me);
-    let view = View::new(state, cfg, me);
-    fill_high(&view, t, o, last_action_ok, out);
-}
-
-/// [`low_level`] or [`high_level`], chosen by `set`.
+/// [`feature_count`]`(set, T, O)` values, T and O from [`slot_counts`].
 ///
 /// # Panics
 /// If `me` is not an index into `state.players`.
@@ -230,87 +204,12 @@ pub fn extract(
     last_action_ok: bool,
     out: &mut Vec<f32>,
 ) {
+    let (t, o) = slot_counts(state, me);
+    let view = View::new(state, cfg, me);
     match set {
-        FeatureSet::Low => low_level(state, cfg, me, last_action_ok, out),
-        FeatureSet::High => high_level(state, cfg, me, last_action_ok, out),
+        FeatureSet::Low => fill_low(&view, t, o, last_action_ok, out),
+        FeatureSet::High => fill_high(&view, t, o, last_action_ok, out),
     }
-}
-
-/// The world of HFO's step 0 (§3.4): the observer where rcssserver puts a player when it connects,
-/// before HFO's trainer places anyone, and nothing else that the agent knows of.
-///
-/// rcssserver's connect position is x = −3·unum (left) or +3·unum (right), y = −37 (half the pitch
-/// width plus 3 m), at rest, body facing its team's attack direction (0 left, π right, i.e. 0 in the
-/// own frame either way), full stamina; the ball rests at the centre spot. The returned state holds
-/// only the observer (index 0): the other players are not yet known to it.
-///
-/// Checked against the real HFO for the offense agent unum 11 (1v0, to 8e−8); the defense version
-/// follows the same server code but has no oracle.
-pub fn pre_placement_state(cfg: &SimConfig, side: Side, unum: u8) -> MatchState {
-    let sign = match side {
-        Side::Left => 1.0,
-        Side::Right => -1.0,
-    };
-    let pos = Vec2::new(-3.0 * f64::from(unum) * sign, -HALF_WIDTH - 3.0);
-    let player = PlayerState::new(PlayerId { side, unum }, false, pos, &cfg.stamina);
-    MatchState {
-        time: 0,
-        play_mode: PlayMode::BeforeKickOff,
-        ball: BallState::default(),
-        players: vec![player],
-        referee: RefereeState::default(),
-    }
-}
-
-/// HFO's step-0 observation (the first of a run) for an agent `side`/`unum` with `teammates` and
-/// `opponents` slots: the features of [`pre_placement_state`] with every other player invalid
-/// (low level: zero blocks, unums −1; high level: −2 slots, index 9 = +1 when O > 0) and the
-/// last-action flag −1.
-///
-/// Not reproduced (§3.4): with opponents, the real HFO's high-level index 8 (open goal angle) at
-/// step 0 is narrowed by an opponent the agent knows of but does not list, at a position no
-/// recording shows; here no opponent narrows it (the 1v0 value).
-pub fn step0_features(
-    set: FeatureSet,
-    cfg: &SimConfig,
-    side: Side,
-    unum: u8,
-    teammates: usize,
-    opponents: usize,
-    out: &mut Vec<f32>,
-) {
-    let state = pre_placement_state(cfg, side, unum);
-    let view = View::new(&state, cfg, 0);
-    match set {
-        FeatureSet::Low => fill_low(&view, teammates, opponents, false, out),
-        FeatureSet::High => fill_high(&view, teammates, opponents, false, out),
-    }
-}
-
-/// [`step0_features`] of the low-level set for the usual first offense agent (left, unum 11).
-pub fn step0_low_level(cfg: &SimConfig, teammates: usize, opponents: usize, out: &mut Vec<f32>) {
-    step0_features(
-        FeatureSet::Low,
-        cfg,
-        Side::Left,
-        11,
-        teammates,
-        opponents,
-        out,
-    );
-}
-
-/// [`step0_features`] of the high-level set for the usual first offense agent (left, unum 11).
-pub fn step0_high_level(cfg: &SimConfig, teammates: usize, opponents: usize, out: &mut Vec<f32>) {
-    step0_features(
-        FeatureSet::High,
-        cfg,
-        Side::Left,
-        11,
-        teammates,
-        opponents,
-        out,
-    );
 }
 
 /// Names and ranges of every value of a feature set, in vector order.
@@ -426,437 +325,14 @@ pub fn feature_names(set: FeatureSet, teammates: usize, opponents: usize) -> Vec
     v
 }
 
-// ---------------------------------------------------------------------------------------------
-// The observer's view of the world (own frame, fixed arrays).
-
-/// A player as the observer sees it, in the observer's own frame.
-#[derive(Clone, Copy, Debug, Default)]
-struct Seen {
-    pos: Vec2,
-    vel: Vec2,
-    body: f64,
-    unum: u8,
-    /// Squared distance from the observer (sort key).
-    d2: f64,
-}
-
-/// Everything the feature functions read, in the observer's own frame.
-struct View {
-    offense: bool,
-    me: Seen,
-    stamina: f64,
-    frozen: bool,
-    collides_ball: bool,
-    collides_player: bool,
-    collides_post: bool,
-    kickable: bool,
-    ball_pos: Vec2,
-    ball_vel: Vec2,
-    /// Teammates, nearest first.
-    mates: [Seen; MAX_PLAYERS],
-    n_mates: usize,
-    /// Opponents, nearest first.
-    opps: [Seen; MAX_PLAYERS],
-    n_opps: usize,
-    /// Half the default kickable width: an opponent's angular half-width is atan2(this, d).
-    opp_half_width: f64,
-}
-
-impl View {
-    fn new(state: &MatchState, cfg: &SimConfig, me: usize) -> View {
-        let p = &state.players[me];
-        let flip = p.id.side == Side::Right;
-        let pos = |v: Vec2| if flip { -v } else { v };
-        let ang = |a: f64| {
-            if flip { normalize_angle(a + PI) } else { a }
-        };
-        let me_pos = pos(p.pos);
-        let mut view = View {
-            offense: !flip,
-            me: Seen {
-                pos: me_pos,
-                vel: pos(p.vel),
-                body: ang(p.body),
-                unum: p.id.unum,
-                d2: 0.0,
-            },
-            stamina: p.stamina,
-            frozen: p.tackle_cycles > 0,
-            collides_ball: p.flags.ball_collision,
-            collides_player: p.flags.player_collision,
-            collides_post: p.flags.post_collision,
-            kickable: kickable(p, &state.ball, cfg),
-            ball_pos: pos(state.ball.pos),
-            ball_vel: pos(state.ball.vel),
-            mates: [Seen::default(); MAX_PLAYERS],
-            n_mates: 0,
-            opps: [Seen::default(); MAX_PLAYERS],
-            n_opps: 0,
-            opp_half_width: 0.5 * cfg.kickable_area(&cfg.player_types[0]),
-        };
-        for (i, q) in state.players.iter().enumerate() {
-            if i == me {
-                continue;
-            }
-            let qp = pos(q.pos);
-            let seen = Seen {
-                pos: qp,
-                vel: pos(q.vel),
-                body: ang(q.body),
-                unum: q.id.unum,
-                d2: qp.dist2(me_pos),
-            };
-            let (list, n) = if q.id.side == p.id.side {
-                (&mut view.mates, &mut view.n_mates)
-            } else {
-                (&mut view.opps, &mut view.n_opps)
-            };
-            // More than 22 players cannot come from a valid roster; extra ones are ignored.
-            if *n < MAX_PLAYERS {
-                list[*n] = seen;
-                *n += 1;
-            }
-        }
-        sort_nearest(&mut view.mates[..view.n_mates]);
-        sort_nearest(&mut view.opps[..view.n_opps]);
-        view
-    }
-
-    fn mates(&self) -> &[Seen] {
-        &self.mates[..self.n_mates]
-    }
-
-    fn opps(&self) -> &[Seen] {
-        &self.opps[..self.n_opps]
-    }
-}
-
-/// Stable insertion sort by distance (≤ 21 elements, no allocation).
-fn sort_nearest(list: &mut [Seen]) {
-    for i in 1..list.len() {
-        let mut j = i;
-        while j > 0 && list[j - 1].d2 > list[j].d2 {
-            list.swap(j - 1, j);
-            j -= 1;
-        }
-    }
-}
-
-// ---------------------------------------------------------------------------------------------
-// Encodings (§3.1).
-
-/// `clamp(v, lo, hi)` mapped linearly onto [−1, 1].
-#[inline]
-fn norm(v: f64, lo: f64, hi: f64) -> f64 {
-    (v.clamp(lo, hi) - lo) / (hi - lo) * 2.0 - 1.0
-}
-
-/// `2·(1 − clamp(d/dmax, 0, 1)) − 1`: +1 at distance 0, −1 at `dmax` and beyond.
-#[inline]
-fn prox(d: f64, dmax: f64) -> f64 {
-    2.0 * (1.0 - (d / dmax).clamp(0.0, 1.0)) - 1.0
-}
-
-#[inline]
-fn flag(b: bool) -> f32 {
-    if b { 1.0 } else { -1.0 }
-}
-
-#[inline]
-fn push(out: &mut Vec<f32>, v: f64) {
-    out.push(v as f32);
-}
-
-#[inline]
-fn push_angle(out: &mut Vec<f32>, a: f64) {
-    let (s, c) = a.sin_cos();
-    out.push(s as f32);
-    out.push(c as f32);
-}
-
-/// (sin, cos) of a vector's direction; the zero vector has direction 0 (HFO, §3.4).
-#[inline]
-fn dir_sin_cos(v: Vec2) -> (f64, f64) {
-    let r = v.norm();
-    if r > 0.0 {
-        (v.y / r, v.x / r)
-    } else {
-        (0.0, 1.0)
-    }
-}
-
-/// (sin, cos) of `a − b` from the (sin, cos) of each: no trigonometric call.
-#[inline]
-fn sub_angle((sa, ca): (f64, f64), (sb, cb): (f64, f64)) -> (f64, f64) {
-    (sa * cb - ca * sb, ca * cb + sa * sb)
-}
-
-#[inline]
-fn push_sc(out: &mut Vec<f32>, (s, c): (f64, f64)) {
-    out.push(s as f32);
-    out.push(c as f32);
-}
-
-/// Bearing of `p` relative to the body (sin, cos) and its proximity. `body_sc` is the (sin, cos) of
-/// the body angle; the bearing is the direction of `p − self` rotated by −body, computed from the
-/// vector itself rather than through atan2 and sin/cos (same values to rounding, far cheaper).
-#[inline]
-fn push_landmark(out: &mut Vec<f32>, p: Vec2, self_pos: Vec2, body_sc: (f64, f64)) {
-    let d = p - self_pos;
-    push_sc(out, sub_angle(dir_sin_cos(d), body_sc));
-    push(out, prox(d.norm(), MAX_HFO_DIST));
-}
-
-/// The 8-value low-level block of another player.
-fn push_player(out: &mut Vec<f32>, q: &Seen, me: &Seen, body_sc: (f64, f64)) {
-    push_landmark(out, q.pos, me.pos, body_sc);
-    push_angle(out, q.body);
-    push(out, norm(q.vel.norm(), 0.0, PLAYER_SPEED_MAX));
-    push_sc(out, dir_sin_cos(q.vel));
-}
-
-// ---------------------------------------------------------------------------------------------
-// Low level (§3.2).
-
-fn fill_low(view: &View, t: usize, o: usize, last_ok: bool, out: &mut Vec<f32>) {
-    out.clear();
-    out.reserve(feature_count(FeatureSet::Low, t, o));
-    let me = &view.me;
-    // Self (0–12). Full state: position and velocity are always valid.
-    out.push(1.0);
-    out.push(1.0);
-    let body_sc = me.body.sin_cos();
-    push_sc(out, sub_angle(body_sc, dir_sin_cos(me.vel)));
-    push(out, norm(me.vel.norm(), 0.0, SELF_SPEED_MAX));
-    push_sc(out, body_sc);
-    push(out, norm(view.stamina, 0.0, STAMINA_MAX));
-    out.push(flag(view.frozen));
-    out.push(flag(view.collides_ball));
-    out.push(flag(view.collides_player));
-    out.push(flag(view.collides_post));
-    out.push(flag(view.kickable));
-    // Landmarks (13–45).
-    for (_, lm) in LANDMARKS {
-        push_landmark(out, lm, me.pos, body_sc);
-    }
-    // Out-of-bounds proximities (46–49): normalisers 1.1 × 52.5 and 1.05 × 68.
-    let (x, y) = (me.pos.x, me.pos.y);
-    let lx = 1.1 * HALF_LENGTH;
-    let ly = 1.05 * 2.0 * HALF_WIDTH;
-    push(out, prox(x, lx));
-    push(out, prox(HALF_LENGTH - x, lx));
-    push(out, prox(HALF_WIDTH + y, ly));
-    push(out, prox(HALF_WIDTH - y, ly));
-    // Ball (50–57).
-    out.push(1.0);
-    push_landmark(out, view.ball_pos, me.pos, body_sc);
-    out.push(1.0);
-    push(out, norm(view.ball_vel.norm(), 0.0, BALL_SPEED_MAX));
-    push_sc(out, dir_sin_cos(view.ball_vel));
-    // Player blocks: x > 0 in the own frame and a known unum (the defense quirk, module doc).
-    let listed = |q: &&Seen| q.pos.x > 0.0 && q.unum > 0;
-    for (list, slots) in [(view.mates(), t), (view.opps(), o)] {
-        let mut n = 0;
-        for q in list.iter().filter(listed).take(slots) {
-            push_player(out, q, me, body_sc);
-            n += 1;
-        }
-        for _ in n..slots {
-            out.extend_from_slice(&[0.0; LOW_FEATURES_PER_PLAYER]);
-        }
-    }
-    for (list, slots) in [(view.mates(), t), (view.opps(), o)] {
-        let mut n = 0;
-        for q in list.iter().filter(listed).take(slots) {
-            push(out, f64::from(q.unum) / 100.0);
-            n += 1;
-        }
-        for _ in n..slots {
-            out.push(-1.0);
-        }
-    }
-    out.push(flag(last_ok));
-    debug_assert_eq!(out.len(), feature_count(FeatureSet::Low, t, o));
-}
-
-// ---------------------------------------------------------------------------------------------
-// High level (§4).
-
-/// The widest gap left in the window `[lo, hi]` (radians, no wrap-around) seen from `from` after
-/// every opponent nearer than `max_dist` removed its angular width (`feature_extractor.cpp`
-/// `calcLargestOpenAngle` semantics; gaps of width ≤ 0 are dropped, which cannot change the result).
-fn largest_open_angle(
-    from: Vec2,
-    lo: f64,
-    hi: f64,
-    max_dist: f64,
-    opps: &[Seen],
-    half_width: f64,
-) -> f64 {
-    let mut gaps = [(0.0f64, 0.0f64); MAX_GAPS];
-    let mut n = 0;
-    if hi > lo {
-        gaps[0] = (lo, hi);
-        n = 1;
-    }
-    for q in opps {
-        let d = q.pos - from;
-        let dist = d.norm();
-        // HFO splits only for `dist < max_dist` (a NaN distance splits nothing).
-        if dist.partial_cmp(&max_dist) != Some(std::cmp::Ordering::Less) {
-            continue;
-        }
-        let c = d.angle();
-        let h = half_width.atan2(dist);
-        let (bottom, top) = (c - h, c + h);
-        let mut next = [(0.0f64, 0.0f64); MAX_GAPS];
-        let mut m = 0;
-        for &(first, second) in &gaps[..n] {
-            if top < first || bottom > second {
-                next[m] = (first, second);
-                m += 1;
-            } else {
-                if bottom > first {
-                    next[m] = (first, bottom);
-                    m += 1;
-                }
-                if second > top {
-                    next[m] = (top, second);
-                    m += 1;
-                }
-            }
-        }
-        gaps = next;
-        n = m;
-    }
-    gaps[..n].iter().map(|&(a, b)| b - a).fold(0.0, f64::max)
-}
-
-/// Open angle between the posts of the goal at x = +52.5 of the own frame (§4).
-fn goal_open_angle(from: Vec2, opps: &[Seen], half_width: f64) -> f64 {
-    let bottom = (Vec2::new(HALF_LENGTH, -GOAL_HALF_WIDTH) - from).angle();
-    let top = (Vec2::new(HALF_LENGTH, GOAL_HALF_WIDTH) - from).angle();
-    largest_open_angle(from, bottom, top, GOAL_ANGLE_MAX_DIST, opps, half_width)
-}
-
-/// Open angle of a pass from `from` to `mate`: a ±45° window around its direction, narrowed by
-/// the opponents nearer than the teammate.
-fn pass_open_angle(from: Vec2, mate: Vec2, opps: &[Seen], half_width: f64) -> f64 {
-    let d = mate - from;
-    let c = d.angle();
-    largest_open_angle(
-        from,
-        c - FRAC_PI_4,
-        c + FRAC_PI_4,
-        d.norm(),
-        opps,
-        half_width,
-    )
-}
-
-/// Distance from `from` to the nearest opponent; `f64::MAX` if there is none (HFO starts from the
-/// largest float, so the normalisation then gives +1).
-fn nearest_opponent(from: Vec2, opps: &[Seen]) -> f64 {
-    opps.iter()
-        .map(|q| q.pos.dist(from))
-        .fold(f64::MAX, f64::min)
-}
-
-fn fill_high(view: &View, t: usize, o: usize, last_ok: bool, out: &mut Vec<f32>) {
-    out.clear();
-    out.reserve(feature_count(FeatureSet::High, t, o));
-    let me = &view.me;
-    let tol_x = 0.1 * HALF_LENGTH;
-    let tol_y = 0.1 * HALF_WIDTH;
-    let (x_lo, x_hi) = if view.offense {
-        (-tol_x, HALF_LENGTH + tol_x)
-    } else {
-        (-HALF_LENGTH - tol_x, tol_x)
-    };
-    let (y_lo, y_hi) = (-HALF_WIDTH - tol_y, HALF_WIDTH + tol_y);
-    let hw = view.opp_half_width;
-    let opps = view.opps();
-    // 0–9: self, ball, goal.
-    push(out, norm(me.pos.x, x_lo, x_hi));
-    push(out, norm(me.pos.y, y_lo, y_hi));
-    push(out, norm(me.body, -PI, PI));
-    push(out, norm(view.ball_pos.x, x_lo, x_hi));
-    push(out, norm(view.ball_pos.y, y_lo, y_hi));
-    out.push(flag(view.kickable));
-    let goal = Vec2::new(
-        if view.offense {
-            HALF_LENGTH
-        } else {
-            -HALF_LENGTH
-        },
-        0.0,
-    );
-    let to_goal = goal - me.pos;
-    push(out, norm(to_goal.norm(), 0.0, MAX_HFO_DIST));
-    push(out, norm(to_goal.angle(), -PI, PI));
-    push(out, norm(goal_open_angle(me.pos, opps, hw), 0.0, PI));
-    if o > 0 {
-        push(out, norm(nearest_opponent(me.pos, opps), 0.0, MAX_HFO_DIST));
-    } else {
-        out.push(FEAT_INVALID);
-    }
-    // Teammate slots: every present teammate with a known unum, nearest first.
-    let mut mates = [Seen::default(); MAX_PLAYERS];
-    let mut nm = 0;
-    for q in view.mates().iter().filter(|q| q.unum > 0).take(t) {
-        mates[nm] = *q;
-        nm += 1;
-    }
-    let mates = &mates[..nm];
-    let pad = |out: &mut Vec<f32>, n: usize| {
-        for _ in n..t {
-            out.push(FEAT_INVALID);
-        }
-    };
-    for q in mates {
-        push(out, norm(goal_open_angle(q.pos, opps, hw), 0.0, PI));
-    }
-    pad(out, nm);
-    if o > 0 {
-        for q in mates {
-            push(out, norm(nearest_opponent(q.pos, opps), 0.0, MAX_HFO_DIST));
-        }
-        pad(out, nm);
-    } else {
-        pad(out, 0);
-    }
-    for q in mates {
-        push(out, norm(pass_open_angle(me.pos, q.pos, opps, hw), 0.0, PI));
-    }
-    pad(out, nm);
-    for q in mates {
-        push(out, norm(q.pos.x, x_lo, x_hi));
-        push(out, norm(q.pos.y, y_lo, y_hi));
-        out.push(f32::from(q.unum));
-    }
-    for _ in nm..t {
-        out.extend_from_slice(&[FEAT_INVALID; 3]);
-    }
-    // Opponent slots.
-    let mut n = 0;
-    for q in opps.iter().filter(|q| q.unum > 0).take(o) {
-        push(out, norm(q.pos.x, x_lo, x_hi));
-        push(out, norm(q.pos.y, y_lo, y_hi));
-        out.push(f32::from(q.unum));
-        n += 1;
-    }
-    for _ in n..o {
-        out.extend_from_slice(&[FEAT_INVALID; 3]);
-    }
-    out.push(flag(last_ok));
-    push(out, norm(view.stamina, 0.0, STAMINA_MAX));
-    debug_assert_eq!(out.len(), feature_count(FeatureSet::High, t, o));
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::seed::Rng;
+    use crate::sim::Vec2Ext;
+    use crate::sim::state::normalize_angle;
+    use crate::sim::state::{PlayMode, PlayerId, RefereeState, Side};
+    use std::f64::consts::{FRAC_PI_4, PI};
 
     const EPS: f32 = 1e-6;
 
@@ -885,16 +361,18 @@ mod tests {
         }
     }
 
-    fn low(state: &MatchState, me: usize) -> Vec<f32> {
+    fn features(set: FeatureSet, state: &MatchState, me: usize) -> Vec<f32> {
         let mut out = Vec::new();
-        low_level(state, &SimConfig::default(), me, true, &mut out);
+        extract(set, state, &SimConfig::default(), me, true, &mut out);
         out
     }
 
+    fn low(state: &MatchState, me: usize) -> Vec<f32> {
+        features(FeatureSet::Low, state, me)
+    }
+
     fn high(state: &MatchState, me: usize) -> Vec<f32> {
-        let mut out = Vec::new();
-        high_level(state, &SimConfig::default(), me, true, &mut out);
-        out
+        features(FeatureSet::High, state, me)
     }
 
     #[track_caller]
@@ -1405,11 +883,11 @@ mod tests {
         let cfg = SimConfig::default();
         let s = three_v_two();
         let mut out = Vec::new();
-        low_level(&s, &cfg, 2, true, &mut out);
+        extract(FeatureSet::Low, &s, &cfg, 2, true, &mut out);
         let (ptr, cap) = (out.as_ptr(), out.capacity());
         for _ in 0..10 {
-            low_level(&s, &cfg, 2, false, &mut out);
-            high_level(&s, &cfg, 2, false, &mut out);
+            extract(FeatureSet::Low, &s, &cfg, 2, false, &mut out);
+            extract(FeatureSet::High, &s, &cfg, 2, false, &mut out);
         }
         assert_eq!((out.as_ptr(), out.capacity()), (ptr, cap));
     }
