@@ -413,13 +413,13 @@ fn cmd_tasks(toml: Option<String>, features: Option<String>, json: bool) -> Resu
         return Ok(());
     }
     println!(
-        "{:<20} {:>5} {:>5} {:>7} {:>9} {:>11} {:<16} description",
-        "task", "off", "def", "frames", "untouched", "ball x", "reward"
+        "{:<20} {:>5} {:>5} {:>7} {:>9} {:>11} {:<16} {:<9} description",
+        "task", "off", "def", "frames", "untouched", "ball x", "reward", "fullstate"
     );
     for t in &tasks {
         let h = &t.sim.hfo;
         println!(
-            "{:<20} {:>5} {:>5} {:>7} {:>9} {:>5.2}–{:<5.2} {:<16} {}",
+            "{:<20} {:>5} {:>5} {:>7} {:>9} {:>5.2}–{:<5.2} {:<16} {:<9} {}",
             t.name,
             t.offense_agents + t.offense_npcs,
             t.defense_agents + t.defense_npcs,
@@ -428,11 +428,14 @@ fn cmd_tasks(toml: Option<String>, features: Option<String>, json: bool) -> Resu
             h.ball_x_min,
             h.ball_x_max,
             format!("{:?}", t.reward),
+            if t.fullstate { "on" } else { "off" },
             t.description
         );
     }
     println!(
-        "\nAny NvM (N = 1–10 offense, M = 0–11 defense) is a preset too. `halffield tasks --toml NAME` prints one as TOML."
+        "\nAny NvM (N = 1–10 offense, M = 0–11 defense) is a preset too. `halffield tasks --toml NAME` prints one as TOML.\n\
+         fullstate = HFO's --fullstate: on, the scripted players decide on the exact state; off, on what HFO's\n\
+         NPCs perceive (see messages). The agent's own features are full-state in both."
     );
     Ok(())
 }

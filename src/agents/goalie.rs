@@ -22,16 +22,10 @@
 //! Intercept times (self, opponents) use the reach estimate of npc.md §2.11 (turns then full
 //! dashes over a 30-cycle horizon; catch radius 1.30 inside the box).
 //!
-//! **Perception.** The players, its own body and the kickable test are read from the full state.
-//! The ball comes through a small world model: each cycle the goalie takes a fresh look with
-//! probability [`GoalieConfig::view_prob`], otherwise it carries its last look forward by free
-//! motion (unaware of any kick since). HFO's NPC runs Agent2D's world model on see messages that
-//! arrive every other cycle (normal view width, synchronous mode), so the tasks use 0.5 (the
-//! default of `hfo::tasks::NpcParams`): that reproduces HFO's all-scripted 1v1, 82.4 % goals and
-//! 13.4 % captured over 3,000 trials, where the full-state goalie (`view_prob` 1, this struct's
-//! default and the setting of the scenario tests) held the same attacker to 70 % and 25 %: it
-//! reacted to a shot on the cycle of the kick. [`GoalieConfig::ball_noise`] optionally adds a
-//! position error on top (npc.md §7).
+//! **Perception.** The goalie decides on the state it is handed. With the task's `fullstate` on
+//! (HFO's `--fullstate`) that is the exact state; off, the env hands it what HFO's goalie would
+//! perceive (`agents::perception::Perceiving`: see cycle, view cone, quantisation, librcsc's
+//! estimate between sees). [`GoalieConfig::ball_noise`] optionally adds a position error on top.
 //! Approximations are listed on each function.
 
 use std::f64::consts::PI;
@@ -73,11 +67,6 @@ pub struct GoalieConfig {
     /// Standard deviation of a per-cycle error on the ball position the goalie sees, m (0 = full
     /// state, the default; HFO's NPC sees a noisy ball, see the module doc).
     pub ball_noise: f64,
-    /// Probability that the goalie takes a fresh look at the ball in a cycle (1 = it sees the true
-    /// ball every cycle). On the other cycles it predicts the ball by free motion from its last look
-    /// (decay per cycle, no knowledge of kicks since): the reaction lag of Agent2D's world model,
-    /// which sees every one to three cycles depending on its view width (see the module doc).
-    pub view_prob: f64,
 }
 
 impl Default for GoalieConfig {
@@ -85,7 +74,6 @@ impl Default for GoalieConfig {
         GoalieConfig {
             noop: NoopRule::Probability(0.0),
             ball_noise: 0.0,
-            view_prob: 1.0,
         }
     }
 }
@@ -120,19 +108,6 @@ pub struct Goalie {
     pub noop_count: u64,
     /// Cycles played since construction.
     pub cycles: u64,
-    /// The goalie's world model of the ball.
-    belief: Option<BallBelief>,
-}
-
-/// What the goalie believes about the ball, server frame.
-#[derive(Clone, Copy, Debug)]
-struct BallBelief {
-    pos: Vec2,
-    vel: Vec2,
-    /// `time` of the state this belief describes.
-    time: u64,
-    /// `trial_start` of the trial it was formed in (a new trial forces a fresh look).
-    trial: u64,
 }
 
 const CATCHABLE: f64 = 1.30;
@@ -165,35 +140,7 @@ impl Goalie {
             last: None,
             noop_count: 0,
             cycles: 0,
-            belief: None,
         }
-    }
-
-    /// Updates the ball belief for this cycle: a fresh look with probability `view_prob` (always on
-    /// the first cycle of a trial), else the last look carried forward by free motion.
-    fn look(&mut self, state: &MatchState, cfg: &SimConfig, rng: &mut Rng) -> BallBelief {
-        let trial = state.referee.trial_start;
-        let q = self.config.view_prob;
-        let b = match self.belief {
-            Some(mut b)
-                if b.trial == trial && b.time < state.time && q < 1.0 && !rng.bernoulli(q) =>
-            {
-                for _ in b.time..state.time {
-                    b.pos += b.vel;
-                    b.vel = b.vel * cfg.ball.decay;
-                }
-                b.time = state.time;
-                b
-            }
-            _ => BallBelief {
-                pos: state.ball.pos,
-                vel: state.ball.vel,
-                time: state.time,
-                trial,
-            },
-        };
-        self.belief = Some(b);
-        b
     }
 
     /// The decision and command for this cycle.
@@ -217,8 +164,7 @@ impl Goalie {
                 },
             );
         }
-        let belief = self.look(state, cfg, rng);
-        let v = self.view(state, cfg, me, belief, rng);
+        let v = self.view(state, cfg, me, rng);
         let gp = &state.players[me];
         // 1. Catch.
         let in_catch_rect =
@@ -249,24 +195,17 @@ impl Goalie {
         }
     }
 
-    fn view(
-        &self,
-        state: &MatchState,
-        cfg: &SimConfig,
-        me: usize,
-        belief: BallBelief,
-        rng: &mut Rng,
-    ) -> View {
+    fn view(&self, state: &MatchState, cfg: &SimConfig, me: usize, rng: &mut Rng) -> View {
         let p = &state.players[me];
         let flip = p.id.side == Side::Right;
         let f = |v: Vec2| if flip { -v } else { v };
-        let mut ball = f(belief.pos);
+        let mut ball = f(state.ball.pos);
         if self.config.ball_noise > 0.0 {
             // Sum of uniforms ≈ Gaussian with the configured standard deviation.
             let s = self.config.ball_noise * (3.0f64).sqrt();
             ball += Vec2::new(rng.uniform(-s, s), rng.uniform(-s, s)) * (1.0 / 2f64.sqrt());
         }
-        let ball_vel = f(belief.vel);
+        let ball_vel = f(state.ball.vel);
         let pos = f(p.pos);
         let body = normalize_angle(p.body + if flip { PI } else { 0.0 });
         let ka = cfg.kickable_area(&cfg.player_types[p.player_type]);

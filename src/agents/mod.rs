@@ -10,6 +10,7 @@ use crate::hfo::Action;
 pub mod attacker;
 pub mod defender;
 pub mod goalie;
+pub mod perception;
 
 use crate::hfo::skills;
 use crate::seed::Rng;
@@ -36,7 +37,9 @@ pub trait Policy: Send {
 
 /// The scripted players of HFO's "base" team for an [`crate::hfo::Env`]: the Agent2D-like
 /// [`goalie::Goalie`] (with the task's no-op probability), [`defender::Defender`]s and
-/// [`attacker::Attacker`] teammates.
+/// [`attacker::Attacker`] teammates. With the task's `fullstate` on they decide on the exact state
+/// (HFO's `--fullstate`); off, each is wrapped in [`perception::Perceiving`] and decides on what
+/// HFO's NPC would perceive through see messages.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Agent2dNpcs;
 
@@ -44,21 +47,28 @@ impl crate::hfo::npc::NpcFactory for Agent2dNpcs {
     fn make(
         &self,
         role: crate::hfo::npc::NpcRole,
-        params: &crate::hfo::tasks::NpcParams,
+        task: &crate::hfo::TaskConfig,
     ) -> Box<dyn crate::hfo::npc::Npc> {
         use crate::hfo::npc::NpcRole;
-        match role {
-            NpcRole::Goalie => Box::new(goalie::Goalie::new(goalie::GoalieConfig {
+        use perception::Perceiving;
+        let params = &task.npc;
+        let goalie = || {
+            goalie::Goalie::new(goalie::GoalieConfig {
                 noop: if params.goalie_noop_seed_code {
                     goalie::NoopRule::SeedCode
                 } else {
                     goalie::NoopRule::Probability(params.goalie_noop_prob)
                 },
                 ball_noise: params.goalie_ball_noise,
-                view_prob: params.goalie_view_prob,
-            })),
-            NpcRole::Defender => Box::new(defender::Defender),
-            NpcRole::Attacker => Box::new(attacker::Attacker::default()),
+            })
+        };
+        match (role, task.fullstate) {
+            (NpcRole::Goalie, true) => Box::new(goalie()),
+            (NpcRole::Goalie, false) => Box::new(Perceiving::new(goalie())),
+            (NpcRole::Defender, true) => Box::new(defender::Defender),
+            (NpcRole::Defender, false) => Box::new(Perceiving::new(defender::Defender)),
+            (NpcRole::Attacker, true) => Box::new(attacker::Attacker::default()),
+            (NpcRole::Attacker, false) => Box::new(Perceiving::new(attacker::Attacker::default())),
         }
     }
 }

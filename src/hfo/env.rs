@@ -370,7 +370,7 @@ impl Env {
                 .map(|(id, role)| {
                     (
                         st.index_of(*id).expect("roster npc"),
-                        self.factory.make(*role, &self.task.npc),
+                        self.factory.make(*role, &self.task),
                     )
                 })
                 .collect();

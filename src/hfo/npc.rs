@@ -13,7 +13,7 @@
 //!    attacker; they are simple on purpose and documented as such.
 
 use crate::hfo::skills;
-use crate::hfo::tasks::NpcParams;
+use crate::hfo::tasks::TaskConfig;
 use crate::seed::Rng;
 use crate::sim::Command;
 use crate::sim::config::SimConfig;
@@ -38,17 +38,18 @@ pub trait Npc: Send {
     fn reset(&mut self) {}
 }
 
-/// Builds the NPC of a slot from the task's NPC settings.
+/// Builds the NPC of a slot from the task (its NPC settings `task.npc` and HFO's `--fullstate`
+/// switch `task.fullstate`).
 pub trait NpcFactory: Send + Sync {
     /// A new NPC for `role`.
-    fn make(&self, role: NpcRole, params: &NpcParams) -> Box<dyn Npc>;
+    fn make(&self, role: NpcRole, task: &TaskConfig) -> Box<dyn Npc>;
 }
 
 /// A shared factory builds like the one it points to (so that `VecEnv` can hand one factory to
 /// every env on every thread).
 impl<F: NpcFactory + ?Sized> NpcFactory for std::sync::Arc<F> {
-    fn make(&self, role: NpcRole, params: &NpcParams) -> Box<dyn Npc> {
-        (**self).make(role, params)
+    fn make(&self, role: NpcRole, task: &TaskConfig) -> Box<dyn Npc> {
+        (**self).make(role, task)
     }
 }
 
@@ -57,10 +58,10 @@ impl<F: NpcFactory + ?Sized> NpcFactory for std::sync::Arc<F> {
 pub struct BasicNpcs;
 
 impl NpcFactory for BasicNpcs {
-    fn make(&self, role: NpcRole, params: &NpcParams) -> Box<dyn Npc> {
+    fn make(&self, role: NpcRole, task: &TaskConfig) -> Box<dyn Npc> {
         match role {
             NpcRole::Goalie => Box::new(LineGoalie {
-                noop_prob: params.goalie_noop_prob,
+                noop_prob: task.npc.goalie_noop_prob,
             }),
             NpcRole::Attacker => Box::new(ChaseShooter),
             NpcRole::Defender => Box::new(BallChaser),

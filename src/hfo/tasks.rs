@@ -47,14 +47,11 @@ pub struct NpcParams {
     /// Use the seed code's draw instead (`rand() % 10 / 10 <= 0.3`: probability 0.4, whatever
     /// `goalie_noop_prob` says).
     pub goalie_noop_seed_code: bool,
-    /// Error of the ball position the goalie perceives, m (standard deviation). 0 = full state.
+    /// An extra error on the ball position the goalie perceives, m (standard deviation), on top of
+    /// whatever `fullstate` gives. 0 (default) = none. (The former `goalie_view_prob`, a fitted
+    /// chance of a fresh look per cycle, is gone: without `fullstate` the NPCs' perception is
+    /// modelled, `agents::perception`.)
     pub goalie_ball_noise: f64,
-    /// Probability per cycle that the goalie takes a fresh look at the ball; on the other cycles it
-    /// predicts the ball from its last look (`agents::goalie::GoalieConfig::view_prob`). 1 = full
-    /// state every cycle. Default 0.5: Agent2D's world model sees every other cycle (normal view
-    /// width in synchronous mode), and 0.5 is what reproduces HFO's all-scripted 1v1 (82.4 % goals,
-    /// 13.4 % captured; the full-state goalie held the attacker to 70 % / 25 %).
-    pub goalie_view_prob: f64,
 }
 
 impl Default for NpcParams {
@@ -63,7 +60,6 @@ impl Default for NpcParams {
             goalie_noop_prob: 0.0,
             goalie_noop_seed_code: false,
             goalie_ball_noise: 0.0,
-            goalie_view_prob: 0.5,
         }
     }
 }
@@ -97,6 +93,14 @@ pub struct TaskConfig {
     pub step_mode: StepMode,
     /// Success rule.
     pub success: SuccessRule,
+    /// HFO's `--fullstate` flag (`bin/HFO` sets `fullstate_l` and `fullstate_r`; HFO's librcsc fork
+    /// then builds its world model from the full-state messages, `physics.md` §12.4). On: the
+    /// scripted players (goalie, defenders, offense teammates) decide on the exact state. Off (HFO's
+    /// default): they decide on what HFO's NPCs would perceive through see messages
+    /// (`agents::perception`: view cone, see cycle, quantisation, librcsc's estimate between sees).
+    /// The controlled agent's own features are full-state either way (the features are computed
+    /// from the exact state, as the literature's `--fullstate` runs give them).
+    pub fullstate: bool,
     /// NPC settings.
     pub npc: NpcParams,
     /// Server parameters, including the HFO referee's (`sim.hfo`).
@@ -149,6 +153,7 @@ impl TaskConfig {
             terminal_quirk: false,
             step_mode: StepMode::Hfo,
             success: SuccessRule::Goal,
+            fullstate: true,
             npc: NpcParams::default(),
             sim: SimConfig {
                 hfo: literature_hfo((0.0, 0.2)),
@@ -221,11 +226,12 @@ impl TaskConfig {
                 TaskConfig {
                     name: other.into(),
                     description: format!(
-                        "{n}v{m}: the agent plus {} scripted teammates against {m} scripted defenders (goalie first), HFO defaults",
+                        "{n}v{m}: the agent plus {} scripted teammates against {m} scripted defenders (goalie first), HFO defaults (no --fullstate)",
                         n - 1
                     ),
                     offense_npcs: n - 1,
                     defense_npcs: m,
+                    fullstate: false,
                     sim: SimConfig::default(),
                     ..base
                 }
@@ -273,12 +279,6 @@ impl TaskConfig {
             return Err(format!(
                 "npc.goalie_ball_noise must be finite and ≥ 0, got {}",
                 self.npc.goalie_ball_noise
-            ));
-        }
-        if !(self.npc.goalie_view_prob > 0.0 && self.npc.goalie_view_prob <= 1.0) {
-            return Err(format!(
-                "npc.goalie_view_prob must be in (0, 1], got {}",
-                self.npc.goalie_view_prob
             ));
         }
         self.sim.validate().map_err(|e| e.to_string())

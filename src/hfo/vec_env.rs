@@ -923,7 +923,6 @@ mod tests {
 
     use super::*;
     use crate::hfo::npc::{Npc, NpcFactory, NpcRole};
-    use crate::hfo::tasks::NpcParams;
     use crate::seed::Rng;
     use crate::sim::Command;
     use crate::sim::config::SimConfig;
@@ -937,7 +936,7 @@ mod tests {
         }
     }
     impl NpcFactory for PanicNpcs {
-        fn make(&self, _: NpcRole, _: &NpcParams) -> Box<dyn Npc> {
+        fn make(&self, _: NpcRole, _: &crate::hfo::TaskConfig) -> Box<dyn Npc> {
             Box::new(PanicNpc)
         }
     }

@@ -1,0 +1,382 @@
+//! What an HFO NPC perceives without `--fullstate`: rcssserver's visual sensor and librcsc's world
+//! model between sees, as a wrapper that hands any scripted player a *perceived* match state.
+//!
+//! # How it works
+//! HFO's NPCs run librcsc's world model. With `--fullstate` (task option `fullstate = true`) it is
+//! built from the full-state messages, so it equals the true state and [`Perceiving`] is not used.
+//! Without it (HFO's default) it is built from see messages. [`Perception::perceive`] reproduces
+//! that each cycle and writes the result into a reused [`MatchState`] buffer (no allocation per
+//! step after the first), which the wrapped NPC decides on:
+//! 1. **See cycle** (rcssserver `Player::synch_see` / `change_view`, `src/player.cpp`): HFO's base
+//!    team runs in `synch_see` mode (`bin/teams/base/config/player.conf`), and the view width its
+//!    NPCs use in play is `normal` (the goalie's `(change_view normal)` in oracle trace L). In
+//!    synch mode a normal view sees every [`SEE_INTERVAL`] = 2 cycles with a cone of
+//!    90° × 4/3 = [`VIEW_ANGLE_DEG`] = 120°. Sees arrive on the cycles with `time % 2 == 0`
+//!    (the phase is set by when the view was changed; approximated as fixed).
+//! 2. **View cone** (rcssserver `VisualSenderPlayerV1::sendHighBall` / `sendHighPlayer`): an object
+//!    is seen with distance, direction and the velocity cues when its direction from the face
+//!    (body + neck) is within half the cone; otherwise only if it is within `visible_distance`
+//!    [`VISIBLE_DISTANCE`] = 3 m, and then without the velocity cues. The neck is modelled as
+//!    librcsc's `Neck_TurnToBall` (what the goalie uses in every branch but one): turned toward
+//!    the believed ball, within the ±90° neck range. Approximation: the neck is taken as already
+//!    pointing there at the see (the server uses the neck committed last cycle).
+//! 3. **Quantisation** (rcssserver `visualsenderplayer.h`, protocol v15, no focus point): distance
+//!    d' = round₀.₁(exp(round₀.₁(ln(d + ε)))) (`quantize_step` 0.1), direction rounded to whole
+//!    degrees; the cues `dist_chg` = d' · round₀.₀₂(v_r / d) and `dir_chg` = round₀.₁(v_θ / d in
+//!    degrees) of the velocity relative to the observer (`QuantizeObservation::calcVel`). There is
+//!    no random noise in v15's visual sensor: the quantisation is deterministic.
+//! 4. **Players far away** (`calcNoUnumProb`, `calcNoTeamProb`): beyond `unum_far_length` 20 m a
+//!    player's number (and with it its velocity cues and body direction) is sent with a
+//!    probability falling linearly to 0 at `unum_too_far_length` 40 m; the draw comes from the
+//!    NPC's own seeded stream. Approximation: a player seen without its number updates the
+//!    estimate of that same player (librcsc matches unnamed players to the nearest known one).
+//!    Team information beyond 40 m (`team_far_length`) is not modelled: HFO's half is 52.5 × 68, so
+//!    such distances are rare.
+//! 5. **librcsc's estimate** (`WorldModel::localizeBall`, `BallObject::update`,
+//!    `PlayerObject::update`): a seen ball's position is self + polar(d', face + dir'), its
+//!    velocity self velocity + the relative velocity from the cues (radial `dist_chg`, tangential
+//!    `dir_chg` in radians × d'); a ball seen only by proximity keeps its predicted velocity.
+//!    Between sees the ball moves by free motion (decay 0.94), plus the effect of the NPC's own
+//!    kick of the last cycle (librcsc's `ActionEffector` tells the world model what it sent); the
+//!    players move by their estimated velocity with decay 0.4. Nothing else that happened between
+//!    sees (an opponent's kick, a tackle, a collision) is known until the next see.
+//!
+//! Not modelled (approximations, documented): the NPC's own position, velocity, body and stamina
+//! are exact (librcsc localises itself from flags and `sense_body`, which is close to exact in
+//! HFO's half); heard messages (HFO's NPCs say little that changes the ball model); the
+//! view-width changes of `View_Tactical` (normal throughout).
+
+use std::f64::consts::PI;
+
+use crate::hfo::npc::Npc;
+use crate::hfo::skills;
+use crate::seed::Rng;
+use crate::sim::Command;
+use crate::sim::config::SimConfig;
+use crate::sim::state::{MatchState, Vec2, normalize_angle};
+
+/// Cycles between two sees (synch mode, normal view width).
+pub const SEE_INTERVAL: u64 = 2;
+/// Width of the view cone, degrees (synch mode, normal: `visible_angle` 90 × 4/3).
+pub const VIEW_ANGLE_DEG: f64 = 120.0;
+/// Objects this close are sensed in any direction (`visible_distance`), m.
+pub const VISIBLE_DISTANCE: f64 = 3.0;
+/// `quantize_step` for moving objects.
+pub const QUANTIZE_STEP: f64 = 0.1;
+/// `quantize_step_dir` for `dir_chg`.
+pub const DIR_QSTEP: f64 = 0.1;
+/// `unum_far_length` / `unum_too_far_length`, m.
+pub const UNUM_FAR: (f64, f64) = (20.0, 40.0);
+/// Maximum neck angle either way (`max_neck_angle`), degrees.
+pub const MAX_NECK_DEG: f64 = 90.0;
+const EPS: f64 = 1e-10;
+
+/// rcssserver's `Quantize(v, q)` = rint(v / q) · q.
+fn quantize(v: f64, q: f64) -> f64 {
+    (v / q).round_ties_even() * q
+}
+
+/// The distance a see message reports for a true distance `d` (v15, moving objects).
+pub fn quantize_distance(d: f64) -> f64 {
+    quantize(quantize((d + EPS).ln(), QUANTIZE_STEP).exp(), 0.1)
+}
+
+/// The velocity cues (`dist_chg`, `dir_chg` in degrees) of an object at relative position `rel`
+/// (true distance `d`, reported distance `dq`) moving at `rel_vel` relative to the observer.
+pub fn velocity_cues(rel: Vec2, rel_vel: Vec2, d: f64, dq: f64) -> (f64, f64) {
+    if d == 0.0 {
+        return (0.0, 0.0);
+    }
+    let e = rel * (1.0 / d);
+    let radial = rel_vel.x * e.x + rel_vel.y * e.y;
+    let tang = (rel_vel.y * e.x - rel_vel.x * e.y) / d * (180.0 / PI);
+    let dir_chg = if tang == 0.0 {
+        0.0
+    } else {
+        quantize(tang, DIR_QSTEP)
+    };
+    (dq * quantize(radial / d, 0.02), dir_chg)
+}
+
+/// librcsc's relative velocity from the cues: radial `dist_chg` plus tangential `dir_chg`·d'.
+fn velocity_from_cues(dir: f64, dq: f64, dist_chg: f64, dir_chg_deg: f64) -> Vec2 {
+    let er = Vec2::polar(1.0, dir);
+    let et = Vec2::polar(1.0, dir + PI / 2.0);
+    er * dist_chg + et * (dir_chg_deg.to_radians() * dq)
+}
+
+#[derive(Clone, Copy, Debug)]
+struct Estimate {
+    pos: Vec2,
+    vel: Vec2,
+    body: f64,
+}
+
+/// One NPC's perception: its beliefs and the perceived-state buffer.
+#[derive(Clone, Debug, Default)]
+pub struct Perception {
+    ball: Option<Estimate>,
+    players: Vec<Option<Estimate>>,
+    last_kick: Option<(f64, f64)>,
+    time: u64,
+    trial: u64,
+    view: Option<MatchState>,
+    /// Sees taken, and sees in which the ball was in the cone or within `visible_distance`.
+    pub sees: (u64, u64),
+}
+
+impl Perception {
+    /// An NPC that knows nothing yet (its first call sees the true state, as a first see would).
+    pub fn new() -> Perception {
+        Perception::default()
+    }
+
+    /// Forgets everything (a new trial: HFO teleports ball and players).
+    pub fn reset(&mut self) {
+        self.ball = None;
+        self.players.clear();
+        self.last_kick = None;
+    }
+
+    /// Tells the world model the body command the NPC sent (for its own kick's effect).
+    pub fn sent(&mut self, cmd: &Command) {
+        self.last_kick = match *cmd {
+            Command::Kick { power, dir } => Some((power, dir)),
+            _ => None,
+        };
+    }
+
+    /// The world as NPC `me` perceives it this cycle (see the module doc).
+    pub fn perceive(
+        &mut self,
+        state: &MatchState,
+        cfg: &SimConfig,
+        me: usize,
+        rng: &mut Rng,
+    ) -> &MatchState {
+        let n = state.players.len();
+        if self.players.len() != n
+            || self.trial != state.referee.trial_start
+            || state.time < self.time
+        {
+            self.reset();
+            self.players = vec![None; n];
+            self.trial = state.referee.trial_start;
+        }
+        let fresh = self.ball.is_none();
+        let steps = state.time.saturating_sub(self.time);
+        self.time = state.time;
+        let me_p = &state.players[me];
+        // librcsc's prediction since the last cycle: the own kick, then free motion.
+        let kick = self.last_kick.take();
+        if let Some(b) = self.ball.as_mut() {
+            let mut free = steps;
+            if let Some((power, dir)) = kick
+                && steps >= 1
+            {
+                free -= 1;
+                // The kick acted on last cycle's ball, with the player at its last position
+                // (pos − vel/decay: the logged velocity is after decay) and the same body.
+                let ty = &cfg.player_types[me_p.player_type];
+                let prev = me_p.pos - me_p.vel * (1.0 / ty.player_decay);
+                let mut v = b.vel;
+                if b.pos.dist(prev) <= cfg.kickable_area(ty) {
+                    let rate = skills::kick_rate(cfg, ty, prev, me_p.body, b.pos);
+                    let p = power.clamp(cfg.kick.min_power, cfg.kick.max_power);
+                    let mut a = Vec2::polar(p * rate, me_p.body + dir.to_radians());
+                    if a.norm() > cfg.ball.accel_max {
+                        a = a * (cfg.ball.accel_max / a.norm());
+                    }
+                    v += a;
+                    if v.norm() > cfg.ball.speed_max {
+                        v = v * (cfg.ball.speed_max / v.norm());
+                    }
+                }
+                b.pos += v;
+                b.vel = v * cfg.ball.decay;
+            }
+            for _ in 0..free {
+                b.pos += b.vel;
+                b.vel = b.vel * cfg.ball.decay;
+            }
+        }
+        for (i, e) in self.players.iter_mut().enumerate() {
+            if i == me {
+                continue;
+            }
+            if let Some(e) = e.as_mut() {
+                let decay = cfg.player_types[state.players[i].player_type].player_decay;
+                for _ in 0..steps {
+                    e.pos += e.vel;
+                    e.vel = e.vel * decay;
+                }
+            }
+        }
+        let see = fresh || state.time % SEE_INTERVAL == 0;
+        if see {
+            self.see(state, cfg, me, fresh, rng);
+        }
+        let view = self.view.get_or_insert_with(|| state.clone());
+        view.clone_from(state);
+        if let Some(b) = self.ball {
+            view.ball.pos = b.pos;
+            view.ball.vel = b.vel;
+        }
+        for (i, e) in self.players.iter().enumerate() {
+            if i != me
+                && let Some(e) = e
+            {
+                let p = &mut view.players[i];
+                p.pos = e.pos;
+                p.vel = e.vel;
+                p.body = e.body;
+            }
+        }
+        view
+    }
+
+    fn see(&mut self, state: &MatchState, cfg: &SimConfig, me: usize, fresh: bool, rng: &mut Rng) {
+        self.sees.0 += 1;
+        let me_p = &state.players[me];
+        let (sp, sv, body) = (me_p.pos, me_p.vel, me_p.body);
+        let believed = self.ball.map_or(state.ball.pos, |b| b.pos);
+        let neck_max = MAX_NECK_DEG.to_radians();
+        let neck = normalize_angle((believed - sp).angle() - body).clamp(-neck_max, neck_max);
+        let face = normalize_angle(body + neck);
+        let half = (VIEW_ANGLE_DEG / 2.0).to_radians();
+        // Ball.
+        let rel = state.ball.pos - sp;
+        let d = rel.norm();
+        let a = normalize_angle(rel.angle() - face);
+        let in_cone = a.abs() < half;
+        if fresh {
+            self.ball = Some(Estimate {
+                pos: state.ball.pos,
+                vel: state.ball.vel,
+                body: 0.0,
+            });
+            self.sees.1 += 1;
+        } else if in_cone || d <= VISIBLE_DISTANCE {
+            self.sees.1 += 1;
+            let dq = quantize_distance(d);
+            let dir = face + a.to_degrees().round_ties_even().to_radians();
+            let pos = sp + Vec2::polar(dq, dir);
+            let vel = if in_cone {
+                let (dc, ac) = velocity_cues(rel, state.ball.vel - sv, d, dq);
+                sv + velocity_from_cues(dir, dq, dc, ac)
+            } else {
+                self.ball.map_or(Vec2::ZERO, |b| b.vel)
+            };
+            self.ball = Some(Estimate {
+                pos,
+                vel,
+                body: 0.0,
+            });
+        }
+        // Players.
+        for (i, p) in state.players.iter().enumerate() {
+            if i == me {
+                continue;
+            }
+            let rel = p.pos - sp;
+            let d = rel.norm();
+            let a = normalize_angle(rel.angle() - face);
+            let in_cone = a.abs() < half;
+            if fresh {
+                self.players[i] = Some(Estimate {
+                    pos: p.pos,
+                    vel: p.vel,
+                    body: p.body,
+                });
+                continue;
+            }
+            if !(in_cone || d <= VISIBLE_DISTANCE) {
+                continue;
+            }
+            let dq = quantize_distance(d);
+            let dir = face + a.to_degrees().round_ties_even().to_radians();
+            let pos = sp + Vec2::polar(dq, dir);
+            let old = self.players[i];
+            let named = in_cone && {
+                let q = (d - UNUM_FAR.0) / (UNUM_FAR.1 - UNUM_FAR.0);
+                q <= 0.0 || (q < 1.0 && !rng.bernoulli(q))
+            };
+            let (vel, body) = if named {
+                let (dc, ac) = velocity_cues(rel, p.vel - sv, d, dq);
+                let body = p.body.to_degrees().round_ties_even().to_radians();
+                (sv + velocity_from_cues(dir, dq, dc, ac), body)
+            } else {
+                old.map_or((Vec2::ZERO, p.body), |o| (o.vel, o.body))
+            };
+            self.players[i] = Some(Estimate { pos, vel, body });
+        }
+        let _ = cfg;
+    }
+}
+
+/// A scripted player that decides on what it perceives without `--fullstate` ([`Perception`]).
+pub struct Perceiving<N> {
+    /// The wrapped player.
+    pub inner: N,
+    /// Its perception.
+    pub perception: Perception,
+}
+
+impl<N> Perceiving<N> {
+    /// Wraps `inner`.
+    pub fn new(inner: N) -> Perceiving<N> {
+        Perceiving {
+            inner,
+            perception: Perception::new(),
+        }
+    }
+}
+
+impl<N: Npc> Npc for Perceiving<N> {
+    fn act(&mut self, state: &MatchState, cfg: &SimConfig, me: usize, rng: &mut Rng) -> Command {
+        let view = self.perception.perceive(state, cfg, me, rng);
+        let c = self.inner.act(view, cfg, me, rng);
+        self.perception.sent(&c);
+        c
+    }
+
+    fn reset(&mut self) {
+        self.inner.reset();
+        self.perception.reset();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn distance_quantisation_matches_the_closed_form() {
+        // ln 10 = 2.302585 → 2.3 → e^2.3 = 9.974 → 10.0.
+        assert!((quantize_distance(10.0) - 10.0).abs() < 1e-12);
+        // ln 20 = 2.9957 → 3.0 → e^3 = 20.0855 → 20.1.
+        assert!((quantize_distance(20.0) - 20.1).abs() < 1e-9);
+        // ln 1.2 = 0.1823 → 0.2 → e^0.2 = 1.2214 → 1.2.
+        assert!((quantize_distance(1.2) - 1.2).abs() < 1e-12);
+        // The relative error is at most about e^0.05 − 1 ≈ 5 %, plus the 0.05 rounding.
+        for k in 1..500 {
+            let d = k as f64 * 0.1;
+            assert!(
+                (quantize_distance(d) - d).abs() <= d * 0.052 + 0.05 + 1e-9,
+                "{d}"
+            );
+        }
+    }
+
+    #[test]
+    fn velocity_cues_recover_the_velocity_within_their_quantisation() {
+        let rel = Vec2::new(10.0, 5.0);
+        let d = rel.norm();
+        let dq = quantize_distance(d);
+        let v = Vec2::new(-1.5, 0.7);
+        let (dc, ac) = velocity_cues(rel, v, d, dq);
+        let back = velocity_from_cues(rel.angle(), dq, dc, ac);
+        // Radial: 0.02·d' / 2 each way; tangential: 0.05° in radians × d', plus the d'/d ratio.
+        assert!((back - v).norm() < 0.02 * dq / 2.0 + 0.05f64.to_radians() * dq + 0.06 * v.norm());
+    }
+}
