@@ -219,17 +219,29 @@ impl Goalie {
                 continue;
             }
             let op = f(o.pos);
-            let kick = op.dist(ball) <= ka;
+            let mate = o.id.side == p.id.side;
+            let d_ball = op.dist(ball);
+            // librcsc `WorldModel::updateKickablePlayers`: a teammate is kickable strictly
+            // inside its kickable area; an opponent (within 5 m of the ball) with a buffer that
+            // grows with the distances from the observer, min(0.5, 0.02·(its distance + the
+            // ball's distance)), so an attacker that has just kicked still counts for a cycle.
+            let kick = if mate {
+                d_ball < ka
+            } else {
+                d_ball <= 5.0 && d_ball < ka + (0.02 * (op.dist(pos) + pos.dist(ball))).min(0.5)
+            };
+            // librcsc `InterceptSimulatorPlayer` control areas: kickable area for opponents,
+            // kickable area − 0.2 for teammates.
             let reach = reach_ball(
                 op,
                 f(o.vel),
                 normalize_angle(o.body + if flip { PI } else { 0.0 }),
                 ball,
                 ball_vel,
-                ka,
+                if mate { ka - 0.2 } else { ka },
                 cfg,
             );
-            if o.id.side == p.id.side {
+            if mate {
                 mates_kickable |= kick;
                 mate_min = mate_min.min(reach);
             } else {
@@ -245,12 +257,16 @@ impl Goalie {
                 }
             }
         }
-        let r_self = if in_own_box(ball) {
-            CATCHABLE - 0.15
+        // The goalie's own reach comes from its self-intercept table (librcsc
+        // `SelfInterceptV13`: turn + forward or backward dashes, goalie mode in its box), as
+        // `interceptTable().selfStep()` does; 1000 when no cycle within the horizon works.
+        let self_min = if ka >= pos.dist(ball) {
+            0
         } else {
-            ka - 0.055
+            skills::InterceptTable::compute_with(state, cfg, me, false, true)
+                .first()
+                .map_or(1000, |e| e.cycle)
         };
-        let self_min = reach_ball(pos, f(p.vel), body, ball, ball_vel, r_self, cfg);
         View {
             pos,
             vel: f(p.vel),
@@ -556,49 +572,90 @@ impl Goalie {
         let fin = v.pos + v.vel * (1.0 / (1.0 - ty.player_decay));
         let tol = (0.1 * v.ball_dist).max(0.5);
         let world = |x: Vec2| Goalie::to_world(state, me, x);
-        // 3. Stop at the point.
-        if v.pos.dist(m) < tol
-            && fin.dist(m) >= tol
-            && let Some(c) = stop_dash(p.vel, p.body, p.effort, ty.dash_power_rate, &cfg.dash)
-        {
-            return (decision, c);
-        }
-        // 4. Dangerous state: an opponent with the ball close in front of goal: step out to it.
+        let goal_c = Vec2::new(-52.5, 0.0);
+        // The ball's angle seen from the goal centre is 60° or more: a cross from the side.
+        let wide = (v.ball - goal_c).angle().to_degrees().abs() >= 60.0;
         let next = v.ball + v.ball_vel;
+        // 2. Prepare for a deep cross (`doPrepareDeepCross`): the target is near a post and the
+        //    ball wide: get there, then face ±10° (toward the field, the ball's side).
+        if m.y.abs() >= GOAL_Y - 0.8 && wide {
+            if fin.dist(m) > tol {
+                let pw = self.basic_power(state, cfg, me, v, m);
+                return (
+                    decision,
+                    self.go_to_point_look_ball(state, cfg, me, v, m, tol, pw),
+                );
+            }
+            let want = if v.ball.y < 0.0 { 10f64 } else { -10.0 };
+            let off = normalize_angle(want.to_radians() - v.body).to_degrees();
+            return (
+                decision,
+                Command::Turn {
+                    moment: skills::turn_moment_for(p, ty, off),
+                },
+            );
+        }
+        // 3. Stop at the point.
+        if v.pos.dist(m) < tol && fin.dist(m) >= tol {
+            return (
+                decision,
+                stop_dash(p.vel, p.body, p.effort, ty.dash_power_rate, &cfg.dash)
+                    .unwrap_or(Command::Turn { moment: 0.0 }),
+            );
+        }
+        // 4. Dangerous state: an opponent with the ball close in front of goal: block its line
+        //    2.5 m goal-side (never stepping out), else go to the target at full power.
         if (m.x - v.pos.x).abs() > 0.5
             && next.x < -41.5
             && next.y.abs() < 8.01
             && let Some(opp) = v.opps[..v.n_opps]
                 .iter()
                 .map(|o| o.0)
-                .find(|o| o.dist(v.ball) < 2.0)
+                .min_by(|a, b| a.dist(v.ball).total_cmp(&b.dist(v.ball)))
+                .filter(|o| o.dist(v.ball) < 2.0)
         {
-            let k = Vec2::new((opp.x - 2.5).min(v.pos.x.max(opp.x - 2.5)), m.y);
-            if let Some(c) = skills::go_to_point(state, cfg, me, world(k), tol, 100.0) {
+            let mut k = Vec2::new(opp.x - 2.5, m.y);
+            if v.pos.x < k.x {
+                k.x = v.pos.x;
+            }
+            if let Some(c) = self.go_to_move_point(state, cfg, me, v, k) {
                 return (decision, c);
             }
+            return (
+                decision,
+                self.go_to_point_look_ball(state, cfg, me, v, m, tol, 100.0),
+            );
         }
         // 5. Correct x.
         if (m.x - v.pos.x).abs() >= 0.5
             && ((!v.opp_kickable && v.opp_min >= 4) || v.ball_dist > 18.0)
         {
             let pw = self.basic_power(state, cfg, me, v, m);
-            if let Some(c) = skills::go_to_point(state, cfg, me, world(m), 0.5, pw) {
+            if !v.opp_kickable && v.ball_dist > 30.0 {
+                let c =
+                    skills::go_to_point(state, cfg, me, world(m), 0.5, pw).unwrap_or_else(|| {
+                        let want = if v.body > 0.0 { 90f64 } else { -90.0 };
+                        let off = normalize_angle(want.to_radians() - v.body).to_degrees();
+                        Command::Turn {
+                            moment: skills::turn_moment_for(p, ty, off),
+                        }
+                    });
                 return (decision, c);
             }
+            return (
+                decision,
+                self.go_to_point_look_ball(state, cfg, me, v, m, 0.5, pw),
+            );
         }
         // 6. Correct the body to ±90° (across the goal mouth), unless the ball is wide.
         let want = if next.y < 0.0 { -90f64 } else { 90.0 };
-        let body_deg = v.body.to_degrees();
-        // Only while the ball is within 60° of the goal's axis (seen from the goal centre).
-        let central = (v.ball - Vec2::new(-52.5, 0.0)).angle().to_degrees().abs() < 60.0;
         let nearest_opp = v.opps[..v.n_opps]
             .iter()
             .map(|o| o.0.dist(v.ball))
-            .fold(f64::INFINITY, f64::min);
-        let body_off = normalize_angle((want - body_deg).to_radians()).to_degrees();
+            .fold(100.0, f64::min);
+        let body_off = normalize_angle(want.to_radians() - v.body).to_degrees();
         if body_off.abs() >= 5.0
-            && central
+            && !wide
             && (nearest_opp > 7.0
                 || v.ball_dist > 20.0
                 || ((m.y - v.pos.y).abs() < 1.0 && !v.opp_kickable))
@@ -611,29 +668,11 @@ impl Goalie {
             );
         }
         // 7. Y-move: sideways dash along the body when it is already across the goal.
-        let ytol = (0.08 * v.ball_dist).max(0.5);
-        let dy = m.y - v.pos.y;
-        if dy.abs() >= ytol {
-            let pw = self.basic_power(state, cfg, me, v, m);
-            if (body_deg.abs() - 90.0).abs() < 7.0 {
-                let pw = pw
-                    .min(dy.abs() / (ty.dash_power_rate * p.effort))
-                    .min(100.0);
-                let toward = (v.body.sin() > 0.0) == (dy > 0.0);
-                return (
-                    decision,
-                    Command::Dash {
-                        power: if toward { pw } else { -pw },
-                        dir: 0.0,
-                    },
-                );
-            }
-            if let Some(c) = skills::go_to_point(state, cfg, me, world(m), ytol, pw) {
-                return (decision, c);
-            }
+        if let Some(c) = self.go_to_move_point(state, cfg, me, v, m) {
+            return (decision, c);
         }
         // 8. Correct the body without the opponent condition.
-        if body_off.abs() >= 5.0 && central {
+        if body_off.abs() >= 5.0 && !wide {
             return (
                 decision,
                 Command::Turn {
@@ -644,6 +683,101 @@ impl Goalie {
         // 9. Nothing to do.
         (decision, Command::Turn { moment: 0.0 })
     }
+
+    /// `doGoToMovePoint` (npc.md §2.6 step 7): nothing when the y gap is within
+    /// max(0.5, 0.08·ball distance); with the body across the goal (within 7° of ±90°) a dash
+    /// along it, just strong enough, forward or backward; otherwise go to the point looking at
+    /// the ball.
+    fn go_to_move_point(
+        &self,
+        state: &MatchState,
+        cfg: &SimConfig,
+        me: usize,
+        v: &View,
+        m: Vec2,
+    ) -> Option<Command> {
+        let p = &state.players[me];
+        let ty = &cfg.player_types[p.player_type];
+        let ytol = (0.08 * v.ball_dist).max(0.5);
+        let dy = m.y - v.pos.y;
+        if dy.abs() < ytol {
+            return None;
+        }
+        let pw = self.basic_power(state, cfg, me, v, m);
+        let body_deg = v.body.to_degrees();
+        if (body_deg.abs() - 90.0).abs() < 7.0 {
+            let mut pw = pw.min(dy.abs() / (ty.dash_power_rate * p.effort));
+            if (dy > 0.0 && body_deg < 0.0) || (dy <= 0.0 && body_deg > 0.0) {
+                pw = -pw;
+            }
+            return Some(Command::Dash {
+                power: pw.clamp(-100.0, 100.0),
+                dir: 0.0,
+            });
+        }
+        Some(self.go_to_point_look_ball(state, cfg, me, v, m, ytol, pw))
+    }
+
+    /// `Bhv_GoToPointLookBall` (helios-base `bhv_go_to_point_look_ball.cpp`), as the goalie
+    /// uses it: nothing (turn 0) when the final inertia point is within `thr`; a normal
+    /// `Body_GoToPoint` when the target lies within 85° of the ball as seen from the next
+    /// position (else the body turns to the ball); otherwise back-pedal: turn the back to the
+    /// target (margin max(6°, atan(1.30 / distance))) and dash backward at full `power`.
+    #[allow(clippy::too_many_arguments)]
+    fn go_to_point_look_ball(
+        &self,
+        state: &MatchState,
+        cfg: &SimConfig,
+        me: usize,
+        v: &View,
+        target: Vec2,
+        thr: f64,
+        power: f64,
+    ) -> Command {
+        let p = &state.players[me];
+        let ty = &cfg.player_types[p.player_type];
+        let fin = v.pos + v.vel * (1.0 / (1.0 - ty.player_decay));
+        if fin.dist(target) < thr {
+            return Command::Turn { moment: 0.0 };
+        }
+        let my_next = v.pos + v.vel;
+        let ball_next = v.ball + v.ball_vel;
+        let diff = normalize_angle((target - my_next).angle() - (ball_next - my_next).angle());
+        if diff.abs().to_degrees() < 85.0 {
+            return skills::go_to_point(
+                state,
+                cfg,
+                me,
+                Goalie::to_world(state, me, target),
+                thr,
+                power,
+            )
+            .unwrap_or_else(|| {
+                let off = normalize_angle((ball_next - my_next).angle() - v.body).to_degrees();
+                Command::Turn {
+                    moment: skills::turn_moment_for(p, ty, off),
+                }
+            });
+        }
+        let rev = (my_next - target).angle();
+        let off = normalize_angle(rev - v.body);
+        let margin = 6f64.max(
+            CATCHABLE
+                .atan2((target - my_next).norm())
+                .to_degrees()
+                .abs(),
+        );
+        if off.abs().to_degrees() > margin {
+            Command::Turn {
+                moment: skills::turn_moment_for(p, ty, off.to_degrees()),
+            }
+        } else {
+            Command::Dash {
+                power: skills::safety_dash_power(p, cfg, -power),
+                dir: 0.0,
+            }
+        }
+    }
 }
 
 impl Npc for Goalie {
@@ -652,10 +786,6 @@ impl Npc for Goalie {
         self.last = Some(d);
         c
     }
-}
-
-fn in_own_box(p: Vec2) -> bool {
-    p.x <= PENALTY_X && p.x >= -52.5 && p.y.abs() <= PENALTY_Y
 }
 
 /// The ball after `n` cycles of free motion (decay 0.94).

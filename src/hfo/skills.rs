@@ -726,6 +726,23 @@ impl InterceptTable {
 
     /// Computes the table; with `full == false` it stops at the first reachable cycle.
     pub fn compute(state: &MatchState, cfg: &SimConfig, me: usize, full: bool) -> InterceptTable {
+        InterceptTable::compute_with(state, cfg, me, full, false)
+    }
+
+    /// As [`InterceptTable::compute`]; with `goalie_mode`, a goalie's ball points inside its own
+    /// penalty area after an opponent's touch count as reached within the catchable area less
+    /// 0.15 (librcsc's goalie mode, what `interceptTable().selfStep()` reports to the goalie's
+    /// decisions). [`intercept`] executes on the table without it: librcsc's `Body_Intercept`
+    /// candidate choice (`getBestIntercept`) is approximated by the first field-radius entry,
+    /// which reproduces HFO's goalie in oracle trace L.
+    pub fn compute_with(
+        state: &MatchState,
+        cfg: &SimConfig,
+        me: usize,
+        full: bool,
+        goalie_mode: bool,
+    ) -> InterceptTable {
+        let use_goalie_mode = goalie_mode;
         let mut t = InterceptTable {
             steps: [None; INTERCEPT_MAX_CYCLE + 1],
             computed: 0,
@@ -735,7 +752,22 @@ impl InterceptTable {
         let ty = ptype(cfg, p);
         let d = ty.player_decay;
         let bd = cfg.ball.decay;
-        let r = cfg.kickable_area(ty) - KICKABLE_BUFFER - INTERCEPT_BUFFER;
+        let r_field = cfg.kickable_area(ty) - KICKABLE_BUFFER - INTERCEPT_BUFFER;
+        // librcsc's goalie mode (`SelfInterceptV13`): a goalie after an opponent's touch, for a
+        // ball point inside its own penalty area, controls the ball within the catchable area
+        // (1.30) less a 0.15 buffer.
+        let r_goalie = catchable_area(cfg) - 0.15;
+        let own = -side_sign(p.id.side);
+        let goalie_mode = |b: Vec2| {
+            use_goalie_mode
+                && p.goalie
+                && own * b.x >= HALF_LENGTH - PENALTY_AREA_LENGTH
+                && b.y.abs() <= PENALTY_AREA_WIDTH * 0.5
+                && match state.referee.holder {
+                    crate::sim::state::Holder::Player(id) => id.side != p.id.side,
+                    crate::sim::state::Holder::Nobody => true,
+                }
+        };
         let per_power = p.effort * ty.dash_power_rate;
         let a_full = (cfg.dash.max_dash_power * per_power).min(cfg.player.player_accel_max);
         // Cumulative turn capacity (degrees) after k turn cycles.
@@ -745,7 +777,34 @@ impl InterceptTable {
             cum_turn[k] = cum_turn[k - 1] + max_turn_deg(cfg, ty, sp);
             sp *= d;
         }
-        let back_ok = p.stamina > recover_thr_value(cfg) + 500.0;
+        // librcsc `SelfInterceptV13::canBackDashChase`: a backward dash is considered when the
+        // ball point lies 100° or more off the body, within 5 cycles, or, for a goalie chasing an
+        // opponent's ball, within 15 cycles while the ball point is within 21 m of its goal; and
+        // only while the stamina after that many full back dashes (2 × 100 each) and recoveries
+        // stays 205 above the recovery threshold.
+        let goal_x = -side_sign(p.id.side) * HALF_LENGTH;
+        let opp_ball = match state.referee.holder {
+            crate::sim::state::Holder::Player(id) => id.side != p.id.side,
+            crate::sim::state::Holder::Nobody => true,
+        };
+        let inc = ty.stamina_inc_max * p.recovery;
+        let back_chase = |n: usize, w: Vec2, dist: f64, bp: Vec2| -> bool {
+            let _ = dist;
+            if normalize_angle(w.angle() - p.body).abs() < 100.0 * DEG {
+                return false;
+            }
+            if n >= 5 {
+                if !(p.goalie && opp_ball) || n >= 15 {
+                    return false;
+                }
+                if bp.dist(Vec2::new(goal_x, 0.0)) > 21.0 {
+                    return false;
+                }
+            }
+            let left =
+                p.stamina + cfg.dash.min_dash_power * 2.0 * n as f64 + inc * (n as f64 - 1.0);
+            left >= recover_thr_value(cfg) + 205.0
+        };
         // g[m] = Σ_{q=1..m} (1 − dᵠ)/(1 − d): displacement of m full dashes ending at cycle n.
         let mut g = [0.0; INTERCEPT_MAX_CYCLE + 1];
         let mut dk = 1.0;
@@ -762,6 +821,7 @@ impl InterceptTable {
             if bp.x.abs() > HALF_LENGTH + 5.0 || bp.y.abs() > crate::sim::field::HALF_WIDTH + 5.0 {
                 break;
             }
+            let r = if goalie_mode(bp) { r_goalie } else { r_field };
             let w = bp - cp;
             let dist = w.norm();
             let step = if dist <= r {
@@ -798,10 +858,14 @@ impl InterceptTable {
                         }
                     }
                 };
-                consider(
-                    mode.plan(p.body, a_full, per_power, 0.0, true, false, bp),
-                    0,
-                );
+                // librcsc plans either the backward chase (when allowed) or the forward one.
+                let back = back_chase(n, w, dist, bp);
+                if !back {
+                    consider(
+                        mode.plan(p.body, a_full, per_power, 0.0, true, false, bp),
+                        0,
+                    );
+                }
                 if n <= 3 {
                     for dir in [45.0, -45.0, 90.0, -90.0] {
                         let rate = dash_dir_rate(cfg, dir);
@@ -819,7 +883,7 @@ impl InterceptTable {
                         );
                     }
                 }
-                if back_ok && dist < 5.0 {
+                if back {
                     consider(
                         mode.plan(p.body + PI, a_full, per_power, 0.0, true, true, bp),
                         2,
@@ -926,7 +990,10 @@ impl Mode<'_> {
         }
         let k = lo;
         let cover = g[m] - g[m - k];
-        let power = if cover > 0.0 {
+        // librcsc's one-step prediction (`predictOneDash`) picks the power that puts the ball in
+        // reach; its short and long steps (`predictTurnDashShort`, `predictLongStep`) dash at the
+        // (stamina-safe) maximum power.
+        let power = if cover > 0.0 && self.n == 1 {
             (need / (per_power * cover)).min(a_full / per_power)
         } else {
             a_full / per_power
