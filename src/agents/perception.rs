@@ -18,8 +18,11 @@
 //!    (body + neck) is within half the cone; otherwise only if it is within `visible_distance`
 //!    [`VISIBLE_DISTANCE`] = 3 m, and then without the velocity cues. The neck is modelled as
 //!    librcsc's `Neck_TurnToBall` (what the goalie uses in every branch but one): turned toward
-//!    the believed ball, within the ±90° neck range. Approximation: the neck is taken as already
-//!    pointing there at the see (the server uses the neck committed last cycle).
+//!    the believed ball, within the ±90° neck range. Approximations: the neck is taken as already
+//!    pointing there at the see (the server uses the neck committed last cycle); the field
+//!    scans of `Neck_TurnToBallOrScan` / `Neck_ScanField` (used by agent2d's field players when
+//!    the ball is safe) are left out: a scan toward the player seen longest ago lowered the
+//!    all-scripted 2v2 goal rate from 0.50 to 0.45 without a way to check it against HFO here.
 //! 3. **Quantisation** (rcssserver `visualsenderplayer.h`, protocol v15, no focus point): distance
 //!    d' = round₀.₁(exp(round₀.₁(ln(d + ε)))) (`quantize_step` 0.1), direction rounded to whole
 //!    degrees; the cues `dist_chg` = d' · round₀.₀₂(v_r / d) and `dir_chg` = round₀.₁(v_θ / d in
@@ -41,9 +44,13 @@
 //!    players move by their estimated velocity with decay 0.4. Nothing else that happened between
 //!    sees (an opponent's kick, a tackle, a collision) is known until the next see.
 //!
+//! 6. **Teammates** are known from what they say (agent2d's `SampleCommunication` broadcasts
+//!    positions every cycle): approximated as exact, with no delay; the HFO agent in an
+//!    all-scripted game stands in for an NPC teammate and is treated the same.
+//!
 //! Not modelled (approximations, documented): the NPC's own position, velocity, body and stamina
 //! are exact (librcsc localises itself from flags and `sense_body`, which is close to exact in
-//! HFO's half); heard messages (HFO's NPCs say little that changes the ball model); the
+//! HFO's half); the ball heard from teammates; the
 //! view-width changes of `View_Tactical` (normal throughout).
 
 use std::f64::consts::PI;
@@ -110,6 +117,8 @@ struct Estimate {
     pos: Vec2,
     vel: Vec2,
     body: f64,
+    /// Cycles since it was last seen.
+    age: u32,
 }
 
 /// One NPC's perception: its beliefs and the perceived-state buffer.
@@ -206,6 +215,7 @@ impl Perception {
             }
             if let Some(e) = e.as_mut() {
                 let decay = cfg.player_types[state.players[i].player_type].player_decay;
+                e.age = e.age.saturating_add(steps as u32);
                 for _ in 0..steps {
                     e.pos += e.vel;
                     e.vel = e.vel * decay;
@@ -241,7 +251,8 @@ impl Perception {
         let (sp, sv, body) = (me_p.pos, me_p.vel, me_p.body);
         let believed = self.ball.map_or(state.ball.pos, |b| b.pos);
         let neck_max = MAX_NECK_DEG.to_radians();
-        let neck = normalize_angle((believed - sp).angle() - body).clamp(-neck_max, neck_max);
+        let look = believed;
+        let neck = normalize_angle((look - sp).angle() - body).clamp(-neck_max, neck_max);
         let face = normalize_angle(body + neck);
         let half = (VIEW_ANGLE_DEG / 2.0).to_radians();
         // Ball.
@@ -254,6 +265,7 @@ impl Perception {
                 pos: state.ball.pos,
                 vel: state.ball.vel,
                 body: 0.0,
+                age: 0,
             });
             self.sees.1 += 1;
         } else if in_cone || d <= VISIBLE_DISTANCE {
@@ -271,6 +283,7 @@ impl Perception {
                 pos,
                 vel,
                 body: 0.0,
+                age: 0,
             });
         }
         // Players.
@@ -282,11 +295,13 @@ impl Perception {
             let d = rel.norm();
             let a = normalize_angle(rel.angle() - face);
             let in_cone = a.abs() < half;
-            if fresh {
+            if fresh || p.id.side == me_p.id.side {
+                // Teammates: heard (see the module doc, point 6).
                 self.players[i] = Some(Estimate {
                     pos: p.pos,
                     vel: p.vel,
                     body: p.body,
+                    age: 0,
                 });
                 continue;
             }
@@ -308,7 +323,12 @@ impl Perception {
             } else {
                 old.map_or((Vec2::ZERO, p.body), |o| (o.vel, o.body))
             };
-            self.players[i] = Some(Estimate { pos, vel, body });
+            self.players[i] = Some(Estimate {
+                pos,
+                vel,
+                body,
+                age: 0,
+            });
         }
         let _ = cfg;
     }
