@@ -279,3 +279,62 @@ fn the_full_state_goalie_stops_straight_shots_as_hfos_does() {
         r.episodes
     );
 }
+
+/// Plays one straight shot: the ball leaves (52.5 − `dist`, `y0`) at `speed` toward the goal
+/// point (52.5, `aim_y`), the goalie starts at its basic position (49.8, the bisector y) with its
+/// body across the goal, the attacker stands still far to the side. Returns the referee's verdict.
+fn straight_shot(dist: f64, y0: f64, aim_y: f64, speed: f64) -> halffield::sim::RefereeMessage {
+    use halffield::hfo::npc::Npc;
+    use halffield::sim::Command;
+    let ball = Vec2::new(52.5 - dist, y0);
+    let dir = Vec2::new(52.5, aim_y) - ball;
+    let vel = dir * (speed * 0.94 / dir.norm());
+    let gy = Goalie::target_point(-ball, Vec2::ZERO, 0, 1000, true).y;
+    let (st, cfg, g) = state(
+        Vec2::new(ball.x, ball.y + 30.0),
+        Vec2::new(49.8, -gy),
+        ball,
+        vel,
+    );
+    let mut m = Match::new(cfg.clone(), &Roster::hfo(1, 1).unwrap(), Seed(1)).unwrap();
+    *m.state_mut() = st;
+    m.state_mut().referee.prev_ball = ball;
+    let mut k = Goalie::new(GoalieConfig::default());
+    let mut r = Seed(1).stream(Stream::Npc, 0);
+    for _ in 0..60 {
+        let c = k.act(m.state(), &cfg, g, &mut r);
+        let mut cmds = [Command::Turn { moment: 0.0 }, Command::Turn { moment: 0.0 }];
+        cmds[g] = c;
+        if let Some(msg) = m.step(&cmds).unwrap().referee_message()
+            && !matches!(msg, halffield::sim::RefereeMessage::InGame(_))
+        {
+            return msg;
+        }
+    }
+    panic!("no verdict after 60 cycles");
+}
+
+/// Agent2D's goalie (full state) against straight full-power shots (3.0 m/cycle, the `chase`
+/// policy's kick) at the goal centre from 20, 30 and 40 m, straight on and from 8 m to either
+/// side: it reaches every one (HFO's full-state goalie concedes 0.8 % of `chase`'s shots, which
+/// also come from the side after the attacker's dash). Even a 20 m shot at the inside of the post
+/// (|y| = 6 m) is reached: the goalie side-steps ~1 m a cycle with its body across the goal and
+/// needs to cover 6 − 1.3 m in the 8 cycles the ball travels.
+#[test]
+fn straight_full_power_shots_at_the_centre_are_saved() {
+    use halffield::sim::RefereeMessage;
+    for dist in [20.0, 30.0, 40.0] {
+        for y0 in [-8.0, 0.0, 8.0] {
+            let v = straight_shot(dist, y0, 0.0, 3.0);
+            assert!(
+                matches!(v, RefereeMessage::CapturedByDefense { .. }),
+                "shot from {dist} m, y {y0}: {v:?}"
+            );
+        }
+    }
+    let v = straight_shot(20.0, 0.0, 6.0, 3.0);
+    assert!(
+        matches!(v, RefereeMessage::CapturedByDefense { .. }),
+        "post shot: {v:?}"
+    );
+}
