@@ -338,3 +338,32 @@ fn straight_full_power_shots_at_the_centre_are_saved() {
         "post shot: {v:?}"
     );
 }
+
+/// The see-message perception is seeded and deterministic: two runs of all-scripted 4v4 without
+/// `fullstate` (every NPC perceiving) with the same seed end every episode alike and in a
+/// bit-identical final state; a different seed gives different games.
+#[test]
+fn perceiving_npcs_are_deterministic_by_bit_pattern() {
+    let run = |seed: u64| {
+        let mut env = make_env(TaskConfig::preset("4v4").unwrap()).unwrap();
+        let mut p = agents::builtin("handcoded").unwrap();
+        let r = evaluate(&mut env, p.as_mut(), "handcoded", 150, seed, |_| {}).unwrap();
+        let st = env.state().unwrap().clone();
+        let bits: Vec<u64> = st
+            .players
+            .iter()
+            .flat_map(|p| [p.pos.x, p.pos.y, p.vel.x, p.vel.y, p.body])
+            .chain([st.ball.pos.x, st.ball.pos.y, st.ball.vel.x, st.ball.vel.y])
+            .map(f64::to_bits)
+            .collect();
+        (
+            r.goals,
+            r.status_counts,
+            r.avg_episode_steps.to_bits(),
+            bits,
+        )
+    };
+    let a = run(3);
+    assert_eq!(a, run(3));
+    assert_ne!(a.3, run(4).3);
+}
