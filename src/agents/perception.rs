@@ -222,9 +222,9 @@ impl Perception {
                 }
             }
         }
-        let see = fresh || state.time % SEE_INTERVAL == 0;
+        let see = fresh || state.time.is_multiple_of(SEE_INTERVAL);
         if see {
-            self.see(state, cfg, me, fresh, rng);
+            self.see(state, me, fresh, rng);
         }
         let view = self.view.get_or_insert_with(|| state.clone());
         view.clone_from(state);
@@ -245,7 +245,7 @@ impl Perception {
         view
     }
 
-    fn see(&mut self, state: &MatchState, cfg: &SimConfig, me: usize, fresh: bool, rng: &mut Rng) {
+    fn see(&mut self, state: &MatchState, me: usize, fresh: bool, rng: &mut Rng) {
         self.sees.0 += 1;
         let me_p = &state.players[me];
         let (sp, sv, body) = (me_p.pos, me_p.vel, me_p.body);
@@ -330,7 +330,6 @@ impl Perception {
                 age: 0,
             });
         }
-        let _ = cfg;
     }
 }
 

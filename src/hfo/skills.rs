@@ -788,8 +788,7 @@ impl InterceptTable {
             crate::sim::state::Holder::Nobody => true,
         };
         let inc = ty.stamina_inc_max * p.recovery;
-        let back_chase = |n: usize, w: Vec2, dist: f64, bp: Vec2| -> bool {
-            let _ = dist;
+        let back_chase = |n: usize, w: Vec2, bp: Vec2| -> bool {
             if normalize_angle(w.angle() - p.body).abs() < 100.0 * DEG {
                 return false;
             }
@@ -859,7 +858,7 @@ impl InterceptTable {
                     }
                 };
                 // librcsc plans either the backward chase (when allowed) or the forward one.
-                let back = back_chase(n, w, dist, bp);
+                let back = back_chase(n, w, bp);
                 if !back {
                     consider(
                         mode.plan(p.body, a_full, per_power, 0.0, true, false, bp),
