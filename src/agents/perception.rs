@@ -227,7 +227,13 @@ impl Perception {
             self.see(state, me, fresh, rng);
         }
         let view = self.view.get_or_insert_with(|| state.clone());
-        view.clone_from(state);
+        // Field by field, so that the players' buffer is reused (a derived `clone_from` would
+        // allocate a new one every cycle).
+        view.time = state.time;
+        view.play_mode = state.play_mode;
+        view.ball = state.ball.clone();
+        view.players.clone_from(&state.players);
+        view.referee = state.referee.clone();
         if let Some(b) = self.ball {
             view.ball.pos = b.pos;
             view.ball.vel = b.vel;
