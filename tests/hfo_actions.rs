@@ -238,3 +238,22 @@ fn reset_distributions_match_hfo_placement() {
         assert_eq!(g.pos, Vec2::new(52.5, 0.0));
     }
 }
+
+/// `MOVE` (and `INTERCEPT`) toward a ball several cycles away dashes at full power, as librcsc's
+/// long-step self intercept does (`SelfInterceptV13::predictLongStep`, `(dash 100)` in HFO's
+/// logs), not at a power trimmed to arrive just in time.
+#[test]
+fn move_to_a_far_ball_dashes_at_full_power() {
+    let (mut st, cfg) = world(1, 0);
+    // Ball straight ahead, at rest, 10 m away: no turn needed.
+    st.ball.pos = Vec2::new(40.0, 0.0);
+    st.ball.vel = Vec2::ZERO;
+    for a in [Action::Move, Action::Intercept] {
+        match to_command(a, &st, &cfg, 0) {
+            (Command::Dash { power, dir }, true) => {
+                assert_eq!((power, dir), (100.0, 0.0), "{a:?}")
+            }
+            other => panic!("{a:?}: {other:?}"),
+        }
+    }
+}
