@@ -8,7 +8,7 @@
 //!    can supply its Agent2D-like players (`agents::Agent2dNpcs`, what `Env::new` uses) without
 //!    `hfo` depending on it.
 
-use crate::hfo::tasks::NpcParams;
+use crate::hfo::tasks::TaskConfig;
 use crate::seed::Rng;
 use crate::sim::Command;
 use crate::sim::config::SimConfig;
@@ -33,16 +33,17 @@ pub trait Npc: Send {
     fn reset(&mut self) {}
 }
 
-/// Builds the NPC of a slot from the task's NPC settings.
+/// Builds the NPC of a slot from the task (its NPC settings `task.npc` and HFO's `--fullstate`
+/// switch `task.fullstate`).
 pub trait NpcFactory: Send + Sync {
     /// A new NPC for `role`.
-    fn make(&self, role: NpcRole, params: &NpcParams) -> Box<dyn Npc>;
+    fn make(&self, role: NpcRole, task: &TaskConfig) -> Box<dyn Npc>;
 }
 
 /// A shared factory builds like the one it points to (so that `VecEnv` can hand one factory to
 /// every env on every thread).
 impl<F: NpcFactory + ?Sized> NpcFactory for std::sync::Arc<F> {
-    fn make(&self, role: NpcRole, params: &NpcParams) -> Box<dyn Npc> {
-        (**self).make(role, params)
+    fn make(&self, role: NpcRole, task: &TaskConfig) -> Box<dyn Npc> {
+        (**self).make(role, task)
     }
 }

@@ -6,3 +6,4 @@
 mod common;
 
 mod goalie;
+mod goalie_oracle;

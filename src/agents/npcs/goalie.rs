@@ -22,16 +22,10 @@
 //! Intercept times (self, opponents) use the reach estimate of npc.md §2.11 (turns then full
 //! dashes over a 30-cycle horizon; catch radius 1.30 inside the box).
 //!
-//! **Perception.** The players, its own body and the kickable test are read from the full state.
-//! The ball comes through a small world model: each cycle the goalie takes a fresh look with
-//! probability [`GoalieConfig::view_prob`], otherwise it carries its last look forward by free
-//! motion (unaware of any kick since). HFO's NPC runs Agent2D's world model on see messages that
-//! arrive every other cycle (normal view width, synchronous mode), so the tasks use 0.5 (the
-//! default of `hfo::tasks::NpcParams`): that reproduces HFO's all-scripted 1v1, 82.4 % goals and
-//! 13.4 % captured over 3,000 trials, where the full-state goalie (`view_prob` 1, this struct's
-//! default and the setting of the scenario tests) held the same attacker to 70 % and 25 %: it
-//! reacted to a shot on the cycle of the kick. [`GoalieConfig::ball_noise`] optionally adds a
-//! position error on top (npc.md §7).
+//! **Perception.** The goalie decides on the state it is handed. With the task's `fullstate` on
+//! (HFO's `--fullstate`) that is the exact state; off, the env hands it what HFO's goalie would
+//! perceive (`agents::perception::Perceiving`: see cycle, view cone, quantisation, librcsc's
+//! estimate between sees). [`GoalieConfig::ball_noise`] optionally adds a position error on top.
 //! Approximations are listed on each function.
 
 use crate::sim::Vec2Ext;
@@ -74,11 +68,6 @@ pub struct GoalieConfig {
     /// Standard deviation of a per-cycle error on the ball position the goalie sees, m (0 = full
     /// state, the default; HFO's NPC sees a noisy ball, see the module doc).
     pub ball_noise: f64,
-    /// Probability that the goalie takes a fresh look at the ball in a cycle (1 = it sees the true
-    /// ball every cycle). On the other cycles it predicts the ball by free motion from its last look
-    /// (decay per cycle, no knowledge of kicks since): the reaction lag of Agent2D's world model,
-    /// which sees every one to three cycles depending on its view width (see the module doc).
-    pub view_prob: f64,
 }
 
 impl Default for GoalieConfig {
@@ -86,7 +75,6 @@ impl Default for GoalieConfig {
         GoalieConfig {
             noop: NoopRule::Probability(0.0),
             ball_noise: 0.0,
-            view_prob: 1.0,
         }
     }
 }
@@ -121,19 +109,6 @@ pub struct Goalie {
     pub noop_count: u64,
     /// Cycles played since construction.
     pub cycles: u64,
-    /// The goalie's world model of the ball.
-    belief: Option<BallBelief>,
-}
-
-/// What the goalie believes about the ball, server frame.
-#[derive(Clone, Copy, Debug)]
-struct BallBelief {
-    pos: Vec2,
-    vel: Vec2,
-    /// `time` of the state this belief describes.
-    time: u64,
-    /// `trial_start` of the trial it was formed in (a new trial forces a fresh look).
-    trial: u64,
 }
 
 const CATCHABLE: f64 = 1.30;
@@ -166,35 +141,7 @@ impl Goalie {
             last: None,
             noop_count: 0,
             cycles: 0,
-            belief: None,
         }
-    }
-
-    /// Updates the ball belief for this cycle: a fresh look with probability `view_prob` (always on
-    /// the first cycle of a trial), else the last look carried forward by free motion.
-    fn look(&mut self, state: &MatchState, cfg: &SimConfig, rng: &mut Rng) -> BallBelief {
-        let trial = state.referee.trial_start;
-        let q = self.config.view_prob;
-        let b = match self.belief {
-            Some(mut b)
-                if b.trial == trial && b.time < state.time && q < 1.0 && !rng.bernoulli(q) =>
-            {
-                for _ in b.time..state.time {
-                    b.pos += b.vel;
-                    b.vel *= cfg.ball.decay;
-                }
-                b.time = state.time;
-                b
-            }
-            _ => BallBelief {
-                pos: state.ball.pos,
-                vel: state.ball.vel,
-                time: state.time,
-                trial,
-            },
-        };
-        self.belief = Some(b);
-        b
     }
 
     /// The decision and command for this cycle.
@@ -218,8 +165,7 @@ impl Goalie {
                 },
             );
         }
-        let belief = self.look(state, cfg, rng);
-        let v = self.view(state, cfg, me, belief, rng);
+        let v = self.view(state, cfg, me, rng);
         let gp = &state.players[me];
         // 1. Catch.
         let in_catch_rect =
@@ -250,24 +196,17 @@ impl Goalie {
         }
     }
 
-    fn view(
-        &self,
-        state: &MatchState,
-        cfg: &SimConfig,
-        me: usize,
-        belief: BallBelief,
-        rng: &mut Rng,
-    ) -> View {
+    fn view(&self, state: &MatchState, cfg: &SimConfig, me: usize, rng: &mut Rng) -> View {
         let p = &state.players[me];
         let flip = p.id.side == Side::Right;
         let f = |v: Vec2| if flip { -v } else { v };
-        let mut ball = f(belief.pos);
+        let mut ball = f(state.ball.pos);
         if self.config.ball_noise > 0.0 {
             // Sum of uniforms ≈ Gaussian with the configured standard deviation.
             let s = self.config.ball_noise * (3.0f64).sqrt();
             ball += Vec2::new(rng.uniform(-s, s), rng.uniform(-s, s)) * (1.0 / 2f64.sqrt());
         }
-        let ball_vel = f(belief.vel);
+        let ball_vel = f(state.ball.vel);
         let pos = f(p.pos);
         let body = normalize_angle(p.body + if flip { PI } else { 0.0 });
         let ka = cfg.kickable_area(&cfg.player_types[p.player_type]);
@@ -281,17 +220,30 @@ impl Goalie {
                 continue;
             }
             let op = f(o.pos);
-            let kick = op.distance(ball) <= ka;
+            let mate = o.id.side == p.id.side;
+            let d_ball = op.distance(ball);
+            // librcsc `WorldModel::updateKickablePlayers`: a teammate is kickable strictly
+            // inside its kickable area; an opponent (within 5 m of the ball) with a buffer that
+            // grows with the distances from the observer, min(0.5, 0.02·(its distance + the
+            // ball's distance)), so an attacker that has just kicked still counts for a cycle.
+            let kick = if mate {
+                d_ball < ka
+            } else {
+                d_ball <= 5.0
+                    && d_ball < ka + (0.02 * (op.distance(pos) + pos.distance(ball))).min(0.5)
+            };
+            // librcsc `InterceptSimulatorPlayer` control areas: kickable area for opponents,
+            // kickable area − 0.2 for teammates.
             let reach = reach_ball(
                 op,
                 f(o.vel),
                 normalize_angle(o.body + if flip { PI } else { 0.0 }),
                 ball,
                 ball_vel,
-                ka,
+                if mate { ka - 0.2 } else { ka },
                 cfg,
             );
-            if o.id.side == p.id.side {
+            if mate {
                 mates_kickable |= kick;
                 mate_min = mate_min.min(reach);
             } else {
@@ -307,12 +259,16 @@ impl Goalie {
                 }
             }
         }
-        let r_self = if in_own_box(ball) {
-            CATCHABLE - 0.15
+        // The goalie's own reach comes from its self-intercept table (librcsc
+        // `SelfInterceptV13`: turn + forward or backward dashes, goalie mode in its box), as
+        // `interceptTable().selfStep()` does; 1000 when no cycle within the horizon works.
+        let self_min = if ka >= pos.distance(ball) {
+            0
         } else {
-            skills::kickable_radius(cfg, &cfg.player_types[p.player_type])
+            skills::InterceptTable::compute_with(state, cfg, me, false, true)
+                .first()
+                .map_or(1000, |e| e.cycle)
         };
-        let self_min = reach_ball(pos, f(p.vel), body, ball, ball_vel, r_self, cfg);
         View {
             pos,
             vel: f(p.vel),
@@ -618,49 +574,90 @@ impl Goalie {
         let fin = v.pos + v.vel * (1.0 / (1.0 - ty.player_decay));
         let tol = (0.1 * v.ball_dist).max(0.5);
         let world = |x: Vec2| Goalie::to_world(state, me, x);
-        // 3. Stop at the point.
-        if v.pos.distance(m) < tol
-            && fin.distance(m) >= tol
-            && let Some(c) = stop_dash(p.vel, p.body, p.effort, ty.dash_power_rate, &cfg.dash)
-        {
-            return (decision, c);
-        }
-        // 4. Dangerous state: an opponent with the ball close in front of goal: step out to it.
+        let goal_c = Vec2::new(-52.5, 0.0);
+        // The ball's angle seen from the goal centre is 60° or more: a cross from the side.
+        let wide = (v.ball - goal_c).angle().to_degrees().abs() >= 60.0;
         let next = v.ball + v.ball_vel;
+        // 2. Prepare for a deep cross (`doPrepareDeepCross`): the target is near a post and the
+        //    ball wide: get there, then face ±10° (toward the field, the ball's side).
+        if m.y.abs() >= GOAL_Y - 0.8 && wide {
+            if fin.distance(m) > tol {
+                let pw = self.basic_power(state, cfg, me, v, m);
+                return (
+                    decision,
+                    self.go_to_point_look_ball(state, cfg, me, v, m, tol, pw),
+                );
+            }
+            let want = if v.ball.y < 0.0 { 10f64 } else { -10.0 };
+            let off = normalize_angle(want.to_radians() - v.body).to_degrees();
+            return (
+                decision,
+                Command::Turn {
+                    moment: skills::turn_moment_for(p, ty, off),
+                },
+            );
+        }
+        // 3. Stop at the point.
+        if v.pos.distance(m) < tol && fin.distance(m) >= tol {
+            return (
+                decision,
+                stop_dash(p.vel, p.body, p.effort, ty.dash_power_rate, &cfg.dash)
+                    .unwrap_or(Command::Turn { moment: 0.0 }),
+            );
+        }
+        // 4. Dangerous state: an opponent with the ball close in front of goal: block its line
+        //    2.5 m goal-side (never stepping out), else go to the target at full power.
         if (m.x - v.pos.x).abs() > 0.5
             && next.x < -41.5
             && next.y.abs() < 8.01
             && let Some(opp) = v.opps[..v.n_opps]
                 .iter()
                 .map(|o| o.0)
-                .find(|o| o.distance(v.ball) < 2.0)
+                .min_by(|a, b| a.distance(v.ball).total_cmp(&b.distance(v.ball)))
+                .filter(|o| o.distance(v.ball) < 2.0)
         {
-            let k = Vec2::new((opp.x - 2.5).min(v.pos.x.max(opp.x - 2.5)), m.y);
-            if let Some(c) = skills::go_to_point(state, cfg, me, world(k), tol, 100.0) {
+            let mut k = Vec2::new(opp.x - 2.5, m.y);
+            if v.pos.x < k.x {
+                k.x = v.pos.x;
+            }
+            if let Some(c) = self.go_to_move_point(state, cfg, me, v, k) {
                 return (decision, c);
             }
+            return (
+                decision,
+                self.go_to_point_look_ball(state, cfg, me, v, m, tol, 100.0),
+            );
         }
         // 5. Correct x.
         if (m.x - v.pos.x).abs() >= 0.5
             && ((!v.opp_kickable && v.opp_min >= 4) || v.ball_dist > 18.0)
         {
             let pw = self.basic_power(state, cfg, me, v, m);
-            if let Some(c) = skills::go_to_point(state, cfg, me, world(m), 0.5, pw) {
+            if !v.opp_kickable && v.ball_dist > 30.0 {
+                let c =
+                    skills::go_to_point(state, cfg, me, world(m), 0.5, pw).unwrap_or_else(|| {
+                        let want = if v.body > 0.0 { 90f64 } else { -90.0 };
+                        let off = normalize_angle(want.to_radians() - v.body).to_degrees();
+                        Command::Turn {
+                            moment: skills::turn_moment_for(p, ty, off),
+                        }
+                    });
                 return (decision, c);
             }
+            return (
+                decision,
+                self.go_to_point_look_ball(state, cfg, me, v, m, 0.5, pw),
+            );
         }
         // 6. Correct the body to ±90° (across the goal mouth), unless the ball is wide.
         let want = if next.y < 0.0 { -90f64 } else { 90.0 };
-        let body_deg = v.body.to_degrees();
-        // Only while the ball is within 60° of the goal's axis (seen from the goal centre).
-        let central = (v.ball - Vec2::new(-52.5, 0.0)).angle().to_degrees().abs() < 60.0;
         let nearest_opp = v.opps[..v.n_opps]
             .iter()
             .map(|o| o.0.distance(v.ball))
-            .fold(f64::INFINITY, f64::min);
-        let body_off = normalize_angle((want - body_deg).to_radians()).to_degrees();
+            .fold(100.0, f64::min);
+        let body_off = normalize_angle(want.to_radians() - v.body).to_degrees();
         if body_off.abs() >= 5.0
-            && central
+            && !wide
             && (nearest_opp > 7.0
                 || v.ball_dist > 20.0
                 || ((m.y - v.pos.y).abs() < 1.0 && !v.opp_kickable))
@@ -673,29 +670,11 @@ impl Goalie {
             );
         }
         // 7. Y-move: sideways dash along the body when it is already across the goal.
-        let ytol = (0.08 * v.ball_dist).max(0.5);
-        let dy = m.y - v.pos.y;
-        if dy.abs() >= ytol {
-            let pw = self.basic_power(state, cfg, me, v, m);
-            if (body_deg.abs() - 90.0).abs() < 7.0 {
-                let pw = pw
-                    .min(dy.abs() / (ty.dash_power_rate * p.effort))
-                    .min(100.0);
-                let toward = (v.body.sin() > 0.0) == (dy > 0.0);
-                return (
-                    decision,
-                    Command::Dash {
-                        power: if toward { pw } else { -pw },
-                        dir: 0.0,
-                    },
-                );
-            }
-            if let Some(c) = skills::go_to_point(state, cfg, me, world(m), ytol, pw) {
-                return (decision, c);
-            }
+        if let Some(c) = self.go_to_move_point(state, cfg, me, v, m) {
+            return (decision, c);
         }
         // 8. Correct the body without the opponent condition.
-        if body_off.abs() >= 5.0 && central {
+        if body_off.abs() >= 5.0 && !wide {
             return (
                 decision,
                 Command::Turn {
@@ -706,6 +685,101 @@ impl Goalie {
         // 9. Nothing to do.
         (decision, Command::Turn { moment: 0.0 })
     }
+
+    /// `doGoToMovePoint` (npc.md §2.6 step 7): nothing when the y gap is within
+    /// max(0.5, 0.08·ball distance); with the body across the goal (within 7° of ±90°) a dash
+    /// along it, just strong enough, forward or backward; otherwise go to the point looking at
+    /// the ball.
+    fn go_to_move_point(
+        &self,
+        state: &MatchState,
+        cfg: &SimConfig,
+        me: usize,
+        v: &View,
+        m: Vec2,
+    ) -> Option<Command> {
+        let p = &state.players[me];
+        let ty = &cfg.player_types[p.player_type];
+        let ytol = (0.08 * v.ball_dist).max(0.5);
+        let dy = m.y - v.pos.y;
+        if dy.abs() < ytol {
+            return None;
+        }
+        let pw = self.basic_power(state, cfg, me, v, m);
+        let body_deg = v.body.to_degrees();
+        if (body_deg.abs() - 90.0).abs() < 7.0 {
+            let mut pw = pw.min(dy.abs() / (ty.dash_power_rate * p.effort));
+            if (dy > 0.0 && body_deg < 0.0) || (dy <= 0.0 && body_deg > 0.0) {
+                pw = -pw;
+            }
+            return Some(Command::Dash {
+                power: pw.clamp(-100.0, 100.0),
+                dir: 0.0,
+            });
+        }
+        Some(self.go_to_point_look_ball(state, cfg, me, v, m, ytol, pw))
+    }
+
+    /// `Bhv_GoToPointLookBall` (helios-base `bhv_go_to_point_look_ball.cpp`), as the goalie
+    /// uses it: nothing (turn 0) when the final inertia point is within `thr`; a normal
+    /// `Body_GoToPoint` when the target lies within 85° of the ball as seen from the next
+    /// position (else the body turns to the ball); otherwise back-pedal: turn the back to the
+    /// target (margin max(6°, atan(1.30 / distance))) and dash backward at full `power`.
+    #[allow(clippy::too_many_arguments)]
+    fn go_to_point_look_ball(
+        &self,
+        state: &MatchState,
+        cfg: &SimConfig,
+        me: usize,
+        v: &View,
+        target: Vec2,
+        thr: f64,
+        power: f64,
+    ) -> Command {
+        let p = &state.players[me];
+        let ty = &cfg.player_types[p.player_type];
+        let fin = v.pos + v.vel * (1.0 / (1.0 - ty.player_decay));
+        if fin.distance(target) < thr {
+            return Command::Turn { moment: 0.0 };
+        }
+        let my_next = v.pos + v.vel;
+        let ball_next = v.ball + v.ball_vel;
+        let diff = normalize_angle((target - my_next).angle() - (ball_next - my_next).angle());
+        if diff.abs().to_degrees() < 85.0 {
+            return skills::go_to_point(
+                state,
+                cfg,
+                me,
+                Goalie::to_world(state, me, target),
+                thr,
+                power,
+            )
+            .unwrap_or_else(|| {
+                let off = normalize_angle((ball_next - my_next).angle() - v.body).to_degrees();
+                Command::Turn {
+                    moment: skills::turn_moment_for(p, ty, off),
+                }
+            });
+        }
+        let rev = (my_next - target).angle();
+        let off = normalize_angle(rev - v.body);
+        let margin = 6f64.max(
+            CATCHABLE
+                .atan2((target - my_next).length())
+                .to_degrees()
+                .abs(),
+        );
+        if off.abs().to_degrees() > margin {
+            Command::Turn {
+                moment: skills::turn_moment_for(p, ty, off.to_degrees()),
+            }
+        } else {
+            Command::Dash {
+                power: skills::safety_dash_power(p, cfg, -power),
+                dir: 0.0,
+            }
+        }
+    }
 }
 
 impl Npc for Goalie {
@@ -714,10 +788,6 @@ impl Npc for Goalie {
         self.last = Some(d);
         c
     }
-}
-
-fn in_own_box(p: Vec2) -> bool {
-    p.x <= PENALTY_X && p.x >= -52.5 && p.y.abs() <= PENALTY_Y
 }
 
 /// The ball after `n` cycles of free motion (decay 0.94).

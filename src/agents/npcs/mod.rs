@@ -3,6 +3,9 @@
 //! # How it works
 //! 1. [`Agent2dNpcs`] is the [`NpcFactory`] that fills every NPC slot of a task: the [`Goalie`]
 //!    (with the task's no-op weakening), field [`Defender`]s and offense [`Attacker`] teammates.
+//!    With the task's `fullstate` on they decide on the exact state (HFO's `--fullstate`); off,
+//!    each is wrapped in [`perception::Perceiving`] and decides on what HFO's NPC would perceive
+//!    through see messages.
 //! 2. [`Env::new`] and [`VecEnv::new`] build envs with these players: they are the faithful
 //!    default. They are defined here, not in `hfo`, because the players are a layer above `hfo` in
 //!    the data flow (`hfo` knows only the [`crate::hfo::npc`] trait); a user who wants other
@@ -11,6 +14,7 @@
 pub mod attacker;
 pub mod defender;
 pub mod goalie;
+pub mod perception;
 
 use std::sync::Arc;
 
@@ -18,7 +22,6 @@ pub use attacker::Attacker;
 pub use defender::Defender;
 pub use goalie::{Goalie, GoalieConfig, NoopRule};
 
-use crate::hfo::NpcParams;
 use crate::hfo::npc::{Npc, NpcFactory, NpcRole};
 use crate::hfo::{Env, EnvError, TaskConfig, VecEnv};
 
@@ -28,19 +31,26 @@ use crate::hfo::{Env, EnvError, TaskConfig, VecEnv};
 pub struct Agent2dNpcs;
 
 impl NpcFactory for Agent2dNpcs {
-    fn make(&self, role: NpcRole, params: &NpcParams) -> Box<dyn Npc> {
-        match role {
-            NpcRole::Goalie => Box::new(Goalie::new(GoalieConfig {
+    fn make(&self, role: NpcRole, task: &TaskConfig) -> Box<dyn Npc> {
+        use perception::Perceiving;
+        let params = &task.npc;
+        let goalie = || {
+            Goalie::new(GoalieConfig {
                 noop: if params.goalie_noop_seed_code {
                     NoopRule::SeedCode
                 } else {
                     NoopRule::Probability(params.goalie_noop_prob)
                 },
                 ball_noise: params.goalie_ball_noise,
-                view_prob: params.goalie_view_prob,
-            })),
-            NpcRole::Defender => Box::new(Defender),
-            NpcRole::Attacker => Box::new(Attacker::default()),
+            })
+        };
+        match (role, task.fullstate) {
+            (NpcRole::Goalie, true) => Box::new(goalie()),
+            (NpcRole::Goalie, false) => Box::new(Perceiving::new(goalie())),
+            (NpcRole::Defender, true) => Box::new(Defender),
+            (NpcRole::Defender, false) => Box::new(Perceiving::new(Defender)),
+            (NpcRole::Attacker, true) => Box::new(Attacker::default()),
+            (NpcRole::Attacker, false) => Box::new(Perceiving::new(Attacker::default())),
         }
     }
 }
