@@ -725,7 +725,10 @@ impl Goalie {
     /// `Body_GoToPoint` when the target lies within 85° of the ball as seen from the next
     /// position (else the body turns to the ball); otherwise back-pedal: turn the back to the
     /// target (margin max(6°, atan(1.30 / distance))) and dash backward at full `power`.
-    #[allow(clippy::too_many_arguments)]
+    #[expect(
+        clippy::too_many_arguments,
+        reason = "agent2d's behaviour takes these inputs one by one"
+    )]
     fn go_to_point_look_ball(
         &self,
         state: &MatchState,

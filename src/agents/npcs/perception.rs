@@ -207,7 +207,7 @@ impl Perception {
             }
             for _ in 0..free {
                 b.pos += b.vel;
-                b.vel = b.vel * cfg.ball.decay;
+                b.vel *= cfg.ball.decay;
             }
         }
         for (i, e) in self.players.iter_mut().enumerate() {
@@ -219,7 +219,7 @@ impl Perception {
                 e.age = e.age.saturating_add(steps as u32);
                 for _ in 0..steps {
                     e.pos += e.vel;
-                    e.vel = e.vel * decay;
+                    e.vel *= decay;
                 }
             }
         }
