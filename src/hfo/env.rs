@@ -62,6 +62,16 @@ pub enum EnvError {
     /// The simulation refused a state or command.
     #[error(transparent)]
     Sim(#[from] SimError),
+    /// Env `env` of a [`crate::hfo::VecEnv`] panicked (a bug, e.g. in a plugged-in NPC); the panic
+    /// was caught on the thread that stepped it. That env's state is unspecified until its next
+    /// `reset(Some(seed))`; the other envs were stepped as usual.
+    #[error("env {env} panicked: {message}")]
+    Panicked {
+        /// Index of the env in its `VecEnv`.
+        env: usize,
+        /// The panic's message.
+        message: String,
+    },
 }
 
 /// What `step` tells besides observation and reward.

@@ -14,6 +14,7 @@ pub(crate) mod env;
 pub mod features;
 pub mod npc;
 pub mod rewards;
+pub mod fuzz;
 pub mod spec;
 pub(crate) mod tasks;
 pub(crate) mod vec_env;

@@ -40,6 +40,25 @@ pub struct ReplayRow {
     pub features: Vec<f32>,
 }
 
+/// Errors of [`replay`].
+#[derive(Debug, thiserror::Error)]
+pub enum ReplayError {
+    /// The env refused the task, a reset or a step.
+    #[error(transparent)]
+    Env(#[from] EnvError),
+    /// Start states were given (`--init-from`) but none for this episode: replaying it from the
+    /// env's own random start would look like a valid replay and be wrong.
+    #[error(
+        "the start-state trace has no start state for episode {episode} (it starts episodes {have:?})"
+    )]
+    MissingStart {
+        /// The 0-based episode with no start state.
+        episode: u64,
+        /// Episodes the trace does start.
+        have: Vec<u64>,
+    },
+}
+
 /// Where each recorded episode starts, taken from a trace: episode 0 from row `cycle=1`, later
 /// episodes from the row of their first agent step.
 pub fn episode_starts(rows: &[TraceRow]) -> Vec<(u64, TraceRow)> {
@@ -85,6 +104,9 @@ fn apply_start(env: &mut Env, row: &TraceRow, agent_unum: u8, offset: [f64; 4]) 
 /// Replays `actions` (the agent's HFO calls, hidden steps excluded) in `task`, starting each
 /// episode from its recorded first state in `init` (if given), and returns one row per server
 /// cycle, hidden steps included. `texts[k]` is the spelling written into `agent_action`.
+///
+/// When `init` is not empty, every episode the actions reach must have a start state in it:
+/// otherwise [`ReplayError::MissingStart`] names the episode (checked before the first step).
 pub fn replay(
     task: TaskConfig,
     seed: u64,
@@ -93,15 +115,21 @@ pub fn replay(
     init: &[TraceRow],
     features: Option<FeatureSet>,
     offset: [f64; 4],
-) -> Result<Vec<ReplayRow>, EnvError> {
+) -> Result<Vec<ReplayRow>, ReplayError> {
     let mut env = crate::hfo::Env::new(task)?;
     if env.agent_ids().len() != 1 || env.agent_ids()[0].side != Side::Left {
-        return Err(EnvError::InvalidTask(
-            "trace replays need exactly one offense agent".into(),
-        ));
+        return Err(EnvError::InvalidTask("trace replays need exactly one offense agent".into()).into());
     }
     let agent = env.agent_ids()[0];
     let starts = episode_starts(init);
+    let missing = |episode: u64| -> ReplayError {
+        let mut have: Vec<u64> = starts.iter().map(|(e, _)| *e).collect();
+        have.sort_unstable();
+        ReplayError::MissingStart { episode, have }
+    };
+    if !init.is_empty() && !actions.is_empty() && starts.iter().all(|(e, _)| *e != 0) {
+        return Err(missing(0));
+    }
     env.set_recording(true);
     env.reset(Some(seed))?;
     let me = env.agent_index(0).unwrap_or(0);
@@ -170,8 +198,11 @@ pub fn replay(
             episode += 1;
             step_in_ep = 0;
             last_ok = false;
-            if let Some((_, r)) = starts.iter().find(|(e, _)| *e == episode) {
-                apply_start(&mut env, r, agent.unum, [0.0; 4]);
+            match starts.iter().find(|(e, _)| *e == episode) {
+                Some((_, r)) => apply_start(&mut env, r, agent.unum, [0.0; 4]),
+                // Only an error if an action of that episode follows.
+                None if !init.is_empty() && k + 1 < actions.len() => return Err(missing(episode)),
+                None => {}
             }
         }
     }

@@ -202,3 +202,37 @@ fn replay_writes_the_trace_columns() {
     assert_eq!(back[5].features.len(), 59);
     assert_eq!(back[0].referee_msg, "play_on");
 }
+
+/// Regression (issue 16): `trace --init-from` with a file lacking an episode's start state used to
+/// replay that episode from the env's random start and succeed. Both the first episode (a trace whose
+/// rows are all relabelled episode 1) and a later one (episode 0 ends by the untouched timer, the
+/// trace has nothing for episode 1) must be errors naming the episode.
+#[test]
+fn trace_init_from_without_an_episode_start_is_an_error_naming_it() {
+    use halffield::logs::replay::ReplayError;
+    let path =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/oracle/hfo-traces/A_dash100_x30.csv");
+    let want = read_trace(&path).unwrap();
+    let (actions, texts) = actions_of(&want);
+    let mut relabelled = want.clone();
+    for r in &mut relabelled {
+        r.episode = 1;
+    }
+    match replay(task(), 1, &actions, &texts, &relabelled, None, [0.0; 4]) {
+        Err(ReplayError::MissingStart { episode: 0, have }) => assert_eq!(have, vec![1]),
+        other => panic!("expected MissingStart for episode 0, got {:?}", other.map(|r| r.len())),
+    }
+    // 300 no-ops: episode 0 ends OUT_OF_TIME after 100 untouched cycles; episode 1 has no start.
+    let noops: Vec<Action> = (0..300).map(|_| Action::NoOp).collect();
+    let texts: Vec<String> = (0..300).map(|_| "No-op()".to_string()).collect();
+    let e = replay(task(), 1, &noops, &texts, &want, None, [0.0; 4])
+        .map(|r| r.len())
+        .unwrap_err();
+    assert!(
+        matches!(e, ReplayError::MissingStart { episode: 1, .. }),
+        "{e}"
+    );
+    assert!(e.to_string().contains("episode 1"), "{e}");
+    // Without --init-from the env's own starts are the documented behaviour.
+    assert!(replay(task(), 1, &noops, &texts, &[], None, [0.0; 4]).is_ok());
+}

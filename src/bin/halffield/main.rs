@@ -13,6 +13,7 @@ use clap::{Parser, Subcommand};
 mod bench;
 mod eval;
 mod export;
+mod fuzz;
 #[cfg(feature = "learn")]
 mod learning;
 mod media;
@@ -65,6 +66,9 @@ enum Cmd {
     View(view::ViewArgs),
     /// Export a recording as rcssserver's text game log (v5), for rcssmonitor / soccerwindow2.
     Export(export::ExportArgs),
+    /// Fuzz and soak: random tasks, actions (NaN, ±inf, huge, out of range) and reset/step
+    /// interleavings on Env and VecEnv, every invariant checked after every step.
+    Fuzz(fuzz::FuzzArgs),
 }
 
 fn main() -> Result<()> {
@@ -92,6 +96,7 @@ fn main() -> Result<()> {
         Some(Cmd::Heatmap(a)) => media::cmd_heatmap(a),
         Some(Cmd::View(a)) => view::run(a),
         Some(Cmd::Export(a)) => export::run(a),
+        Some(Cmd::Fuzz(a)) => fuzz::run(a),
     };
     std::io::stdout().flush().ok();
     r

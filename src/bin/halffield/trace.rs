@@ -77,7 +77,13 @@ fn cmd_trace(
         bail!("{} holds no actions", actions.display());
     }
     let init = match init_from {
-        Some(p) => halffield::logs::trace::read_trace(p)?,
+        Some(p) => {
+            let rows = halffield::logs::trace::read_trace(p)?;
+            if !rows.iter().any(|r| r.player.is_some()) {
+                bail!("{} holds no recorded states to start from", p.display());
+            }
+            rows
+        }
         None => Vec::new(),
     };
     let set = match features {
@@ -87,7 +93,11 @@ fn cmd_trace(
         Some(other) => bail!("--features takes `low` or `high`, not `{other}`"),
     };
     let unum = Env::new(t.clone())?.agent_ids()[0].unum;
-    let rows = halffield::logs::replay::replay(t, seed, &acts, &texts, &init, set, [0.0; 4])?;
+    let rows = halffield::logs::replay::replay(t, seed, &acts, &texts, &init, set, [0.0; 4])
+        .with_context(|| match init_from {
+            Some(p) => format!("replaying {} from {}", actions.display(), p.display()),
+            None => format!("replaying {}", actions.display()),
+        })?;
     halffield::fsio::write_atomic(
         out,
         halffield::logs::replay::write_csv(&rows, unum).as_bytes(),

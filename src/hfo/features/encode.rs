@@ -33,11 +33,22 @@ pub(super) fn push_angle(out: &mut Vec<f32>, a: f64) {
 }
 
 /// (sin, cos) of a vector's direction; the zero vector has direction 0 (HFO, §3.4).
+///
+/// HFO takes the direction with `atan2`, which is exact for any magnitude. Here `|v|` comes
+/// from `x² + y²`, which underflows for components below ~1e-154 (a velocity left to decay by
+/// 0.4 per cycle gets there in ~400 cycles): the quotient then left [−1, 1] (found by
+/// `halffield fuzz`: a sine of 1.09). Such vectors are first scaled by 2^600, exactly; every
+/// other vector gives the same bits as before.
 #[inline]
 pub(super) fn dir_sin_cos(v: Vec2) -> (f64, f64) {
-    let r = v.length();
+    let mut r = v.length();
+    let mut v = v;
+    if r > 0.0 && r < 1e-140 {
+        v *= 2f64.powi(600);
+        r = v.length();
+    }
     if r > 0.0 {
-        (v.y / r, v.x / r)
+        ((v.y / r).clamp(-1.0, 1.0), (v.x / r).clamp(-1.0, 1.0))
     } else {
         (0.0, 1.0)
     }

@@ -23,8 +23,13 @@
 //! 4. Errors: when an env's step (or its `clean`-mode autoreset) fails, every other env is still
 //!    stepped, the failing env's outputs keep their previous values, and `step` returns the error
 //!    of the lowest-indexed failing env. So the state after an `Err` does not depend on the thread
-//!    count either. A panic inside an env (a bug) is caught on the worker, every block is waited
-//!    for, and the panic is then resumed on the calling thread, as it would be with one thread.
+//!    count either. A panic inside an env's step or reset (a bug, e.g. in a plugged-in NPC) is
+//!    caught around that one env on whichever thread steps it and becomes
+//!    [`EnvError::Panicked`] naming the env: no hang, no abort, the other envs' outputs are theirs.
+//!    (A panic outside the envs, in the pool itself, would still be resumed on the calling thread
+//!    once every block is waited for.)
+//! 5. `reset` writes each env's first observation and info and clears its `terminated`,
+//!    `truncated` and rewards, so no flag of the previous episode survives a reset.
 
 use crate::hfo::actions::Action;
 use crate::hfo::env::{Env, EnvError, StepInfo};
@@ -262,16 +267,24 @@ impl BlockMut<'_> {
     }
 
     /// Resets every env (from `root`'s per-env seeds, or to its next trial), even after a failure.
-    fn reset(self, root: Option<u64>, ope: usize) -> Result<(), Failed> {
+    fn reset(mut self, root: Option<u64>, ope: usize) -> Result<(), Failed> {
         let root = root.map(Seed);
         let mut failed: Option<Failed> = None;
+        let a = self.out.rewards.len() / self.envs.len().max(1);
         for (k, env) in self.envs.iter_mut().enumerate() {
             let i = (self.first + k) as u64;
-            match env.reset(root.map(|r| r.child(Stream::Env, i).0)) {
-                Ok((obs, info)) => {
-                    self.out.obs[k * ope..(k + 1) * ope].copy_from_slice(obs);
-                    self.out.infos[k].clone_from(info);
-                }
+            let out = &mut self.out;
+            let r = catch_env(self.first + k, || {
+                let (obs, info) = env.reset(root.map(|r| r.child(Stream::Env, i).0))?;
+                out.obs[k * ope..(k + 1) * ope].copy_from_slice(obs);
+                out.infos[k].clone_from(info);
+                out.term[k] = false;
+                out.trunc[k] = false;
+                out.rewards[k * a..(k + 1) * a].fill(0.0);
+                Ok(())
+            });
+            match r {
+                Ok(()) => {}
                 Err(e) => {
                     if failed.is_none() {
                         failed = Some(Failed { first: e });
@@ -309,13 +322,15 @@ impl BlockMut<'_> {
             let k0 = c * g;
             for (j, env) in envs.iter_mut().enumerate() {
                 let k = k0 + j;
-                let r = step_one(
-                    env,
-                    &self.actions[k * a..(k + 1) * a],
-                    &mut out.obs[k * ope..(k + 1) * ope],
-                    &mut rew[j * a..(j + 1) * a],
-                    &mut out.infos[k],
-                );
+                let r = catch_env(self.first + k, || {
+                    step_one(
+                        env,
+                        &self.actions[k * a..(k + 1) * a],
+                        &mut out.obs[k * ope..(k + 1) * ope],
+                        &mut rew[j * a..(j + 1) * a],
+                        &mut out.infos[k],
+                    )
+                });
                 ok[j] = r.is_ok();
                 match r {
                     Ok(f) => flags[j] = f,
@@ -334,6 +349,20 @@ impl BlockMut<'_> {
         }
         failed.map_or(Ok(()), Err)
     }
+}
+
+/// Runs `f` (one env's step or reset) and turns a panic inside it into [`EnvError::Panicked`]
+/// for env `env`. `f` only touches that env and its own slots of the outputs (written once
+/// nothing can fail), so unwinding out of it leaves no other env's data half-written.
+fn catch_env<T>(env: usize, f: impl FnOnce() -> Result<T, EnvError>) -> Result<T, EnvError> {
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)).unwrap_or_else(|p| {
+        let message = p
+            .downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| p.downcast_ref::<String>().cloned())
+            .unwrap_or_else(|| "(non-string panic payload)".into());
+        Err(EnvError::Panicked { env, message })
+    })
 }
 
 /// One env's step with the `clean`-mode autoreset. Writes the outputs only once nothing can fail
@@ -371,8 +400,6 @@ mod pool;
 
 #[cfg(all(test, feature = "parallel"))]
 mod tests {
-    use std::panic::{self, AssertUnwindSafe};
-
     use super::*;
     use crate::hfo::npc::{Npc, NpcFactory, NpcRole};
     use crate::hfo::tasks::NpcParams;
@@ -419,22 +446,63 @@ mod tests {
         }
     }
 
+    /// A panic in one env's NPC comes back as `EnvError::Panicked` naming that env, for any
+    /// thread count (the env on the calling thread or on a worker), every call; the other envs'
+    /// outputs are bit for bit those of the same envs in a `VecEnv` without the faulty env.
     #[test]
-    fn a_panic_in_a_worker_reaches_the_caller_and_the_vec_env_still_drops() {
+    fn a_panic_in_one_env_is_an_error_naming_it_and_the_others_are_untouched() {
         let t = TaskConfig::preset("against-keeper").unwrap();
-        for threads in [2, 3] {
-            let mut v = VecEnv::new(&t, 4, threads).unwrap();
-            // Env 3 (in the last worker's block) gets NPCs that panic on their first command.
-            v.envs[3] = Env::with_npcs(t.clone(), Box::new(PanicNpcs)).unwrap();
-            v.reset(Some(2)).unwrap();
-            let acts = noops(&v);
-            for _ in 0..3 {
-                let r = panic::catch_unwind(AssertUnwindSafe(|| v.step(&acts)));
-                assert!(r.is_err(), "the worker's panic must reach the caller");
+        for threads in [1, 2, 3] {
+            for bad in [0usize, 3] {
+                let mut v = VecEnv::new(&t, 4, threads).unwrap();
+                let mut good = VecEnv::new(&t, 4, threads).unwrap();
+                v.envs[bad] = Env::with_npcs(t.clone(), Box::new(PanicNpcs)).unwrap();
+                v.reset(Some(2)).unwrap();
+                good.reset(Some(2)).unwrap();
+                let acts = noops(&v);
+                let ope = v.obs_per_env();
+                for _ in 0..3 {
+                    match v.step(&acts) {
+                        Err(EnvError::Panicked { env, message }) => {
+                            assert_eq!(env, bad);
+                            assert!(message.contains("on purpose"), "{message}");
+                        }
+                        other => panic!("expected Panicked, got {other:?}"),
+                    }
+                    good.step(&acts).unwrap();
+                    for i in (0..4).filter(|&i| i != bad) {
+                        let bits = |x: &[f32]| x.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+                        assert_eq!(
+                            bits(&v.obs()[i * ope..(i + 1) * ope]),
+                            bits(&good.obs()[i * ope..(i + 1) * ope]),
+                            "threads {threads}, env {i}"
+                        );
+                        assert_eq!(v.rewards()[i].to_bits(), good.rewards()[i].to_bits());
+                        assert_eq!(v.infos()[i], good.infos()[i]);
+                    }
+                }
+                if threads > 1 {
+                    let weak = pool::shared_weak(v.pool.as_ref().unwrap());
+                    drop(v);
+                    assert_eq!(weak.strong_count(), 0);
+                }
             }
-            let weak = pool::shared_weak(v.pool.as_ref().unwrap());
-            drop(v);
-            assert_eq!(weak.strong_count(), 0);
         }
+    }
+
+    /// `reset` clears the flags and rewards of the previous step (found by `halffield fuzz`:
+    /// they used to survive it, so a fresh episode could read `terminated`).
+    #[test]
+    fn reset_clears_the_flags_of_the_previous_episode() {
+        let t = TaskConfig::preset("empty-goal").unwrap();
+        let mut v = VecEnv::new(&t, 2, 1).unwrap();
+        v.reset(Some(1)).unwrap();
+        let acts = noops(&v);
+        while !v.terminated().iter().chain(v.truncated()).any(|&f| f) {
+            v.step(&acts).unwrap();
+        }
+        v.reset(Some(1)).unwrap();
+        assert!(!v.terminated().iter().chain(v.truncated()).any(|&f| f));
+        assert!(v.rewards().iter().all(|&r| r == 0.0));
     }
 }
