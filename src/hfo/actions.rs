@@ -227,8 +227,15 @@ impl Action {
     pub fn parse(text: &str) -> Result<Action, ActionError> {
         let t = text.trim();
         let err = || ActionError::Parse(t.to_string());
+        // A call is `Name` or `Name(args)` with exactly one closing parenthesis at the end: a
+        // line cut short (`Dash(100,14`) is an error, not `Dash(100,14)` (found by the
+        // corruption tests of issue 16).
         let (name, args) = match t.find('(') {
-            Some(i) => (&t[..i], t[i + 1..].trim_end_matches(')')),
+            Some(i) => match t[i + 1..].strip_suffix(')') {
+                Some(a) if !a.contains(['(', ')']) => (&t[..i], a),
+                _ => return Err(err()),
+            },
+            None if t.contains(')') => return Err(err()),
             None => (t, ""),
         };
         let key: String = name

@@ -862,22 +862,3 @@ fn hash_target(t: &Target, step: Option<u64>) -> u64 {
     }
     h.0
 }
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn a_short_run_holds_every_invariant() {
-        let rep = run(
-            &FuzzConfig {
-                seed: 7,
-                steps: 3_000,
-                ..FuzzConfig::default()
-            },
-            |_| {},
-        );
-        assert!(rep.violations.is_empty(), "{:#?}", rep.violations);
-        assert!(rep.steps >= 3_000 && rep.cases >= 1);
-    }
-}

@@ -14,15 +14,20 @@
 //!    `player_param` and `player_type` header lines, then one `(show t ...)` per cycle) for
 //!    rcssmonitor and soccerwindow2.
 //!
-//! Format v2 (vectors as `[x, y]`), one line each:
+//! 5. Corruption (issue 16): the file must end with a newline and a checksum line (FNV-1a 64 of
+//!    every byte before it), every episode needs its `end` line with the right step count and the
+//!    header's episode count must match; each failure is an error naming the file and line.
+//!
+//! Format v3 (v2 plus the checksum line; vectors as `[x, y]`), one line each:
 //! ```text
-//! {"kind":"header","format":"halffield-recording","version":2,"task":{…},"policy":"chase","seed":0,"episodes":N}
+//! {"kind":"header","format":"halffield-recording","version":3,"task":{…},"policy":"chase","seed":0,"episodes":N}
 //! {"kind":"cycle","episode":0,"state":{…MatchState…},"commands":[…],"hidden":false,"referee":…}
 //! {"kind":"step","episode":0,"actions":[…],"status":"InGame","rewards":[…]}
 //! {"kind":"end","episode":0,"status":"Goal","success":true,"steps":57}
+//! #fnv1a64 0123456789abcdef
 //! ```
 
-use std::io::BufRead;
+use std::io::Read;
 use std::path::Path;
 
 use serde::{Deserialize, Serialize};
@@ -37,7 +42,7 @@ use crate::sim::state::MatchState;
 pub const FORMAT_NAME: &str = "halffield-recording";
 /// The current format version. 2: vectors are `[x, y]` arrays (glam's serde form); version 1
 /// wrote `{"x": …, "y": …}` objects.
-pub const FORMAT_VERSION: u32 = 2;
+pub const FORMAT_VERSION: u32 = 3;
 
 /// Errors of recording, reading and exporting.
 #[derive(Debug, thiserror::Error)]
@@ -204,6 +209,24 @@ pub fn run_episodes(
     Ok(env.agent_ids().to_vec())
 }
 
+/// Start of a recording's last line: the FNV-1a 64 checksum of every byte before it, in hex.
+pub const CHECKSUM_PREFIX: &str = "#fnv1a64 ";
+
+/// FNV-1a, 64 bits.
+struct Fnv(u64);
+
+impl Fnv {
+    fn new() -> Fnv {
+        Fnv(0xcbf2_9ce4_8422_2325)
+    }
+    fn eat(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.0 ^= b as u64;
+            self.0 = self.0.wrapping_mul(0x0000_0100_0000_01b3);
+        }
+    }
+}
+
 /// Records `episodes` episodes.
 pub fn record(
     task: TaskConfig,
@@ -282,9 +305,12 @@ impl Recording {
     /// Writes the JSON-lines file (atomically).
     pub fn write_jsonl(&self, path: &Path) -> Result<(), RecordingError> {
         Ok(crate::fsio::write_with(path, |w| {
+            let mut hash = Fnv::new();
             let mut line = |l: &Line| -> std::io::Result<()> {
-                serde_json::to_writer(&mut *w, l)?;
-                w.write_all(b"\n")
+                let mut bytes = serde_json::to_vec(l)?;
+                bytes.push(b'\n');
+                hash.eat(&bytes);
+                w.write_all(&bytes)
             };
             line(&Line::Header(Box::new(self.header.clone())))?;
             for (i, e) in self.episodes.iter().enumerate() {
@@ -309,7 +335,8 @@ impl Recording {
                     steps: e.steps.len() as u64,
                 })?;
             }
-            Ok(())
+            drop(line);
+            writeln!(w, "{CHECKSUM_PREFIX}{:016x}", hash.0)
         })?)
     }
 
@@ -324,8 +351,46 @@ impl Recording {
         };
         let mut header: Option<Header> = None;
         let mut eps: Vec<EpisodeRecord> = Vec::new();
-        for (i, l) in std::io::BufReader::new(f).lines().enumerate() {
-            let l = l.map_err(io_err("cannot read", path))?;
+        // Per episode: whether its `End` line was read (nothing of it may follow, and every
+        // episode needs one: a file cut at a line boundary must not read as a shorter episode).
+        let mut ended: Vec<bool> = Vec::new();
+        let mut text = String::new();
+        std::io::BufReader::new(f)
+            .read_to_string(&mut text)
+            .map_err(io_err("cannot read", path))?;
+        let n_lines = text.lines().count();
+        if !text.is_empty() && !text.ends_with('\n') {
+            return Err(corrupt(
+                n_lines,
+                format!(
+                    "the last line is cut short (byte {}: no final newline; truncated?)",
+                    text.len()
+                ),
+            ));
+        }
+        // The checksum line (written since issue 16; older files have none): FNV-1a 64 of every
+        // byte before it, so a flipped byte anywhere is caught, even one that leaves valid JSON.
+        let mut body = text.as_str();
+        if let Some(at) = text.rfind(CHECKSUM_PREFIX)
+            && (at == 0 || text.as_bytes()[at - 1] == b'\n')
+        {
+            let want = text[at + CHECKSUM_PREFIX.len()..].trim_end();
+            let mut h = Fnv::new();
+            h.eat(&text.as_bytes()[..at]);
+            if format!("{:016x}", h.0) != want {
+                return Err(corrupt(
+                    n_lines,
+                    format!("checksum mismatch (file says `{want}`, bytes 0..{at} hash to {:016x})", h.0),
+                ));
+            }
+            body = &text[..at];
+        } else if !text.is_empty() {
+            return Err(corrupt(
+                n_lines,
+                format!("no `{}` checksum line at the end (truncated?)", CHECKSUM_PREFIX.trim()),
+            ));
+        }
+        for (i, l) in body.lines().enumerate() {
             if l.trim().is_empty() {
                 continue;
             }
@@ -344,13 +409,17 @@ impl Recording {
                 }
             }
             let line: Line = serde_json::from_str(&l).map_err(|e| corrupt(i + 1, e.to_string()))?;
-            let ep = |eps: &mut Vec<EpisodeRecord>, k: u64| -> Result<usize, RecordingError> {
-                let k = k as usize;
-                if k > eps.len() {
+            let ep = |eps: &mut Vec<EpisodeRecord>,
+                      ended: &mut Vec<bool>,
+                      k: u64|
+             -> Result<usize, RecordingError> {
+                let k = usize::try_from(k).unwrap_or(usize::MAX);
+                if k > eps.len() || (k + 1 < eps.len()) || ended.get(k) == Some(&true) {
                     return Err(corrupt(i + 1, format!("episode {k} out of order")));
                 }
                 if k == eps.len() {
                     eps.push(EpisodeRecord::default());
+                    ended.push(false);
                 }
                 Ok(k)
             };
@@ -362,20 +431,30 @@ impl Recording {
                     header = Some(*h);
                 }
                 Line::Cycle { episode, entry } => {
-                    let k = ep(&mut eps, episode)?;
+                    let k = ep(&mut eps, &mut ended, episode)?;
                     eps[k].cycles.push(entry);
                 }
                 Line::Step { episode, entry } => {
-                    let k = ep(&mut eps, episode)?;
+                    let k = ep(&mut eps, &mut ended, episode)?;
                     eps[k].steps.push(entry);
                 }
                 Line::End {
                     episode,
                     status,
                     success,
-                    ..
+                    steps,
                 } => {
-                    let k = ep(&mut eps, episode)?;
+                    let k = ep(&mut eps, &mut ended, episode)?;
+                    if eps[k].steps.len() as u64 != steps {
+                        return Err(corrupt(
+                            i + 1,
+                            format!(
+                                "episode {k} ends after {steps} steps but {} were read",
+                                eps[k].steps.len()
+                            ),
+                        ));
+                    }
+                    ended[k] = true;
                     eps[k].status = status;
                     eps[k].success = success;
                 }
@@ -383,7 +462,16 @@ impl Recording {
         }
         let header = header.ok_or_else(|| corrupt(1, "empty file (no header)".into()))?;
         if eps.is_empty() || eps.iter().all(|e| e.cycles.is_empty()) {
-            return Err(RecordingError::NoEpisodes);
+            return Err(corrupt(
+                n_lines,
+                "no recorded cycle after the header (truncated?)".into(),
+            ));
+        }
+        if let Some(k) = ended.iter().position(|e| !e) {
+            return Err(corrupt(
+                n_lines,
+                format!("episode {k} has no end line (truncated?)"),
+            ));
         }
         if eps.len() as u64 != header.episodes {
             return Err(corrupt(
@@ -419,7 +507,7 @@ impl Recording {
                     cycle: c,
                 });
             }
-            if a.steps != b.steps || a.status != b.status {
+            if a.steps != b.steps || a.status != b.status || a.success != b.success {
                 return Err(RecordingError::Mismatch {
                     episode: i as u64,
                     cycle: a.cycles.len(),

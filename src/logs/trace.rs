@@ -127,7 +127,21 @@ pub fn read_trace(path: &Path) -> Result<Vec<TraceRow>, TraceError> {
 }
 
 /// Parses trace CSV text (`name` is used in error messages).
+///
+/// Corruption is an error naming the line: every row must have the header's number of fields and
+/// the text must end with a newline (a file cut inside its last row). A file cut exactly at a row
+/// boundary is a valid, shorter trace: the format has no length or checksum to tell.
 pub fn parse_trace(text: &str, name: &str) -> Result<Vec<TraceRow>, TraceError> {
+    if !text.is_empty() && !text.ends_with('\n') {
+        return Err(TraceError::Format {
+            path: name.into(),
+            line: text.lines().count(),
+            msg: format!(
+                "the last line is cut short (byte {}: no final newline; truncated?)",
+                text.len()
+            ),
+        });
+    }
     let mut lines = text
         .lines()
         .enumerate()
@@ -139,6 +153,7 @@ pub fn parse_trace(text: &str, name: &str) -> Result<Vec<TraceRow>, TraceError> 
             msg: "empty file".into(),
         });
     };
+    let n_cols = split_csv_line(header).len();
     let cols: HashMap<String, usize> = split_csv_line(header)
         .into_iter()
         .enumerate()
@@ -170,6 +185,12 @@ pub fn parse_trace(text: &str, name: &str) -> Result<Vec<TraceRow>, TraceError> 
             line: ln + 1,
             msg,
         };
+        if f.len() != n_cols {
+            return Err(err(format!(
+                "{} fields, the header has {n_cols}",
+                f.len()
+            )));
+        }
         let get = |c: &str| {
             cols.get(c)
                 .and_then(|&i| f.get(i))
@@ -239,8 +260,19 @@ pub fn parse_trace(text: &str, name: &str) -> Result<Vec<TraceRow>, TraceError> 
         }
         rows.push(TraceRow {
             cycle,
-            episode: get("episode").parse().unwrap_or(0),
-            step_in_episode: get("step_in_episode").parse().ok(),
+            episode: match get("episode") {
+                "" => 0,
+                s => s
+                    .parse()
+                    .map_err(|e| err(format!("column `episode`: `{s}`: {e}")))?,
+            },
+            step_in_episode: match get("step_in_episode") {
+                "" => None,
+                s => Some(
+                    s.parse()
+                        .map_err(|e| err(format!("column `step_in_episode`: `{s}`: {e}")))?,
+                ),
+            },
             agent_action: get("agent_action").to_string(),
             agent_cmd_sent: get("agent_cmd_sent").to_string(),
             agent_status_after_step: get("agent_status_after_step").to_string(),

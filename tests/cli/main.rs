@@ -7,6 +7,7 @@ mod common;
 
 mod architecture;
 mod commands;
+mod corrupt;
 mod learn_cli;
 mod learn_smoke;
 mod learn_units;

@@ -9,4 +9,5 @@ mod actions;
 mod docs_features;
 mod env_conformance;
 mod features_oracle;
+mod fuzz;
 mod vec_env;
