@@ -359,37 +359,14 @@ impl Recording {
             .read_to_string(&mut text)
             .map_err(io_err("cannot read", path))?;
         let n_lines = text.lines().count();
-        if !text.is_empty() && !text.ends_with('\n') {
-            return Err(corrupt(
-                n_lines,
-                format!(
-                    "the last line is cut short (byte {}: no final newline; truncated?)",
-                    text.len()
-                ),
-            ));
-        }
-        // The checksum line (written since issue 16; older files have none): FNV-1a 64 of every
-        // byte before it, so a flipped byte anywhere is caught, even one that leaves valid JSON.
-        let mut body = text.as_str();
-        if let Some(at) = text.rfind(CHECKSUM_PREFIX)
-            && (at == 0 || text.as_bytes()[at - 1] == b'\n')
-        {
-            let want = text[at + CHECKSUM_PREFIX.len()..].trim_end();
-            let mut h = Fnv::new();
-            h.eat(&text.as_bytes()[..at]);
-            if format!("{:016x}", h.0) != want {
-                return Err(corrupt(
-                    n_lines,
-                    format!("checksum mismatch (file says `{want}`, bytes 0..{at} hash to {:016x})", h.0),
-                ));
-            }
-            body = &text[..at];
-        } else if !text.is_empty() {
-            return Err(corrupt(
-                n_lines,
-                format!("no `{}` checksum line at the end (truncated?)", CHECKSUM_PREFIX.trim()),
-            ));
-        }
+        // The checksum line (FNV-1a 64 of every byte before it), when it is the last line; it is
+        // checked after the lines, so that a line that does not parse is named first.
+        let at = text
+            .trim_end()
+            .rfind(CHECKSUM_PREFIX)
+            .filter(|&at| at == 0 || text.as_bytes()[at - 1] == b'\n')
+            .filter(|&at| !text[at..].trim_end().contains('\n'));
+        let body = at.map_or(text.as_str(), |at| &text[..at]);
         for (i, l) in body.lines().enumerate() {
             if l.trim().is_empty() {
                 continue;
@@ -459,6 +436,41 @@ impl Recording {
                     eps[k].success = success;
                 }
             }
+        }
+        if !text.is_empty() && !text.ends_with('\n') {
+            return Err(corrupt(
+                n_lines,
+                format!(
+                    "the last line is cut short (byte {}: no final newline; truncated?)",
+                    text.len()
+                ),
+            ));
+        }
+        match at {
+            Some(at) => {
+                let want = text[at + CHECKSUM_PREFIX.len()..].trim_end();
+                let mut h = Fnv::new();
+                h.eat(&text.as_bytes()[..at]);
+                if format!("{:016x}", h.0) != want {
+                    return Err(corrupt(
+                        n_lines,
+                        format!(
+                            "checksum mismatch: the file says `{want}`, bytes 0..{at} hash to {:016x}",
+                            h.0
+                        ),
+                    ));
+                }
+            }
+            None if !text.is_empty() => {
+                return Err(corrupt(
+                    n_lines,
+                    format!(
+                        "no `{}` checksum line at the end (truncated?)",
+                        CHECKSUM_PREFIX.trim()
+                    ),
+                ));
+            }
+            None => {}
         }
         let header = header.ok_or_else(|| corrupt(1, "empty file (no header)".into()))?;
         if eps.is_empty() || eps.iter().all(|e| e.cycles.is_empty()) {
