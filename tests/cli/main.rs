@@ -8,6 +8,7 @@ mod common;
 mod architecture;
 mod commands;
 mod corrupt;
+mod crash;
 mod learn_cli;
 mod learn_smoke;
 mod learn_units;

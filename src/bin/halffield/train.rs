@@ -48,10 +48,75 @@ pub struct CurvesArgs {
     pub title: String,
 }
 
-/// Runs `halffield train`.
+/// Runs `halffield train`, holding `OUT/train.lock` for the run (see [`OutLock`]).
 #[cfg(feature = "learn")]
 pub fn run(a: TrainArgs) -> Result<()> {
+    let _lock = OutLock::take(&a.out)?;
     crate::learning::train(a)
+}
+
+/// The lock of a `train` output directory: `OUT/train.lock`, created exclusively (`O_EXCL`) and
+/// holding the owner's process id, removed when the run ends (also on an error). A second `train`
+/// into the same `--out` refuses with a clear error while the owner lives; a lock left by a
+/// process that no longer exists (killed with SIGKILL, say) is taken over, so a killed run can be
+/// resumed without a manual step. Liveness is read from `/proc/PID` (Linux); elsewhere an existing
+/// lock is always a refusal.
+#[cfg(feature = "learn")]
+pub struct OutLock {
+    path: PathBuf,
+}
+
+#[cfg(feature = "learn")]
+impl OutLock {
+    /// Takes the lock of `out` (creating the directory), or explains who holds it.
+    pub fn take(out: &std::path::Path) -> Result<OutLock> {
+        use std::io::Write;
+        std::fs::create_dir_all(out)
+            .map_err(|e| anyhow::anyhow!("cannot create {}: {e}", out.display()))?;
+        let path = out.join("train.lock");
+        for _ in 0..2 {
+            match std::fs::OpenOptions::new()
+                .write(true)
+                .create_new(true)
+                .open(&path)
+            {
+                Ok(mut f) => {
+                    writeln!(f, "{}", std::process::id())
+                        .map_err(|e| anyhow::anyhow!("cannot write {}: {e}", path.display()))?;
+                    return Ok(OutLock { path });
+                }
+                Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
+                    let text = std::fs::read_to_string(&path).unwrap_or_default();
+                    let pid = text.trim().parse::<u32>().ok();
+                    let proc_fs = std::path::Path::new("/proc/self").exists();
+                    let alive = match pid {
+                        Some(p) => !proc_fs || std::path::Path::new(&format!("/proc/{p}")).exists(),
+                        // Being written this instant by its owner, or garbage: not ours to take.
+                        None => true,
+                    };
+                    if alive {
+                        anyhow::bail!(
+                            "{} is in use by another `train` (process {}): two runs into one --out would overwrite each other's checkpoints; use another --out, or remove {} if that process is gone",
+                            out.display(),
+                            pid.map_or("unknown".to_string(), |p| p.to_string()),
+                            path.display()
+                        );
+                    }
+                    // Stale: its owner was killed. Take it over.
+                    std::fs::remove_file(&path).ok();
+                }
+                Err(e) => anyhow::bail!("cannot create {}: {e}", path.display()),
+            }
+        }
+        anyhow::bail!("{} keeps reappearing: another `train` is starting", path.display())
+    }
+}
+
+#[cfg(feature = "learn")]
+impl Drop for OutLock {
+    fn drop(&mut self) {
+        std::fs::remove_file(&self.path).ok();
+    }
 }
 
 /// Without the `learn` feature: a clear error.
