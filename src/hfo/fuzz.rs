@@ -195,9 +195,7 @@ pub fn run(cfg: &FuzzConfig, mut progress: impl FnMut(&FuzzReport)) -> FuzzRepor
             break;
         }
         let mut tally = Tally::default();
-        let r = panic::catch_unwind(AssertUnwindSafe(|| {
-            run_case(cfg, case, &mut tally, None)
-        }));
+        let r = panic::catch_unwind(AssertUnwindSafe(|| run_case(cfg, case, &mut tally, None)));
         rep.cases += 1;
         rep.steps += tally.steps;
         rep.step_calls += tally.step_calls;
@@ -237,7 +235,9 @@ pub fn run(cfg: &FuzzConfig, mut progress: impl FnMut(&FuzzReport)) -> FuzzRepor
                                 step,
                             ));
                         }
-                        Ok(None) => rep.violate(at("the determinism replay ended early".into(), None)),
+                        Ok(None) => {
+                            rep.violate(at("the determinism replay ended early".into(), None))
+                        }
                         Err(p) => {
                             rep.panics += 1;
                             rep.violate(at(
@@ -412,8 +412,10 @@ pub fn random_task(rng: &mut Rng) -> TaskConfig {
     t.npc.goalie_noop_seed_code = rng.bernoulli(0.1);
     t.npc.goalie_ball_noise = rng.uniform(0.0, 2.0) * rng.below(2) as f64;
     t.npc.goalie_view_prob = rng.uniform(0.05, 1.0);
-    let mut sim = SimConfig::default();
-    sim.deterministic = rng.bernoulli(0.3);
+    let mut sim = SimConfig {
+        deterministic: rng.bernoulli(0.3),
+        ..SimConfig::default()
+    };
     let h = &mut sim.hfo;
     h.max_trial_time = [0, 30, 100, 500, 1000][rng.below(5) as usize];
     h.max_untouched_time = [0, 10, 100][rng.below(3) as usize];
@@ -493,7 +495,6 @@ fn hash_step(
 }
 
 /// Checks every invariant of one env after a successful step; returns the first broken one.
-#[allow(clippy::too_many_arguments)]
 pub fn check_step(
     env: &Env,
     spec: &ObservationSpec,
@@ -525,7 +526,11 @@ pub fn check_step(
         }
     }
     if obs.len() != spec.dim * env.agent_ids().len() {
-        return Err(format!("observation length {} ≠ {} × agents", obs.len(), spec.dim));
+        return Err(format!(
+            "observation length {} ≠ {} × agents",
+            obs.len(),
+            spec.dim
+        ));
     }
     // Status versus the referee.
     let st_done = env.state().is_some_and(|s| s.referee.finished);
@@ -572,7 +577,8 @@ pub fn check_state(st: &MatchState, cfg: &SimConfig) -> Result<(), String> {
     let b = st.ball.pos;
     // Once the run is finished (HFO_FINISHED) no referee ends or resets anything: the hidden
     // cycles of the last terminal step may carry the ball on (the real server is down by then).
-    if (b.x.abs() > HALF_LENGTH + MARGIN || b.y.abs() > HALF_WIDTH + MARGIN) && !st.referee.finished {
+    if (b.x.abs() > HALF_LENGTH + MARGIN || b.y.abs() > HALF_WIDTH + MARGIN) && !st.referee.finished
+    {
         let r = &st.referee;
         return Err(format!(
             "ball at {b:?} (vel {:?}), beyond the field plus {MARGIN} m; cycle {}, trial start {}, prev ball {:?}, over_time {:?}, finished {}",
@@ -663,7 +669,9 @@ fn run_case(
         Err(e) => {
             tally.rejected = true;
             if !matches!(e, EnvError::InvalidTask(_) | EnvError::Sim(_)) {
-                tally.violations.push((0, format!("building the env: unexpected error {e}")));
+                tally
+                    .violations
+                    .push((0, format!("building the env: unexpected error {e}")));
             }
             return None;
         }
@@ -747,8 +755,12 @@ fn run_case(
                 match r {
                     Ok(s) => {
                         tally.steps += 1;
-                        let (obs, rew, term, trunc) =
-                            (s.obs.to_vec(), s.rewards.to_vec(), s.terminated, s.truncated);
+                        let (obs, rew, term, trunc) = (
+                            s.obs.to_vec(),
+                            s.rewards.to_vec(),
+                            s.terminated,
+                            s.truncated,
+                        );
                         let info = s.info.clone();
                         if in_window {
                             step_hash = Some(hash_step(&obs, &rew, term, trunc, &info, None));

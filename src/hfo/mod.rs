@@ -12,9 +12,9 @@
 pub(crate) mod actions;
 pub(crate) mod env;
 pub mod features;
+pub mod fuzz;
 pub mod npc;
 pub mod rewards;
-pub mod fuzz;
 pub mod spec;
 pub(crate) mod tasks;
 pub(crate) mod vec_env;

@@ -335,7 +335,6 @@ impl Recording {
                     steps: e.steps.len() as u64,
                 })?;
             }
-            drop(line);
             writeln!(w, "{CHECKSUM_PREFIX}{:016x}", hash.0)
         })?)
     }
@@ -372,7 +371,7 @@ impl Recording {
                 continue;
             }
             if header.is_none() {
-                let v: serde_json::Value = serde_json::from_str(&l)
+                let v: serde_json::Value = serde_json::from_str(l)
                     .map_err(|e| corrupt(i + 1, format!("not JSON: {e}")))?;
                 if v.get("format").and_then(|f| f.as_str()) != Some(FORMAT_NAME) {
                     return Err(corrupt(i + 1, format!("not a {FORMAT_NAME} header")));
@@ -385,7 +384,7 @@ impl Recording {
                     });
                 }
             }
-            let line: Line = serde_json::from_str(&l).map_err(|e| corrupt(i + 1, e.to_string()))?;
+            let line: Line = serde_json::from_str(l).map_err(|e| corrupt(i + 1, e.to_string()))?;
             let ep = |eps: &mut Vec<EpisodeRecord>,
                       ended: &mut Vec<bool>,
                       k: u64|

@@ -118,7 +118,9 @@ pub fn replay(
 ) -> Result<Vec<ReplayRow>, ReplayError> {
     let mut env = crate::hfo::Env::new(task)?;
     if env.agent_ids().len() != 1 || env.agent_ids()[0].side != Side::Left {
-        return Err(EnvError::InvalidTask("trace replays need exactly one offense agent".into()).into());
+        return Err(
+            EnvError::InvalidTask("trace replays need exactly one offense agent".into()).into(),
+        );
     }
     let agent = env.agent_ids()[0];
     let starts = episode_starts(init);

@@ -186,10 +186,7 @@ pub fn parse_trace(text: &str, name: &str) -> Result<Vec<TraceRow>, TraceError> 
             msg,
         };
         if f.len() != n_cols {
-            return Err(err(format!(
-                "{} fields, the header has {n_cols}",
-                f.len()
-            )));
+            return Err(err(format!("{} fields, the header has {n_cols}", f.len())));
         }
         let get = |c: &str| {
             cols.get(c)

@@ -64,7 +64,10 @@ fn a_recording_cut_at_any_offset_or_flipped_is_an_error_naming_the_file() {
     for k in 0..bytes.len() {
         std::fs::write(&p, &bytes[..k]).unwrap();
         match Recording::read_jsonl(&p) {
-            Ok(_) => panic!("a recording cut at byte {k} of {} read as valid", bytes.len()),
+            Ok(_) => panic!(
+                "a recording cut at byte {k} of {} read as valid",
+                bytes.len()
+            ),
             Err(e) => {
                 let m = e.to_string();
                 assert!(m.contains("cut.jsonl"), "byte {k}: {m}");
@@ -86,9 +89,13 @@ fn a_recording_cut_at_any_offset_or_flipped_is_an_error_naming_the_file() {
                 // The task's name and description are labels: a flip there changes nothing run.
                 let mut same = r.clone();
                 same.header.task.name.clone_from(&rec.header.task.name);
-                same.header.task.description.clone_from(&rec.header.task.description);
+                same.header
+                    .task
+                    .description
+                    .clone_from(&rec.header.task.description);
                 if same != rec && r.verify().is_ok() {
-                    let ctx = String::from_utf8_lossy(&b[k.saturating_sub(40)..(k + 20).min(b.len())]);
+                    let ctx =
+                        String::from_utf8_lossy(&b[k.saturating_sub(40)..(k + 20).min(b.len())]);
                     undetected.push(format!("byte {k}: …{ctx}…"));
                 }
             }
@@ -103,8 +110,8 @@ fn a_recording_cut_at_any_offset_or_flipped_is_an_error_naming_the_file() {
 
 #[test]
 fn a_trace_csv_cut_inside_a_row_is_an_error_naming_the_line() {
-    let path =
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/oracle/hfo-traces/B_dash100_x10_turn90_x5.csv");
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/oracle/hfo-traces/B_dash100_x10_turn90_x5.csv");
     let text = std::fs::read_to_string(&path).unwrap();
     let full = parse_trace(&text, "B.csv").unwrap();
     for k in 0..text.len() {
@@ -170,7 +177,13 @@ fn an_action_file_cut_inside_a_call_is_an_error_naming_the_line() {
         let cut = &calls[..k];
         std::fs::write(&p, cut).unwrap();
         let o = Command::new(env!("CARGO_BIN_EXE_halffield"))
-            .args(["trace", "--actions", p.to_str().unwrap(), "--out", out.to_str().unwrap()])
+            .args([
+                "trace",
+                "--actions",
+                p.to_str().unwrap(),
+                "--out",
+                out.to_str().unwrap(),
+            ])
             .output()
             .unwrap();
         let err = String::from_utf8_lossy(&o.stderr);
@@ -181,7 +194,10 @@ fn an_action_file_cut_inside_a_call_is_an_error_naming_the_line() {
             assert!(at_boundary, "cut at {k} (`{cut}`) accepted");
         } else {
             let line = cut.lines().count();
-            assert!(err.contains(&format!("calls.txt:{line}")), "cut at {k}: {err}");
+            assert!(
+                err.contains(&format!("calls.txt:{line}")),
+                "cut at {k}: {err}"
+            );
         }
     }
     std::fs::remove_dir_all(&d).ok();
@@ -214,7 +230,10 @@ fn a_checkpoint_cut_anywhere_is_an_error_naming_the_file() {
         std::fs::write(&p, &bytes[..k]).unwrap();
         let e = Checkpoint::load(&p).unwrap_err().to_string();
         assert!(e.contains("cut.json"), "cut at {k}: {e}");
-        assert!(e.contains("line") || e.contains("column") || k == 0, "cut at {k}: {e}");
+        assert!(
+            e.contains("line") || e.contains("column") || k == 0,
+            "cut at {k}: {e}"
+        );
     }
     for (_, b) in flips(&bytes, 200, 14) {
         std::fs::write(&p, &b).unwrap();
@@ -231,7 +250,8 @@ fn a_checkpoint_cut_anywhere_is_an_error_naming_the_file() {
 #[test]
 fn trace_init_from_without_an_episode_start_fails_and_writes_nothing() {
     let d = tmp("initfrom");
-    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/oracle/hfo-traces/A_dash100_x30.csv");
+    let src =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/oracle/hfo-traces/A_dash100_x30.csv");
     let text = std::fs::read_to_string(&src).unwrap();
     // Relabel every row as episode 1 (column 2).
     let mut lines = text.lines();

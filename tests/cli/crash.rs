@@ -8,7 +8,15 @@ use std::process::Command;
 
 fn train(out: &std::path::Path, cfg: &std::path::Path) -> std::process::Output {
     Command::new(env!("CARGO_BIN_EXE_halffield"))
-        .args(["train", "--algo", "ppo", "--task", "go-to-ball", "--steps", "256"])
+        .args([
+            "train",
+            "--algo",
+            "ppo",
+            "--task",
+            "go-to-ball",
+            "--steps",
+            "256",
+        ])
         .args(["--seed", "1", "--config"])
         .arg(cfg)
         .arg("--out")
@@ -34,7 +42,10 @@ fn two_trains_into_one_out_refuse_and_a_stale_lock_is_taken_over() {
     std::fs::write(&lock, format!("{}\n", std::process::id())).unwrap();
     let o = train(&out, &cfg);
     let err = String::from_utf8_lossy(&o.stderr);
-    assert!(!o.status.success(), "a second train into a locked --out ran");
+    assert!(
+        !o.status.success(),
+        "a second train into a locked --out ran"
+    );
     assert!(
         err.contains("in use by another `train`") && err.contains(&std::process::id().to_string()),
         "{err}"

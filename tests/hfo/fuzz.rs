@@ -58,7 +58,12 @@ fn a_case_replays_alone_with_the_same_counts() {
     );
     assert_eq!(
         (one.steps, one.resets, one.episodes, one.typed_errors),
-        (again.steps, again.resets, again.episodes, again.typed_errors)
+        (
+            again.steps,
+            again.resets,
+            again.episodes,
+            again.typed_errors
+        )
     );
 }
 

@@ -220,7 +220,10 @@ fn trace_init_from_without_an_episode_start_is_an_error_naming_it() {
     }
     match replay(task(), 1, &actions, &texts, &relabelled, None, [0.0; 4]) {
         Err(ReplayError::MissingStart { episode: 0, have }) => assert_eq!(have, vec![1]),
-        other => panic!("expected MissingStart for episode 0, got {:?}", other.map(|r| r.len())),
+        other => panic!(
+            "expected MissingStart for episode 0, got {:?}",
+            other.map(|r| r.len())
+        ),
     }
     // 300 no-ops: episode 0 ends OUT_OF_TIME after 100 untouched cycles; episode 1 has no start.
     let noops: Vec<Action> = (0..300).map(|_| Action::NoOp).collect();

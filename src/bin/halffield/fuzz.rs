@@ -35,7 +35,10 @@ pub fn run(a: FuzzArgs) -> Result<()> {
         bail!("--steps must be at least 1");
     }
     if a.max_case_calls < 21 {
-        bail!("--max-case-calls must be at least 21, got {}", a.max_case_calls);
+        bail!(
+            "--max-case-calls must be at least 21, got {}",
+            a.max_case_calls
+        );
     }
     let cfg = FuzzConfig {
         seed: a.seed,

@@ -108,7 +108,10 @@ impl OutLock {
                 Err(e) => anyhow::bail!("cannot create {}: {e}", path.display()),
             }
         }
-        anyhow::bail!("{} keeps reappearing: another `train` is starting", path.display())
+        anyhow::bail!(
+            "{} keeps reappearing: another `train` is starting",
+            path.display()
+        )
     }
 }
 
