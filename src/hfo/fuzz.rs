@@ -17,7 +17,8 @@
 //!    non-finite parameter, `NeedsReset`, `Finished`) are counted and answered the way a caller
 //!    would (a reset); any other error is a violation.
 //! 3. After every successful step (of each env of a `VecEnv`) [`check_step`] checks the
-//!    invariants: finite state; ball within the field plus 5 m (until the run is finished), players within the field plus
+//!    invariants: finite state; ball within the field plus max(5 m, two maximal ball moves: HFO's
+//!    out-of-bounds test is one cycle late) until the run is finished, players within the field plus
 //!    5 m plus what their maximal speed allows since the trial started (HFO never clamps players:
 //!    rcssserver's pitch margin only applies to set plays); ball and player speeds within the
 //!    server's limits; stamina, effort, recovery and capacity in their ranges; every observation
@@ -575,17 +576,21 @@ pub fn check_state(st: &MatchState, cfg: &SimConfig) -> Result<(), String> {
         return Err("non-finite state".into());
     }
     let b = st.ball.pos;
+    let bmax = cfg.ball.speed_max * (1.0 + cfg.ball.rand) + 1e-9;
+    // HFO's out-of-bounds test looks at the previous cycle's ball (`hfo_referee::analyse`), so
+    // the terminal state may have the ball two moves past a line: the margin is the larger of
+    // rcssserver's 5 m and two maximal ball moves (found by the 10^8-step run: 57.54 m).
+    let margin = MARGIN.max(2.0 * bmax);
     // Once the run is finished (HFO_FINISHED) no referee ends or resets anything: the hidden
     // cycles of the last terminal step may carry the ball on (the real server is down by then).
-    if (b.x.abs() > HALF_LENGTH + MARGIN || b.y.abs() > HALF_WIDTH + MARGIN) && !st.referee.finished
+    if (b.x.abs() > HALF_LENGTH + margin || b.y.abs() > HALF_WIDTH + margin) && !st.referee.finished
     {
         let r = &st.referee;
         return Err(format!(
-            "ball at {b:?} (vel {:?}), beyond the field plus {MARGIN} m; cycle {}, trial start {}, prev ball {:?}, over_time {:?}, finished {}",
+            "ball at {b:?} (vel {:?}), beyond the field plus {margin} m; cycle {}, trial start {}, prev ball {:?}, over_time {:?}, finished {}",
             st.ball.vel, st.time, r.trial_start, r.prev_ball, r.over_time, r.finished
         ));
     }
-    let bmax = cfg.ball.speed_max * (1.0 + cfg.ball.rand) + 1e-9;
     let bspeed = st.ball.vel.length() / cfg.ball.decay;
     if bspeed > bmax {
         return Err(format!("ball speed {bspeed} > {bmax}"));
