@@ -12,6 +12,7 @@
 pub(crate) mod actions;
 pub(crate) mod env;
 pub mod features;
+pub mod fuzz;
 pub mod npc;
 pub mod rewards;
 pub mod spec;

@@ -7,6 +7,8 @@ mod common;
 
 mod architecture;
 mod commands;
+mod corrupt;
+mod crash;
 mod learn_cli;
 mod learn_grad;
 mod learn_smoke;
