@@ -412,7 +412,7 @@ pub fn random_task(rng: &mut Rng) -> TaskConfig {
     t.npc.goalie_noop_prob = rng.uniform(0.0, 1.0) * rng.below(2) as f64;
     t.npc.goalie_noop_seed_code = rng.bernoulli(0.1);
     t.npc.goalie_ball_noise = rng.uniform(0.0, 2.0) * rng.below(2) as f64;
-    t.npc.goalie_view_prob = rng.uniform(0.05, 1.0);
+    t.fullstate = rng.bernoulli(0.5);
     let mut sim = SimConfig {
         deterministic: rng.bernoulli(0.3),
         ..SimConfig::default()

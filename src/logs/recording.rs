@@ -40,8 +40,9 @@ use crate::sim::state::MatchState;
 
 /// The `format` field of the header line.
 pub const FORMAT_NAME: &str = "halffield-recording";
-/// The current format version. 2: vectors are `[x, y]` arrays (glam's serde form); version 1
-/// wrote `{"x": …, "y": …}` objects.
+/// The current format version. 3: an `end` line per episode with its step count, a final
+/// newline and a checksum line; 2: vectors as `[x, y]` arrays (glam's serde form); 1 wrote
+/// `{"x": …, "y": …}` objects.
 pub const FORMAT_VERSION: u32 = 3;
 
 /// Errors of recording, reading and exporting.

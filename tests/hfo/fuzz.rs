@@ -74,7 +74,8 @@ fn the_checker_catches_a_broken_state() {
     let m = env.sim().unwrap();
     let (st, cfg) = (m.state().clone(), m.config().clone());
     assert!(fuzz::check_state(&st, &cfg).is_ok());
-    let broken: [(&str, fn(&mut halffield::sim::MatchState)); 5] = [
+    type Break = fn(&mut halffield::sim::MatchState);
+    let broken: [(&str, Break); 5] = [
         ("non-finite", |s| s.ball.pos.x = f64::NAN),
         ("ball at", |s| s.ball.pos.y = 60.0),
         ("stamina", |s| s.players[0].stamina = -1.0),
