@@ -134,7 +134,7 @@ def test_task_options_and_toml_files(tmp_path):
     [
         (lambda: halffield.make("nonsense"), "unknown task `nonsense`"),
         (lambda: halffield.make("empty-goal", bogus=1), "unknown task option `bogus`"),
-        (lambda: halffield.make("empty-goal", npc={"goalie_view_prob": 0.0}), "goalie_view_prob must be in"),
+        (lambda: halffield.make("empty-goal", npc={"goalie_noop_prob": 2.0}), "goalie_noop_prob must be in"),
         (lambda: halffield.make("empty-goal", reward="bogus"), "unknown variant"),
         (lambda: halffield.make("empty-goal", action_space="continuous"), "unknown action_space `continuous`"),
         (lambda: halffield.make("empty-goal", render_mode="ascii"), "unknown render_mode"),
