@@ -6,32 +6,15 @@ use halffield::sim::Vec2Ext;
 use std::f64::consts::PI;
 
 use crate::common::roster_11v11;
+// Parameter values a fuzzer would send (ordinary, out of range, extreme, non-finite): the
+// distribution of `halffield fuzz`.
+use halffield::hfo::fuzz::param;
 use halffield::seed::{Rng, Seed, Stream};
 use halffield::sim::config::SimConfig;
 use halffield::sim::field::{GOAL_POST_RADIUS, POSTS};
 use halffield::sim::{
     Command, Event, Match, MatchState, PlayerId, Roster, SimError, Slot, Snapshot, Vec2,
 };
-
-/// Parameter values a fuzzer would send: ordinary, out of range, extreme and non-finite.
-fn param(rng: &mut Rng, lo: f64, hi: f64) -> f64 {
-    match rng.below(20) {
-        0 => f64::NAN,
-        1 => f64::INFINITY,
-        2 => f64::NEG_INFINITY,
-        3 => [
-            1e9,
-            -1e9,
-            f64::MAX,
-            f64::MIN,
-            -0.0,
-            f64::MIN_POSITIVE,
-            5e-324,
-        ][rng.below(7) as usize],
-        4 => rng.uniform(10.0 * lo, 10.0 * hi),
-        _ => rng.uniform(lo, hi),
-    }
-}
 
 /// A random body command.
 fn random_command(rng: &mut Rng) -> Command {
