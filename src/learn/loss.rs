@@ -16,7 +16,7 @@
 //! minibatch, so the shards' gradients add up to the minibatch's. The trainer always cuts a
 //! minibatch into [`GRAD_SHARDS`] shards whatever its thread count and adds the shards' gradients
 //! in shard order, so a run is bit-identical for any `threads`. [`assembled_loss`] is the whole
-//! loss of one minibatch, L2 included, in one shard: what `tests/learn_grad.rs` checks against
+//! loss of one minibatch, L2 included, in one shard: what `tests/cli/learn_grad.rs` checks against
 //! finite differences.
 
 use crate::learn::agent::Agent;

@@ -23,12 +23,12 @@
 //! 4. **Logging.** One row of [`train::Metrics`] per update (`metrics.csv`, `metrics.jsonl`;
 //!    every `eval_every` steps also a periodic evaluation of the stochastic and the greedy
 //!    policy), `latest.json` / `best.json` checkpoints ([`checkpoint`]; resumable), and at the
-//!    end the run report ([`report`]).
+//!    end `halffield train` writes the run report (evaluation, curve, heatmap, video, `report.md`).
 //!
 //! Every random draw comes from the run's seed through named streams, the shard count does not
 //! depend on the thread count, and the env results do not either, so a run is bit-identical for
-//! a given seed on any `threads` (`tests/learn_smoke.rs`). The gradients are checked against
-//! finite differences of the whole assembled loss of every algorithm (`tests/learn_grad.rs`).
+//! a given seed on any `threads` (`tests/cli/learn_smoke.rs`). The gradients are checked against
+//! finite differences of the whole assembled loss of every algorithm (`tests/cli/learn_grad.rs`).
 //! The tensor library is our own (hand-written MLPs on `matrixmultiply`'s sgemm); the
 //! measurement behind that choice (against burn and candle) is in `docs/learn_bench.md`.
 //!
