@@ -12,9 +12,11 @@
 //! 4. [`heatmap`] accumulates positions on the CPU and becomes a scene like any other.
 //!
 //! ```no_run
-//! # fn main() -> Result<(), halffield::render::RenderError> {
-//! # let state: halffield::sim::state::MatchState = unimplemented!();
-//! let frame = halffield::render::render_state(&state, 640, 416)?; // Gymnasium's rgb_array
+//! # fn main() -> Result<(), Box<dyn std::error::Error>> {
+//! let mut env = halffield::hfo::Env::new(halffield::hfo::TaskConfig::preset("empty-goal").unwrap())?;
+//! env.reset(Some(0))?;
+//! let state = env.state().ok_or("no state after reset")?;
+//! let frame = halffield::render::render_state(state, 640, 416)?; // Gymnasium's rgb_array
 //! frame.save_png("frame.png")?;
 //! # Ok(()) }
 //! ```
