@@ -16,6 +16,7 @@ pub use rollout::{Controls, Rollout, StepView, rollout};
 
 use crate::hfo::{Action, Env, EnvError};
 use crate::sim::Vec2Ext;
+use crate::skills::Body;
 
 use crate::seed::Rng;
 use crate::sim::config::SimConfig;
@@ -169,7 +170,7 @@ pub struct Chase;
 
 impl Policy for Chase {
     fn act(&mut self, i: &PolicyInput<'_>, _rng: &mut Rng) -> Action {
-        if skills::is_kickable(i.state, i.config, i.me) {
+        if skills::is_kickable(Body::new(i.state, i.config, i.me)) {
             Action::Kick {
                 power: 100.0,
                 direction: bearing_deg(i.state, i.me, attack_goal(i.state, i.me)),
@@ -189,7 +190,7 @@ pub struct ChaseCorner;
 
 impl Policy for ChaseCorner {
     fn act(&mut self, i: &PolicyInput<'_>, _rng: &mut Rng) -> Action {
-        if !skills::is_kickable(i.state, i.config, i.me) {
+        if !skills::is_kickable(Body::new(i.state, i.config, i.me)) {
             return Action::Dash {
                 power: 100.0,
                 direction: bearing_deg(i.state, i.me, i.state.ball.pos),
@@ -219,7 +220,7 @@ pub struct ShootMove;
 
 impl Policy for ShootMove {
     fn act(&mut self, i: &PolicyInput<'_>, _rng: &mut Rng) -> Action {
-        if skills::is_kickable(i.state, i.config, i.me) {
+        if skills::is_kickable(Body::new(i.state, i.config, i.me)) {
             Action::Shoot
         } else {
             Action::Move
@@ -233,7 +234,7 @@ pub struct DribbleShoot;
 
 impl Policy for DribbleShoot {
     fn act(&mut self, i: &PolicyInput<'_>, _rng: &mut Rng) -> Action {
-        if !skills::is_kickable(i.state, i.config, i.me) {
+        if !skills::is_kickable(Body::new(i.state, i.config, i.me)) {
             return Action::Move;
         }
         if i.state.players[i.me]
@@ -254,7 +255,7 @@ pub struct DribbleToKickTo;
 
 impl Policy for DribbleToKickTo {
     fn act(&mut self, i: &PolicyInput<'_>, _rng: &mut Rng) -> Action {
-        if !skills::is_kickable(i.state, i.config, i.me) {
+        if !skills::is_kickable(Body::new(i.state, i.config, i.me)) {
             return Action::Intercept;
         }
         let norm = |x: f64, y: f64| ((x + 5.25) / 63.0 * 2.0 - 1.0, (y + 37.4) / 74.8 * 2.0 - 1.0);

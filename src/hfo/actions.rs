@@ -23,6 +23,7 @@
 //! | `Pass`, `MarkPlayer` | uniform number 1–11 (others: action fails) |
 
 use crate::sim::Vec2Ext;
+use crate::skills::Body;
 use serde::{Deserialize, Serialize};
 
 use crate::sim::Command;
@@ -323,16 +324,20 @@ pub fn to_command(
     let p = &state.players[me];
     let ty = &cfg.player_types[p.player_type];
     let side = p.id.side;
-    let move_to =
-        |target: Vec2, thr: f64| match skills::go_to_point(state, cfg, me, target, thr, 100.0) {
-            Some(c) => (c, true),
-            None => (Command::Turn { moment: 0.0 }, p.flags.post_collision),
-        };
+    let move_to = |target: Vec2, thr: f64| match skills::go_to_point(
+        Body::new(state, cfg, me),
+        target,
+        thr,
+        100.0,
+    ) {
+        Some(c) => (c, true),
+        None => (Command::Turn { moment: 0.0 }, p.flags.post_collision),
+    };
     match action {
         Action::NoOp => (Command::Turn { moment: 0.0 }, false),
         Action::Quit => (Command::NoOp, false),
         Action::Dash { power, direction } => {
-            let power = skills::conserve_dash_power(state, cfg, me, power, direction);
+            let power = skills::conserve_dash_power(Body::new(state, cfg, me), power, direction);
             let dir = 45.0 * (direction / 45.0).round_ties_even();
             (Command::Dash { power, dir }, true)
         }
@@ -343,7 +348,7 @@ pub fn to_command(
             true,
         ),
         Action::Kick { power, direction } => {
-            if !skills::is_kickable(state, cfg, me) {
+            if !skills::is_kickable(Body::new(state, cfg, me)) {
                 return (Command::NoOp, false);
             }
             let power = (power.clamp(0.0, 100.0) * 1000.0).round() / 1000.0;
@@ -380,17 +385,18 @@ pub fn to_command(
         }
         Action::KickTo { x, y, speed } => {
             let target = denormalize_target(x, y, side);
-            match skills::smart_kick(state, cfg, me, target, speed) {
+            match skills::smart_kick(Body::new(state, cfg, me), target, speed) {
                 Some((c, ok)) => (c, ok),
                 None => (Command::NoOp, false),
             }
         }
         Action::MoveTo { x, y } => move_to(denormalize_target(x, y, side), 0.25),
         Action::DribbleTo { x, y } => {
-            let (c, ok) = skills::dribble_to(state, cfg, me, denormalize_target(x, y, side));
+            let (c, ok) =
+                skills::dribble_to(Body::new(state, cfg, me), denormalize_target(x, y, side));
             (c, ok || p.flags.post_collision)
         }
-        Action::Intercept | Action::Move => match skills::intercept(state, cfg, me) {
+        Action::Intercept | Action::Move => match skills::intercept(Body::new(state, cfg, me)) {
             Some(c) => (c, true),
             None => (
                 Command::Turn { moment: 0.0 },
@@ -398,20 +404,20 @@ pub fn to_command(
             ),
         },
         Action::GoToBall => move_to(state.ball.pos, 0.25),
-        Action::Shoot => skills::shoot(state, cfg, me),
-        Action::Dribble => skills::dribble(state, cfg, me),
+        Action::Shoot => skills::shoot(Body::new(state, cfg, me)),
+        Action::Dribble => skills::dribble(Body::new(state, cfg, me)),
         Action::Pass { unum } => {
             let u = unum.trunc() as i64;
             let mate = state
                 .players
                 .iter()
                 .find(|o| o.id.side == side && o.id.unum as i64 == u && o.id != p.id);
-            match (mate, skills::is_kickable(state, cfg, me)) {
+            match (mate, skills::is_kickable(Body::new(state, cfg, me))) {
                 (Some(m), true) => {
                     let d = m.pos.distance(state.ball.pos);
                     // Ball arrives with about 1 m/cycle left (direct pass).
                     let speed = ((d + 5.0) * (1.0 - cfg.ball.decay)).clamp(1.0, cfg.ball.speed_max);
-                    match skills::smart_kick(state, cfg, me, m.pos, speed) {
+                    match skills::smart_kick(Body::new(state, cfg, me), m.pos, speed) {
                         Some((c, _)) => (c, true),
                         None => (Command::NoOp, false),
                     }

@@ -35,6 +35,7 @@ use crate::sim::{
     Command, Event, Match, MatchState, PlayerId, RefereeMessage, Roster, Side, SimError, Slot,
 };
 use crate::skills;
+use crate::skills::Body;
 
 /// Errors of the environment.
 #[derive(Debug, thiserror::Error)]
@@ -571,7 +572,7 @@ impl Env {
                 && self
                     .agent_idx
                     .iter()
-                    .any(|&i| skills::is_kickable(m.state(), m.config(), i));
+                    .any(|&i| skills::is_kickable(Body::new(m.state(), m.config(), i)));
             (kick, m.state().referee.finished)
         };
         if st_done {

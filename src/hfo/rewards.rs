@@ -23,6 +23,7 @@
 //! step mode and the caller asks for it (`terminal_quirk`); the Hausknecht–Stone reward zeroes Δ terms
 //! on the terminal step instead.
 
+use crate::skills::Body;
 use serde::{Deserialize, Serialize};
 
 use crate::hfo::Status;
@@ -101,7 +102,7 @@ impl Potentials {
         let prox = |d: f64| 1.0 - 2.0 * (d / MAX_HFO_DIST).clamp(0.0, 1.0);
         Potentials {
             pb: prox(d_ab),
-            kickable: skills::is_kickable(state, cfg, me),
+            kickable: skills::is_kickable(Body::new(state, cfg, me)),
             d_ab,
             dbg: 1.0 - prox(d_bg),
             d_bg,

@@ -26,13 +26,8 @@ pub struct DribblePlan {
 /// direction between the posts inset by 0.5 m (11 evenly spaced samples) is at least 20° (self;
 /// 15° for a teammate) clear of every opponent's hide cone (direction to its inertia final point
 /// ± asin(control/dist), control 1.2 m for a goalie, the kickable area otherwise).
-pub fn can_shoot_from(
-    state: &MatchState,
-    cfg: &SimConfig,
-    me: usize,
-    pos: Vec2,
-    is_self: bool,
-) -> bool {
+pub fn can_shoot_from(b: Body<'_>, pos: Vec2, is_self: bool) -> bool {
+    let Body { state, cfg, me } = b;
     let s = side_sign(state.players[me].id.side);
     let goal = Vec2::new(s * HALF_LENGTH, 0.0);
     if pos.distance(goal) > 17.0 {
@@ -74,8 +69,9 @@ pub fn can_shoot_from(
 /// (dashes for d − 0.5·control − 0.2, turns, bonuses for x < 30 and x < 0), scored by
 /// ball x + max(0, 40 − ball-to-goal distance) + 1.5·10⁶ if a shot is possible from the end point.
 /// `None` when not kickable, frozen or without candidates.
-pub fn best_short_dribble(state: &MatchState, cfg: &SimConfig, me: usize) -> Option<DribblePlan> {
-    if !is_kickable(state, cfg, me) || is_frozen(state, me) {
+pub fn best_short_dribble(b: Body<'_>) -> Option<DribblePlan> {
+    let Body { state, cfg, me } = b;
+    if !is_kickable(b) || is_frozen(state, me) {
         return None;
     }
     let p = &state.players[me];
@@ -167,11 +163,11 @@ pub fn best_short_dribble(state: &MatchState, cfg: &SimConfig, me: usize) -> Opt
                     break;
                 }
             }
-            if hits || dribble_opponent_reaches(state, cfg, me, &mut tables, b0, trap, total) {
+            if hits || dribble_opponent_reaches(b, &mut tables, b0, trap, total) {
                 continue;
             }
             let mut value = (trap * s).x + (40.0 - trap.distance(goal)).max(0.0);
-            if can_shoot_from(state, cfg, me, end, true) {
+            if can_shoot_from(b, end, true) {
                 value += 1.0e6 + 5.0e5;
             }
             if best.is_none_or(|b| value > b.value) {
@@ -193,14 +189,13 @@ pub fn best_short_dribble(state: &MatchState, cfg: &SimConfig, me: usize) -> Opt
 /// The short dribble's opponent check: some opponent within 20 m of the ball (and not more than
 /// 4 m behind it) reaches the trap within the dribble's cycles.
 fn dribble_opponent_reaches(
-    state: &MatchState,
-    cfg: &SimConfig,
-    me: usize,
+    b: Body<'_>,
     tables: &mut DashTables,
     ball: Vec2,
     trap: Vec2,
     total: u32,
 ) -> bool {
+    let Body { state, cfg, me } = b;
     let s = side_sign(state.players[me].id.side);
     let trap_own = trap * s;
     let side = state.players[me].id.side;
@@ -254,50 +249,49 @@ fn dribble_opponent_reaches(
 ///   dribble kick. Status `true`.
 /// * No candidate: the preprocess strict shot (≤ 30 m) if one exists, else hold the ball
 ///   (`false`).
-pub fn dribble(state: &MatchState, cfg: &SimConfig, me: usize) -> (Command, bool) {
+pub fn dribble(b: Body<'_>) -> (Command, bool) {
+    let Body { state, cfg, me } = b;
     let p = &state.players[me];
     let ty = ptype(cfg, p);
-    if !is_kickable(state, cfg, me) {
+    if !is_kickable(b) {
         let mine = p.flags.kicked
             || (state.referee.holder == Holder::Player(p.id) && state.referee.untouched <= 8);
         let soon = || {
-            InterceptTable::compute(state, cfg, me, false)
+            InterceptTable::compute(b, false)
                 .first()
                 .is_some_and(|e| e.cycle <= 8)
         };
         if mine
             && soon()
-            && let Some(c) = intercept(state, cfg, me)
+            && let Some(c) = intercept(b)
         {
             return (c, true);
         }
         return (Command::Turn { moment: 0.0 }, false);
     }
-    if let Some(plan) = best_short_dribble(state, cfg, me) {
+    if let Some(plan) = best_short_dribble(b) {
         let s = side_sign(p.id.side);
         let face = Vec2::new(s * 42.0, 0.5 * p.pos.y);
         let off = normalize_angle((face - p.pos).angle() - p.body).abs();
         if off > 110.0 * DEG
             && !opponents(state, me).any(|o| o.pos.distance(p.pos) < 4.0)
-            && ball_stays_kickable(state, cfg, me)
+            && ball_stays_kickable(b)
         {
             return (turn_to_point(p, ty, face), true);
         }
         return (plan.kick, true);
     }
-    if let Some(r) = best_shot_course(state, cfg, me, true)
-        .and_then(|c| smart_kick_with(state, cfg, me, c.target, c.speed, 0.99 * c.speed, 3))
+    if let Some(r) = best_shot_course(b, true)
+        .and_then(|c| smart_kick_with(b, c.target, c.speed, 0.99 * c.speed, 3))
     {
         return r;
     }
-    (
-        hold_ball(state, cfg, me).unwrap_or(Command::Turn { moment: 0.0 }),
-        false,
-    )
+    (hold_ball(b).unwrap_or(Command::Turn { moment: 0.0 }), false)
 }
 
 /// The ball is kickable next cycle (and clear of the body) if nobody kicks it now.
-fn ball_stays_kickable(state: &MatchState, cfg: &SimConfig, me: usize) -> bool {
+fn ball_stays_kickable(b: Body<'_>) -> bool {
+    let Body { state, cfg, me } = b;
     let p = &state.players[me];
     let ty = ptype(cfg, p);
     let b1 = state.ball.pos + state.ball.vel;
@@ -318,9 +312,10 @@ fn ball_stays_kickable(state: &MatchState, cfg: &SimConfig, me: usize) -> bool {
 /// * A full dash keeps the ball kickable (and clear of the body): dash.
 /// * Otherwise kick the ball to 0.525 m ahead of where the player will be after this kick and two
 ///   full dashes along the body (through Body_SmartKick when one kick cannot do it).
-pub fn dribble_to(state: &MatchState, cfg: &SimConfig, me: usize, target: Vec2) -> (Command, bool) {
-    if !is_kickable(state, cfg, me) {
-        return match intercept(state, cfg, me) {
+pub fn dribble_to(b: Body<'_>, target: Vec2) -> (Command, bool) {
+    let Body { state, cfg, me } = b;
+    if !is_kickable(b) {
+        return match intercept(b) {
             Some(c) => (c, true),
             None => (Command::Turn { moment: 0.0 }, false),
         };
@@ -331,7 +326,7 @@ pub fn dribble_to(state: &MatchState, cfg: &SimConfig, me: usize, target: Vec2) 
     let dist = rel.length();
     if !target.is_finite() || dist < 1.0 {
         return (
-            hold_ball_facing(state, cfg, me, target).unwrap_or(Command::Turn { moment: 0.0 }),
+            hold_ball_facing(b, target).unwrap_or(Command::Turn { moment: 0.0 }),
             true,
         );
     }
@@ -356,11 +351,11 @@ pub fn dribble_to(state: &MatchState, cfg: &SimConfig, me: usize, target: Vec2) 
     let off = normalize_angle(dir - p.body) / DEG;
     let thr = (1.0 / dist.max(1.0)).asin().max(15.0 * DEG) / DEG;
     if off.abs() > thr {
-        if ball_stays_kickable(state, cfg, me) {
+        if ball_stays_kickable(b) {
             return (turn_command(p, ty, off), true);
         }
         return (
-            hold_ball_facing(state, cfg, me, p.pos + rel).unwrap_or(Command::Turn { moment: 0.0 }),
+            hold_ball_facing(b, p.pos + rel).unwrap_or(Command::Turn { moment: 0.0 }),
             true,
         );
     }
@@ -380,7 +375,7 @@ pub fn dribble_to(state: &MatchState, cfg: &SimConfig, me: usize, target: Vec2) 
     let b1 = state.ball.pos + state.ball.vel;
     let d1 = b1.distance(p1);
     if power >= 1.0 && d1 > clear && d1 < keep && (b1 - p1).dot(body_u) > 0.0 {
-        return (dash_command(state, cfg, me, power, 0.0), true);
+        return (dash_command(b, power, 0.0), true);
     }
     // Kick – dash – dash.
     let mut pos = p.pos + p.vel;
@@ -395,7 +390,7 @@ pub fn dribble_to(state: &MatchState, cfg: &SimConfig, me: usize, target: Vec2) 
     }
     let trap = pos + body_u * (ty.player_size + 0.2 * ty.kickable_margin + cfg.ball.size);
     let v0 = (trap - state.ball.pos) * ((1.0 - bd) / (1.0 - bd.powi(3)));
-    match smart_kick_with(state, cfg, me, trap, v0.length(), 0.95 * v0.length(), 3) {
+    match smart_kick_with(b, trap, v0.length(), 0.95 * v0.length(), 3) {
         Some(r) => r,
         None => (Command::Turn { moment: 0.0 }, false),
     }

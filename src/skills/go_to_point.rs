@@ -51,7 +51,8 @@ impl GoToPoint {
     /// first speed that covers the along-body distance over `cycles` with the player decay,
     /// capped at the speed maximum; power capped by `max_power`, sign flipped in back mode, then
     /// the stamina-keeping limit).
-    pub fn command(&self, state: &MatchState, cfg: &SimConfig, me: usize) -> Option<Command> {
+    pub fn command(&self, b: Body<'_>) -> Option<Command> {
+        let Body { state, cfg, me } = b;
         if !self.target.is_finite() || self.max_power.abs() < 0.1 {
             return None;
         }
@@ -63,7 +64,7 @@ impl GoToPoint {
             return None;
         }
         let target = avoid_own_goal_posts(p, ty, cfg, self.target);
-        if let Some(c) = self.omni_dash(state, cfg, me, target, inertia, cycles) {
+        if let Some(c) = self.omni_dash(b, target, inertia, cycles) {
             return Some(c);
         }
         // Turn (and the back-mode decision that the dash below also uses).
@@ -115,20 +116,13 @@ impl GoToPoint {
         if self.save_recovery {
             power = safety_dash_power(p, cfg, power);
         }
-        Some(dash_command(state, cfg, me, power, 0.0))
+        Some(dash_command(b, power, 0.0))
     }
 
     /// `doAdjustDash`: a side dash (±45°, ±90°, never straight ahead) when the target is near and
     /// off to the side.
-    fn omni_dash(
-        &self,
-        state: &MatchState,
-        cfg: &SimConfig,
-        me: usize,
-        target: Vec2,
-        inertia: Vec2,
-        cycles: u32,
-    ) -> Option<Command> {
+    fn omni_dash(&self, b: Body<'_>, target: Vec2, inertia: Vec2, cycles: u32) -> Option<Command> {
+        let Body { state, cfg, me } = b;
         let p = &state.players[me];
         let ty = ptype(cfg, p);
         let rel = target - inertia;
@@ -197,7 +191,7 @@ impl GoToPoint {
                 }
             }
         }
-        best.map(|(_, _, power, dir)| dash_command(state, cfg, me, power, dir))
+        best.map(|(_, _, power, dir)| dash_command(b, power, dir))
     }
 }
 
@@ -245,15 +239,8 @@ pub(super) fn avoid_own_goal_posts(
 
 /// Body_GoToPoint2010 with librcsc's defaults ([`GoToPoint::new`]). `None` means librcsc's dummy
 /// `turn 0` and a failed behaviour.
-pub fn go_to_point(
-    state: &MatchState,
-    cfg: &SimConfig,
-    me: usize,
-    target: Vec2,
-    dist_thr: f64,
-    max_power: f64,
-) -> Option<Command> {
-    GoToPoint::new(target, dist_thr, max_power).command(state, cfg, me)
+pub fn go_to_point(b: Body<'_>, target: Vec2, dist_thr: f64, max_power: f64) -> Option<Command> {
+    GoToPoint::new(target, dist_thr, max_power).command(b)
 }
 
 // ---------------------------------------------------------------------------------------------

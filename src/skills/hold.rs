@@ -4,9 +4,10 @@ use super::*;
 use crate::sim::Vec2Ext;
 
 /// Keeps the ball near the body, facing the attacked goal. See [`hold_ball_facing`].
-pub fn hold_ball(state: &MatchState, cfg: &SimConfig, me: usize) -> Option<Command> {
+pub fn hold_ball(b: Body<'_>) -> Option<Command> {
+    let Body { state, me, .. } = b;
     let s = side_sign(state.players[me].id.side);
-    hold_ball_facing(state, cfg, me, Vec2::new(s * HALF_LENGTH, 0.0))
+    hold_ball_facing(b, Vec2::new(s * HALF_LENGTH, 0.0))
 }
 
 /// Keeps the ball near the body (a simplified `Body_HoldBall2008`). `None` if not kickable.
@@ -17,13 +18,9 @@ pub fn hold_ball(state: &MatchState, cfg: &SimConfig, me: usize) -> Option<Comma
 ///    player's next position that one kick reaches: far from opponents, still kickable the cycle
 ///    after, slow, in front of the body.
 /// 3. Otherwise slow the ball down as much as one kick can.
-pub fn hold_ball_facing(
-    state: &MatchState,
-    cfg: &SimConfig,
-    me: usize,
-    face: Vec2,
-) -> Option<Command> {
-    if !is_kickable(state, cfg, me) {
+pub fn hold_ball_facing(b: Body<'_>, face: Vec2) -> Option<Command> {
+    let Body { state, cfg, me } = b;
+    if !is_kickable(b) {
         return None;
     }
     let p = &state.players[me];
@@ -37,7 +34,7 @@ pub fn hold_ball_facing(
     let p2 = p1 + p.vel * d;
     let b1 = b0 + vb0;
     let d1 = b1.distance(p1);
-    if d1 > clear && d1 < keep && !state_threatened(state, cfg, me, b1, 1) {
+    if d1 > clear && d1 < keep && !state_threatened(b, b1, 1) {
         return Some(
             if face.is_finite() && face.distance_squared(p.pos) > 1e-12 {
                 turn_to_point(p, ty, face)

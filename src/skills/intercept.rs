@@ -204,13 +204,13 @@ pub struct InterceptTable {
 
 impl InterceptTable {
     /// The whole table (all cycles up to the horizon).
-    pub fn new(state: &MatchState, cfg: &SimConfig, me: usize) -> InterceptTable {
-        InterceptTable::compute(state, cfg, me, true)
+    pub fn new(b: Body<'_>) -> InterceptTable {
+        InterceptTable::compute(b, true)
     }
 
     /// Computes the table; with `full == false` it stops at the first reachable cycle.
-    pub fn compute(state: &MatchState, cfg: &SimConfig, me: usize, full: bool) -> InterceptTable {
-        InterceptTable::compute_with(state, cfg, me, full, false)
+    pub fn compute(b: Body<'_>, full: bool) -> InterceptTable {
+        InterceptTable::compute_with(b, full, false)
     }
 
     /// As [`InterceptTable::compute`]; with `goalie_mode`, a goalie's ball points inside its own
@@ -219,13 +219,8 @@ impl InterceptTable {
     /// decisions). [`intercept`] executes on the table without it: librcsc's `Body_Intercept`
     /// candidate choice (`getBestIntercept`) is approximated by the first field-radius entry,
     /// which reproduces HFO's goalie in oracle trace L.
-    pub fn compute_with(
-        state: &MatchState,
-        cfg: &SimConfig,
-        me: usize,
-        full: bool,
-        goalie_mode: bool,
-    ) -> InterceptTable {
+    pub fn compute_with(b: Body<'_>, full: bool, goalie_mode: bool) -> InterceptTable {
+        let Body { state, cfg, me } = b;
         let use_goalie_mode = goalie_mode;
         let mut t = InterceptTable {
             steps: [None; INTERCEPT_MAX_CYCLE + 1],
@@ -513,18 +508,17 @@ impl Mode<'_> {
 /// * It needs turns: turn toward the intercept point (the back toward it in back mode).
 /// * Otherwise dash with the entry's power and direction, limited so that stamina stays above the
 ///   recovery threshold (a `turn 0` when nothing is left).
-pub fn intercept(state: &MatchState, cfg: &SimConfig, me: usize) -> Option<Command> {
-    if is_kickable(state, cfg, me) {
+pub fn intercept(b: Body<'_>) -> Option<Command> {
+    let Body { state, cfg, me } = b;
+    if is_kickable(b) {
         return None;
     }
     let p = &state.players[me];
     let ty = ptype(cfg, p);
-    let table = InterceptTable::compute(state, cfg, me, false);
+    let table = InterceptTable::compute(b, false);
     let Some(e) = table.first() else {
         let rest = inertia_point(state.ball.pos, state.ball.vel, cfg.ball.decay, 100);
-        return Some(
-            go_to_point(state, cfg, me, rest, 2.0, 100.0).unwrap_or(Command::Turn { moment: 0.0 }),
-        );
+        return Some(go_to_point(b, rest, 2.0, 100.0).unwrap_or(Command::Turn { moment: 0.0 }));
     };
     if e.steps() == 0 {
         let s = side_sign(p.id.side);
@@ -539,7 +533,7 @@ pub fn intercept(state: &MatchState, cfg: &SimConfig, me: usize) -> Option<Comma
     if power.abs() < 1e-3 {
         return Some(Command::Turn { moment: 0.0 });
     }
-    Some(dash_command(state, cfg, me, power, e.dash_dir))
+    Some(dash_command(b, power, e.dash_dir))
 }
 
 // ---------------------------------------------------------------------------------------------

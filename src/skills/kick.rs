@@ -32,12 +32,8 @@ pub(super) fn max_speed_along(u: Vec2, vb: Vec2, a_max: f64, s_max: f64) -> f64 
 /// The kick that gives the ball velocity `want` after this cycle if one kick can, else the kick
 /// closest to it along `want`'s direction; returns the command and the speed it achieves along
 /// that direction (0 if it cannot even point the ball there: then the ball is slowed down).
-pub fn kick_for_velocity(
-    state: &MatchState,
-    cfg: &SimConfig,
-    me: usize,
-    want: Vec2,
-) -> (Command, f64) {
+pub fn kick_for_velocity(b: Body<'_>, want: Vec2) -> (Command, f64) {
+    let Body { state, cfg, me } = b;
     let p = &state.players[me];
     let ty = ptype(cfg, p);
     let rate = kick_rate(cfg, ty, p.pos, p.body, state.ball.pos);
@@ -106,13 +102,8 @@ pub struct KickPlan {
 }
 
 /// `true` if an opponent could take a ball at `x` one cycle after `lead` cycles from now.
-pub(super) fn state_threatened(
-    state: &MatchState,
-    cfg: &SimConfig,
-    me: usize,
-    x: Vec2,
-    lead: u32,
-) -> bool {
+pub(super) fn state_threatened(b: Body<'_>, x: Vec2, lead: u32) -> bool {
+    let Body { state, cfg, me } = b;
     let s = side_sign(state.players[me].id.side);
     opponents(state, me).any(|o| {
         let oty = ptype(cfg, o);
@@ -147,15 +138,14 @@ pub(super) fn catchable_area(cfg: &SimConfig) -> f64 {
 /// ball must stay kickable and clear of the body after every kick, and out of opponents' reach);
 /// the fastest final speed wins. `None`: not kickable, or no sequence reaches `thr`.
 pub fn plan_smart_kick(
-    state: &MatchState,
-    cfg: &SimConfig,
-    me: usize,
+    b: Body<'_>,
     target: Vec2,
     speed: f64,
     thr: f64,
     max_kicks: u32,
 ) -> Option<KickPlan> {
-    if !is_kickable(state, cfg, me) || !target.is_finite() {
+    let Body { state, cfg, me } = b;
+    if !is_kickable(b) || !target.is_finite() {
         return None;
     }
     let p = &state.players[me];
@@ -203,10 +193,7 @@ pub fn plan_smart_kick(
         let x1 = p1 + ks.off[i];
         let v1 = x1 - b0;
         let a = v1 - vb0;
-        if a.length() > a0
-            || v1.length() > s_max
-            || out_of_pitch(x1)
-            || state_threatened(state, cfg, me, x1, 1)
+        if a.length() > a0 || v1.length() > s_max || out_of_pitch(x1) || state_threatened(b, x1, 1)
         {
             continue;
         }
@@ -239,7 +226,7 @@ pub fn plan_smart_kick(
     for j in 0..KICK_STATES {
         let x2 = p2 + ks.off[j];
         x2s[j] = x2;
-        ok2[j] = !out_of_pitch(x2) && !state_threatened(state, cfg, me, x2, 2);
+        ok2[j] = !out_of_pitch(x2) && !state_threatened(b, x2, 2);
         u2s[j] = dir_of(x2);
         a2s[j] = max_kick_accel(cfg, ks.rate[j]);
     }
@@ -289,31 +276,23 @@ pub fn plan_smart_kick(
 /// Body_SmartKick(target, speed, 0.99·speed, 3 kicks): the first kick of the [`plan_smart_kick`]
 /// sequence and `true`; without a sequence, [`hold_ball_facing`] the target and `false`.
 /// `None` if the ball is not kickable.
-pub fn smart_kick(
-    state: &MatchState,
-    cfg: &SimConfig,
-    me: usize,
-    target: Vec2,
-    speed: f64,
-) -> Option<(Command, bool)> {
-    smart_kick_with(state, cfg, me, target, speed, 0.99 * speed, 3)
+pub fn smart_kick(b: Body<'_>, target: Vec2, speed: f64) -> Option<(Command, bool)> {
+    smart_kick_with(b, target, speed, 0.99 * speed, 3)
 }
 
 /// Body_SmartKick with an explicit speed threshold and kick count.
 pub fn smart_kick_with(
-    state: &MatchState,
-    cfg: &SimConfig,
-    me: usize,
+    b: Body<'_>,
     target: Vec2,
     speed: f64,
     thr: f64,
     max_kicks: u32,
 ) -> Option<(Command, bool)> {
-    if !is_kickable(state, cfg, me) {
+    if !is_kickable(b) {
         return None;
     }
-    match plan_smart_kick(state, cfg, me, target, speed, thr, max_kicks) {
+    match plan_smart_kick(b, target, speed, thr, max_kicks) {
         Some(plan) => Some((plan.command, true)),
-        None => Some((hold_ball_facing(state, cfg, me, target)?, false)),
+        None => Some((hold_ball_facing(b, target)?, false)),
     }
 }

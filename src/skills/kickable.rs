@@ -29,6 +29,7 @@ pub fn ball_kickable(player: &PlayerState, ball: Vec2, cfg: &SimConfig) -> bool 
 
 /// [`ball_kickable`] for player `me` of `state` and the match ball.
 #[inline]
-pub fn is_kickable(state: &MatchState, cfg: &SimConfig, me: usize) -> bool {
+pub fn is_kickable(b: Body<'_>) -> bool {
+    let Body { state, cfg, me } = b;
     ball_kickable(&state.players[me], state.ball.pos, cfg)
 }

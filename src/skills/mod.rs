@@ -59,6 +59,39 @@ pub use kick::*;
 pub use kickable::*;
 pub use shoot::*;
 
+/// The view a skill decides through: the state it reads, the rules it plays by, and which player
+/// it moves. librcsc's behaviours read the same three things from their `PlayerAgent` (`wm()`,
+/// `ServerParam`, `self()`); here they are borrowed, so a `Body` is `Copy` and free to pass on.
+#[derive(Clone, Copy, Debug)]
+pub struct Body<'a> {
+    /// The world as the deciding player knows it (exact under full state).
+    pub state: &'a MatchState,
+    /// The server parameters and player types.
+    pub cfg: &'a SimConfig,
+    /// Index of the deciding player in `state.players`.
+    pub me: usize,
+}
+
+impl<'a> Body<'a> {
+    /// The view of player `me` in `state` under `cfg`.
+    #[inline]
+    pub fn new(state: &'a MatchState, cfg: &'a SimConfig, me: usize) -> Body<'a> {
+        Body { state, cfg, me }
+    }
+
+    /// The deciding player.
+    #[inline]
+    pub fn player(&self) -> &'a PlayerState {
+        &self.state.players[self.me]
+    }
+
+    /// The deciding player's type.
+    #[inline]
+    pub fn player_type(&self) -> &'a PlayerType {
+        ptype(self.cfg, self.player())
+    }
+}
+
 /// Extra buffer of the self-intercept table: the table brings the ball within
 /// kickable_area − [`KICKABLE_BUFFER`] − this (0.93 m for the default type), so that the ball is
 /// safely kickable when the plan completes.
@@ -213,20 +246,15 @@ pub fn safety_dash_power(p: &PlayerState, cfg: &SimConfig, power: f64) -> f64 {
 
 /// A dash as librcsc's action effector sends it: direction on the server's 45° grid,
 /// `conserve_dash_power` applied, power rounded to 0.001.
-fn dash_command(
-    state: &MatchState,
-    cfg: &SimConfig,
-    me: usize,
-    power: f64,
-    dir_deg: f64,
-) -> Command {
+fn dash_command(b: Body<'_>, power: f64, dir_deg: f64) -> Command {
+    let Body { cfg, .. } = b;
     let step = cfg.dash.dash_angle_step;
     let dir = if step >= 1e-10 {
         step * (dir_deg / step).round_ties_even()
     } else {
         dir_deg
     };
-    let power = conserve_dash_power(state, cfg, me, power, dir);
+    let power = conserve_dash_power(b, power, dir);
     Command::Dash { power, dir }
 }
 
@@ -278,13 +306,8 @@ fn real_speed_max(cfg: &SimConfig, ty: &PlayerType) -> f64 {
 
 /// librcsc's `conserve_dash_power`: cut the power to the stamina available (stamina + extra), then
 /// so that the next speed does not exceed the type's maximum; rounded to 0.001.
-pub fn conserve_dash_power(
-    state: &MatchState,
-    cfg: &SimConfig,
-    me: usize,
-    power: f64,
-    dir_deg: f64,
-) -> f64 {
+pub fn conserve_dash_power(b: Body<'_>, power: f64, dir_deg: f64) -> f64 {
+    let Body { state, cfg, me } = b;
     let p = &state.players[me];
     let ty = &cfg.player_types[p.player_type];
     let available = p.stamina + ty.extra_stamina;

@@ -36,13 +36,9 @@ pub struct ShotCourse {
 /// than 50 m out, counts as a one-step course without checks, as in librcsc). Score (1 + 50·one
 /// kick + 100·goalie never + 100·opponents never) · goalie_rate · y_rate; ties go to the first
 /// generated course.
-pub fn best_shot_course(
-    state: &MatchState,
-    cfg: &SimConfig,
-    me: usize,
-    limit_30m: bool,
-) -> Option<ShotCourse> {
-    if !is_kickable(state, cfg, me) {
+pub fn best_shot_course(b: Body<'_>, limit_30m: bool) -> Option<ShotCourse> {
+    let Body { state, cfg, me } = b;
+    if !is_kickable(b) {
         return None;
     }
     let p = &state.players[me];
@@ -85,7 +81,7 @@ pub fn best_shot_course(
             if over {
                 v = s_max;
             }
-            if let Some(mut c) = create_course(state, cfg, me, &mut tables, b0, u, dist, v) {
+            if let Some(mut c) = create_course(b, &mut tables, b0, u, dist, v) {
                 c.index = i;
                 c.target = target;
                 c.one_kick = v <= one_max + 0.001;
@@ -180,20 +176,15 @@ fn reach_steps(
 }
 
 /// `createShoot`: the course at first speed `v`, or `None` if an opponent gets there first.
-#[expect(
-    clippy::too_many_arguments,
-    reason = "librcsc's function takes these inputs one by one"
-)]
 fn create_course(
-    state: &MatchState,
-    cfg: &SimConfig,
-    me: usize,
+    b: Body<'_>,
     tables: &mut DashTables,
     b0: Vec2,
     u: Vec2,
     dist: f64,
     v: f64,
 ) -> Option<ShotCourse> {
+    let Body { state, cfg, me } = b;
     let p = &state.players[me];
     let s = side_sign(p.id.side);
     // As in librcsc, a speed too low to ever reach the target (travel length −1) counts as a
@@ -229,7 +220,7 @@ fn create_course(
         }
         let table = tables.get(cfg, o.player_type);
         let reached = if o.goalie {
-            goalie_can_catch(state, cfg, me, o, &table, &path, &mut c)
+            goalie_can_catch(b, o, &table, &path, &mut c)
         } else {
             opponent_can_reach(cfg, o, &table, &path, &mut c)
         };
@@ -252,14 +243,13 @@ fn min_reach_cycle(pos: Vec2, speed_max: f64, b0: Vec2, u: Vec2) -> Option<u32> 
 
 /// `maybeGoalieCatch` with full-state knowledge (position counts 0).
 fn goalie_can_catch(
-    state: &MatchState,
-    cfg: &SimConfig,
-    me: usize,
+    b: Body<'_>,
     g: &PlayerState,
     table: &DashTable,
     path: &ShotPath,
     course: &mut ShotCourse,
 ) -> bool {
+    let Body { state, cfg, me } = b;
     let gty = ptype(cfg, g);
     let Some(c0) = min_reach_cycle(g.pos, real_speed_max(cfg, gty), path.b0, path.u) else {
         return false;
@@ -363,12 +353,12 @@ fn opponent_can_reach(
 /// HFO's SHOOT: Body_SmartKick(best course target, speed, 0.99·speed, 3) of
 /// [`best_shot_course`] without the 30 m limit. Not kickable: no command, `false`. No course:
 /// `turn 0` and `false` (defined behaviour where HFO dereferences an empty list).
-pub fn shoot(state: &MatchState, cfg: &SimConfig, me: usize) -> (Command, bool) {
-    if !is_kickable(state, cfg, me) {
+pub fn shoot(b: Body<'_>) -> (Command, bool) {
+    if !is_kickable(b) {
         return (Command::NoOp, false);
     }
-    match best_shot_course(state, cfg, me, false) {
-        Some(c) => smart_kick_with(state, cfg, me, c.target, c.speed, 0.99 * c.speed, 3)
+    match best_shot_course(b, false) {
+        Some(c) => smart_kick_with(b, c.target, c.speed, 0.99 * c.speed, 3)
             .unwrap_or((Command::Turn { moment: 0.0 }, false)),
         None => (Command::Turn { moment: 0.0 }, false),
     }

@@ -72,7 +72,13 @@ fn go_to_point_turns_toward_an_off_axis_target() {
         Vec2::new(5.0, 5.0),
         Vec2::ZERO,
     );
-    let c = go_to_point(&st, &cfg(), 0, Vec2::new(10.0, 10.0), 0.25, 100.0).unwrap();
+    let c = go_to_point(
+        Body::new(&st, &cfg(), 0),
+        Vec2::new(10.0, 10.0),
+        0.25,
+        100.0,
+    )
+    .unwrap();
     assert!((turn_moment(c) - 45.0).abs() < 1e-9, "{c:?}");
 }
 
@@ -84,15 +90,15 @@ fn go_to_point_dashes_when_facing_the_target() {
         Vec2::ZERO,
     );
     // 2.9° off: inside the 15° threshold. Required first speed 6 m/cycle → capped → power 100.
-    let c = go_to_point(&st, &cfg(), 0, Vec2::new(10.0, 0.5), 0.25, 100.0).unwrap();
+    let c = go_to_point(Body::new(&st, &cfg(), 0), Vec2::new(10.0, 0.5), 0.25, 100.0).unwrap();
     assert_eq!(dash(c), (100.0, 0.0));
     // Near target straight ahead: the power covers the distance over the horizon with decay 0.4.
-    let c = go_to_point(&st, &cfg(), 0, Vec2::new(0.5, 0.0), 0.25, 100.0).unwrap();
+    let c = go_to_point(Body::new(&st, &cfg(), 0), Vec2::new(0.5, 0.0), 0.25, 100.0).unwrap();
     let (power, dir) = dash(c);
     assert_eq!(dir, 0.0);
     assert!((power - round3(0.5 * 0.6 / 0.006)).abs() < 1e-9, "{power}");
     // Cut by max_power.
-    let c = go_to_point(&st, &cfg(), 0, Vec2::new(10.0, 0.0), 0.25, 40.0).unwrap();
+    let c = go_to_point(Body::new(&st, &cfg(), 0), Vec2::new(10.0, 0.0), 0.25, 40.0).unwrap();
     assert_eq!(dash(c), (40.0, 0.0));
 }
 
@@ -104,12 +110,12 @@ fn go_to_point_side_dashes_for_a_near_target_beside() {
         Vec2::ZERO,
     );
     // 1.2 m straight to the side (+y): within dist_thr + 1, lateral > dist_thr → omni-dash at 90°.
-    let c = go_to_point(&st, &cfg(), 0, Vec2::new(0.0, 1.2), 0.5, 100.0).unwrap();
+    let c = go_to_point(Body::new(&st, &cfg(), 0), Vec2::new(0.0, 1.2), 0.5, 100.0).unwrap();
     assert_eq!(dash(c), (100.0, 90.0));
-    let c = go_to_point(&st, &cfg(), 0, Vec2::new(0.0, -1.2), 0.5, 100.0).unwrap();
+    let c = go_to_point(Body::new(&st, &cfg(), 0), Vec2::new(0.0, -1.2), 0.5, 100.0).unwrap();
     assert_eq!(dash(c), (100.0, -90.0));
     // The same target farther than dist_thr + 1: turn instead.
-    let c = go_to_point(&st, &cfg(), 0, Vec2::new(0.0, 3.0), 0.5, 100.0).unwrap();
+    let c = go_to_point(Body::new(&st, &cfg(), 0), Vec2::new(0.0, 3.0), 0.5, 100.0).unwrap();
     assert!((turn_moment(c) - 90.0).abs() < 1e-9);
 }
 
@@ -119,7 +125,7 @@ fn go_to_point_back_dashes_to_a_near_target_behind() {
     let mut p = attacker(Vec2::new(0.0, 0.0), 0.0);
     p.vel = Vec2::new(0.4, 0.0);
     let st = state(vec![p], Vec2::new(5.0, 5.0), Vec2::ZERO);
-    let c = go_to_point(&st, &cfg(), 0, Vec2::new(-1.0, 0.0), 0.25, 100.0).unwrap();
+    let c = go_to_point(Body::new(&st, &cfg(), 0), Vec2::new(-1.0, 0.0), 0.25, 100.0).unwrap();
     assert_eq!(dash(c), (-100.0, 0.0));
     // At rest one turn suffices: no back mode.
     let st = state(
@@ -127,14 +133,14 @@ fn go_to_point_back_dashes_to_a_near_target_behind() {
         Vec2::new(5.0, 5.0),
         Vec2::ZERO,
     );
-    let c = go_to_point(&st, &cfg(), 0, Vec2::new(-1.0, 0.0), 0.25, 100.0).unwrap();
+    let c = go_to_point(Body::new(&st, &cfg(), 0), Vec2::new(-1.0, 0.0), 0.25, 100.0).unwrap();
     assert!((turn_moment(c).abs() - 180.0).abs() < 1e-9);
     // Low stamina (below the recovery threshold + 500): no back mode either.
     let mut p = attacker(Vec2::new(0.0, 0.0), 0.0);
     p.vel = Vec2::new(0.4, 0.0);
     p.stamina = 2800.0;
     let st = state(vec![p], Vec2::new(5.0, 5.0), Vec2::ZERO);
-    let c = go_to_point(&st, &cfg(), 0, Vec2::new(-1.0, 0.0), 0.25, 100.0).unwrap();
+    let c = go_to_point(Body::new(&st, &cfg(), 0), Vec2::new(-1.0, 0.0), 0.25, 100.0).unwrap();
     assert!(matches!(c, Command::Turn { .. }));
 }
 
@@ -144,13 +150,13 @@ fn go_to_point_already_there_and_stamina_limit() {
     p.vel = Vec2::new(0.3, 0.0);
     let st = state(vec![p.clone()], Vec2::new(5.0, 5.0), Vec2::ZERO);
     // The inertia point (0.5, 0) is within 0.25 of the target.
-    assert!(go_to_point(&st, &cfg(), 0, Vec2::new(0.6, 0.0), 0.25, 100.0).is_none());
-    assert!(go_to_point(&st, &cfg(), 0, Vec2::new(20.0, 0.0), 0.25, 0.05).is_none());
+    assert!(go_to_point(Body::new(&st, &cfg(), 0), Vec2::new(0.6, 0.0), 0.25, 100.0).is_none());
+    assert!(go_to_point(Body::new(&st, &cfg(), 0), Vec2::new(20.0, 0.0), 0.25, 0.05).is_none());
     // Stamina 2430: only 30 stamina above the recovery threshold may be spent.
     p.vel = Vec2::ZERO;
     p.stamina = 2430.0;
     let st = state(vec![p], Vec2::new(5.0, 5.0), Vec2::ZERO);
-    let c = go_to_point(&st, &cfg(), 0, Vec2::new(20.0, 0.0), 0.25, 100.0).unwrap();
+    let c = go_to_point(Body::new(&st, &cfg(), 0), Vec2::new(20.0, 0.0), 0.25, 100.0).unwrap();
     assert_eq!(dash(c), (30.0, 0.0));
 }
 
@@ -179,10 +185,10 @@ fn go_to_point_steps_around_an_own_goal_post() {
 /// Steps `m` with `intercept` until the player can kick; the number of cycles it took.
 fn run_intercept(m: &mut Match, max: usize) -> Option<usize> {
     for k in 0..max {
-        if is_kickable(m.state(), m.config(), 0) {
+        if is_kickable(Body::new(m.state(), m.config(), 0)) {
             return Some(k);
         }
-        let c = intercept(m.state(), m.config(), 0).unwrap();
+        let c = intercept(Body::new(m.state(), m.config(), 0)).unwrap();
         assert!(c.is_finite());
         m.step(&[c]).unwrap();
     }
@@ -221,7 +227,7 @@ fn intercept_reaches_a_rolling_ball_when_the_table_says() {
     ];
     for (pos, body, ball, vel) in cases {
         let st = state(vec![attacker(pos, body)], ball, vel);
-        let table = InterceptTable::new(&st, &cfg(), 0);
+        let table = InterceptTable::new(Body::new(&st, &cfg(), 0));
         let first = *table.first().expect("reachable");
         assert_eq!(table.len(), INTERCEPT_MAX_CYCLE);
         // Every later cycle stays reachable for a ball that keeps rolling into the pitch.
@@ -242,7 +248,7 @@ fn intercept_table_rows_are_consistent() {
         Vec2::new(14.0, 6.0),
         Vec2::new(0.6, 0.2),
     );
-    let t = InterceptTable::new(&st, &cfg(), 0);
+    let t = InterceptTable::new(Body::new(&st, &cfg(), 0));
     let first = t.first().unwrap().cycle as usize;
     for n in 1..first {
         assert!(t.at(n).is_none());
@@ -253,7 +259,7 @@ fn intercept_table_rows_are_consistent() {
         assert!(e.power >= 0.0 && e.power <= 100.0 + 1e-9);
     }
     // The early-exit table agrees on the first cycle.
-    let quick = InterceptTable::compute(&st, &cfg(), 0, false);
+    let quick = InterceptTable::compute(Body::new(&st, &cfg(), 0), false);
     assert_eq!(quick.first(), t.first());
 }
 
@@ -265,16 +271,16 @@ fn intercept_special_cases() {
         Vec2::new(10.5, 0.0),
         Vec2::ZERO,
     );
-    assert!(intercept(&st, &cfg(), 0).is_none());
+    assert!(intercept(Body::new(&st, &cfg(), 0)).is_none());
     // The ball comes to the player by itself (0 dashes): turn upfield toward (50.5, 0.75·y).
     let st = state(
         vec![attacker(Vec2::new(10.0, 0.0), 0.5)],
         Vec2::new(13.0, 0.0),
         Vec2::new(-1.2, 0.0),
     );
-    let t = InterceptTable::new(&st, &cfg(), 0);
+    let t = InterceptTable::new(Body::new(&st, &cfg(), 0));
     assert_eq!(t.first().unwrap().steps(), 0);
-    let c = intercept(&st, &cfg(), 0).unwrap();
+    let c = intercept(Body::new(&st, &cfg(), 0)).unwrap();
     assert!((turn_moment(c) - round3(-0.5 / DEG)).abs() < 1e-9, "{c:?}");
     // Out of reach within 100 cycles (120 m away): go to the ball's resting point.
     let st = state(
@@ -282,9 +288,19 @@ fn intercept_special_cases() {
         Vec2::new(-50.0, -30.0),
         Vec2::ZERO,
     );
-    assert!(InterceptTable::new(&st, &cfg(), 0).first().is_none());
-    let c = intercept(&st, &cfg(), 0).unwrap();
-    let want = go_to_point(&st, &cfg(), 0, Vec2::new(-50.0, -30.0), 2.0, 100.0).unwrap();
+    assert!(
+        InterceptTable::new(Body::new(&st, &cfg(), 0))
+            .first()
+            .is_none()
+    );
+    let c = intercept(Body::new(&st, &cfg(), 0)).unwrap();
+    let want = go_to_point(
+        Body::new(&st, &cfg(), 0),
+        Vec2::new(-50.0, -30.0),
+        2.0,
+        100.0,
+    )
+    .unwrap();
     assert_eq!(c, want);
     // A ball just behind: back dash without turning is the fastest.
     let st = state(
@@ -292,9 +308,11 @@ fn intercept_special_cases() {
         Vec2::new(8.6, 0.0),
         Vec2::ZERO,
     );
-    let e = *InterceptTable::new(&st, &cfg(), 0).first().unwrap();
+    let e = *InterceptTable::new(Body::new(&st, &cfg(), 0))
+        .first()
+        .unwrap();
     assert!(e.back && e.turns == 0, "{e:?}");
-    let (power, _) = dash(intercept(&st, &cfg(), 0).unwrap());
+    let (power, _) = dash(intercept(Body::new(&st, &cfg(), 0)).unwrap());
     assert!(power < 0.0);
     // A ball just beside: a side dash.
     let st = state(
@@ -302,10 +320,12 @@ fn intercept_special_cases() {
         Vec2::new(10.0, 1.15),
         Vec2::ZERO,
     );
-    let e = *InterceptTable::new(&st, &cfg(), 0).first().unwrap();
+    let e = *InterceptTable::new(Body::new(&st, &cfg(), 0))
+        .first()
+        .unwrap();
     // Both 45° and 90° reach it in one dash; 45° (rate 0.7) needs less power.
     assert_eq!((e.cycle, e.turns, e.dash_dir), (1, 0, 45.0), "{e:?}");
-    assert_eq!(dash(intercept(&st, &cfg(), 0).unwrap()).1, 45.0);
+    assert_eq!(dash(intercept(Body::new(&st, &cfg(), 0)).unwrap()).1, 45.0);
 }
 
 // ---- smart kick ---------------------------------------------------------------------------
@@ -324,9 +344,9 @@ fn kick_to_goal_centre_at_2_5_is_one_exact_kick() {
     let me = Vec2::new(40.0, 3.0);
     let ball = me + Vec2::polar(ty.player_size + c.ball.size + gap, body + bearing);
     let st = state(vec![attacker(me, body)], ball, Vec2::ZERO);
-    assert!(is_kickable(&st, &c, 0));
+    assert!(is_kickable(Body::new(&st, &c, 0)));
     let target = Vec2::new(52.5, 0.0);
-    let plan = plan_smart_kick(&st, &c, 0, target, 2.5, 0.99 * 2.5, 3).unwrap();
+    let plan = plan_smart_kick(Body::new(&st, &c, 0), target, 2.5, 0.99 * 2.5, 3).unwrap();
     assert_eq!(plan.kicks, 1);
     // Through the HFO action: normalised (52.5, 0) is (0.8333…, 0).
     let a = Action::KickTo {
@@ -359,15 +379,15 @@ fn smart_kick_plans_several_kicks_when_one_is_not_enough() {
     let ball = me + Vec2::polar(0.95, 150.0 * DEG);
     let st = state(vec![attacker(me, 0.0)], ball, Vec2::ZERO);
     let target = Vec2::new(52.5, 0.0);
-    let plan = plan_smart_kick(&st, &c, 0, target, 3.0, 2.97, 3).unwrap();
+    let plan = plan_smart_kick(Body::new(&st, &c, 0), target, 3.0, 2.97, 3).unwrap();
     assert!(plan.kicks >= 2, "{plan:?}");
     assert!(plan.speed >= 2.97);
     let mut m = Match::from_state(c.clone(), st, Seed(1)).unwrap();
     let mut kicks = 0;
     let mut last_move = Vec2::ZERO;
-    while is_kickable(m.state(), &c, 0) && kicks < 5 {
+    while is_kickable(Body::new(m.state(), &c, 0)) && kicks < 5 {
         let before = m.state().ball.pos;
-        let (cmd, ok) = smart_kick(m.state(), &c, 0, target, 3.0).unwrap();
+        let (cmd, ok) = smart_kick(Body::new(m.state(), &c, 0), target, 3.0).unwrap();
         assert!(ok);
         kick(cmd);
         m.step(&[cmd]).unwrap();
@@ -380,7 +400,9 @@ fn smart_kick_plans_several_kicks_when_one_is_not_enough() {
         normalize_angle(last_move.angle() - (target - (m.state().ball.pos - last_move)).angle());
     assert!(aim.abs() < 1e-6);
     // The one-kick limit refuses the same request.
-    assert!(plan_smart_kick(m.state(), &c, 0, target, 3.0, 2.97, 1).is_none() || kicks > 0);
+    assert!(
+        plan_smart_kick(Body::new(m.state(), &c, 0), target, 3.0, 2.97, 1).is_none() || kicks > 0
+    );
 }
 
 #[test]
@@ -392,8 +414,8 @@ fn smart_kick_holds_and_fails_without_a_plan() {
         Vec2::new(29.0, 0.0),
         Vec2::new(-2.0, 0.0),
     );
-    assert!(plan_smart_kick(&st, &c, 0, Vec2::new(52.5, 0.0), 3.0, 2.97, 3).is_none());
-    let (cmd, ok) = smart_kick(&st, &c, 0, Vec2::new(52.5, 0.0), 3.0).unwrap();
+    assert!(plan_smart_kick(Body::new(&st, &c, 0), Vec2::new(52.5, 0.0), 3.0, 2.97, 3).is_none());
+    let (cmd, ok) = smart_kick(Body::new(&st, &c, 0), Vec2::new(52.5, 0.0), 3.0).unwrap();
     assert!(!ok);
     kick(cmd);
     let mut m = Match::from_state(c.clone(), st, Seed(1)).unwrap();
@@ -408,7 +430,7 @@ fn smart_kick_holds_and_fails_without_a_plan() {
         Vec2::new(30.0, 0.7),
         Vec2::ZERO,
     );
-    let h = hold_ball_facing(&st, &c, 0, Vec2::new(30.0, 10.0)).unwrap();
+    let h = hold_ball_facing(Body::new(&st, &c, 0), Vec2::new(30.0, 10.0)).unwrap();
     assert!((turn_moment(h) - 90.0).abs() < 1e-9);
     // Not kickable: no smart kick at all.
     let st = state(
@@ -416,7 +438,7 @@ fn smart_kick_holds_and_fails_without_a_plan() {
         Vec2::new(35.0, 0.0),
         Vec2::ZERO,
     );
-    assert!(smart_kick(&st, &c, 0, Vec2::new(52.5, 0.0), 3.0).is_none());
+    assert!(smart_kick(Body::new(&st, &c, 0), Vec2::new(52.5, 0.0), 3.0).is_none());
 }
 
 // ---- shoot --------------------------------------------------------------------------------
@@ -427,7 +449,7 @@ fn shoot_in_1v0_from_20_m_ties_to_the_first_target_with_abs_y_at_most_4() {
     let me = Vec2::new(32.0, 0.0);
     let ball = Vec2::new(32.7, 0.0);
     let st = state(vec![attacker(me, 0.0)], ball, Vec2::ZERO);
-    let course = best_shot_course(&st, &c, 0, false).unwrap();
+    let course = best_shot_course(Body::new(&st, &c, 0), false).unwrap();
     let inset = (0.6 + 0.042 * Vec2::new(52.5, -7.01).distance(ball)).min(1.5);
     let y_lo = -7.01 + inset;
     let y4 = y_lo + (-2.0 * y_lo) * 4.0 / 24.0;
@@ -438,7 +460,7 @@ fn shoot_in_1v0_from_20_m_ties_to_the_first_target_with_abs_y_at_most_4() {
     let ty = &c.player_types[0];
     let one = 100.0 * kick_rate(&c, ty, me, 0.0, ball);
     assert!((course.speed - one).abs() < 1e-9);
-    let (cmd, ok) = shoot(&st, &c, 0);
+    let (cmd, ok) = shoot(Body::new(&st, &c, 0));
     assert!(ok);
     kick(cmd);
 }
@@ -455,9 +477,9 @@ fn shoot_against_a_goalie_aims_away_from_it() {
             Vec2::new(32.7, 0.0),
             Vec2::ZERO,
         );
-        let course = best_shot_course(&st, &c, 1 - 1, false).expect("a course");
+        let course = best_shot_course(Body::new(&st, &c, 1 - 1), false).expect("a course");
         assert!(course.target.y * gy < 0.0, "goalie y {gy}: {course:?}");
-        let (cmd, ok) = shoot(&st, &c, 0);
+        let (cmd, ok) = shoot(Body::new(&st, &c, 0));
         assert!(ok);
         kick(cmd);
     }
@@ -475,23 +497,26 @@ fn shoot_without_a_course_is_a_failed_no_op() {
         Vec2::new(10.7, 0.0),
         Vec2::ZERO,
     );
-    assert!(best_shot_course(&st, &c, 0, false).is_none());
-    assert_eq!(shoot(&st, &c, 0), (Command::Turn { moment: 0.0 }, false));
+    assert!(best_shot_course(Body::new(&st, &c, 0), false).is_none());
+    assert_eq!(
+        shoot(Body::new(&st, &c, 0)),
+        (Command::Turn { moment: 0.0 }, false)
+    );
     // Not kickable: nothing sent.
     let st = state(
         vec![attacker(Vec2::new(10.0, 0.0), 0.0)],
         Vec2::new(15.0, 0.0),
         Vec2::ZERO,
     );
-    assert_eq!(shoot(&st, &c, 0), (Command::NoOp, false));
+    assert_eq!(shoot(Body::new(&st, &c, 0)), (Command::NoOp, false));
     // The strict (NPC) variant refuses beyond 30 m.
     let st = state(
         vec![attacker(Vec2::new(10.0, 0.0), 0.0)],
         Vec2::new(10.7, 0.0),
         Vec2::ZERO,
     );
-    assert!(best_shot_course(&st, &c, 0, true).is_none());
-    assert!(best_shot_course(&st, &c, 0, false).is_some());
+    assert!(best_shot_course(Body::new(&st, &c, 0), true).is_none());
+    assert!(best_shot_course(Body::new(&st, &c, 0), false).is_some());
 }
 
 // ---- dribble ------------------------------------------------------------------------------
@@ -503,13 +528,13 @@ fn short_dribble_goes_upfield_with_four_dashes() {
         Vec2::new(20.6, 0.0),
         Vec2::ZERO,
     );
-    let plan = best_short_dribble(&st, &cfg(), 0).unwrap();
+    let plan = best_short_dribble(Body::new(&st, &cfg(), 0)).unwrap();
     assert!(
         plan.dir.abs() < 1e-9 && plan.turns == 0 && plan.dashes == 4,
         "{plan:?}"
     );
     assert!(plan.trap.x > 23.5 && plan.trap.x < 25.0, "{plan:?}");
-    assert_eq!(dribble(&st, &cfg(), 0), (plan.kick, true));
+    assert_eq!(dribble(Body::new(&st, &cfg(), 0)), (plan.kick, true));
     // Not kickable and never held: HFO's DRIBBLE does nothing.
     let st = state(
         vec![attacker(Vec2::new(20.0, 0.0), 0.0)],
@@ -517,7 +542,7 @@ fn short_dribble_goes_upfield_with_four_dashes() {
         Vec2::ZERO,
     );
     assert_eq!(
-        dribble(&st, &cfg(), 0),
+        dribble(Body::new(&st, &cfg(), 0)),
         (Command::Turn { moment: 0.0 }, false)
     );
 }
@@ -547,7 +572,7 @@ fn run_dribble(skill: impl Fn(&MatchState, &SimConfig) -> Command) -> (f64, Vec2
         );
         let s = m.state();
         worst = worst.max(s.players[0].pos.distance(s.ball.pos));
-        if is_kickable(s, &c, 0) {
+        if is_kickable(Body::new(s, &c, 0)) {
             kickable += 1;
         }
     }
@@ -557,7 +582,7 @@ fn run_dribble(skill: impl Fn(&MatchState, &SimConfig) -> Command) -> (f64, Vec2
 #[test]
 fn dribble_to_keeps_the_ball_within_reach_toward_the_target() {
     let target = Vec2::new(45.0, 0.0);
-    let (worst, end, kickable) = run_dribble(|s, c| dribble_to(s, c, 0, target).0);
+    let (worst, end, kickable) = run_dribble(|s, c| dribble_to(Body::new(s, c, 0), target).0);
     assert!(worst < 3.5, "ball got {worst} m away");
     assert!(end.x > 35.0 && end.y.abs() < 1.0, "ended at {end:?}");
     assert!(kickable >= 8, "kickable on {kickable} cycles");
@@ -565,7 +590,7 @@ fn dribble_to_keeps_the_ball_within_reach_toward_the_target() {
 
 #[test]
 fn dribble_keeps_the_ball_within_reach_upfield() {
-    let (worst, end, kickable) = run_dribble(|s, c| dribble(s, c, 0).0);
+    let (worst, end, kickable) = run_dribble(|s, c| dribble(Body::new(s, c, 0)).0);
     assert!(worst < 4.5, "ball got {worst} m away");
     assert!(end.x > 35.0, "ended at {end:?}");
     assert!(kickable >= 6, "kickable on {kickable} cycles");
@@ -578,11 +603,11 @@ fn dribble_to_holds_near_the_target_and_intercepts_a_loose_ball() {
         Vec2::new(20.6, 0.0),
         Vec2::ZERO,
     );
-    let (c, ok) = dribble_to(&st, &cfg(), 0, Vec2::new(20.5, 0.2));
+    let (c, ok) = dribble_to(Body::new(&st, &cfg(), 0), Vec2::new(20.5, 0.2));
     assert!(ok);
     assert_eq!(
         Some(c),
-        hold_ball_facing(&st, &cfg(), 0, Vec2::new(20.5, 0.2))
+        hold_ball_facing(Body::new(&st, &cfg(), 0), Vec2::new(20.5, 0.2))
     );
     let st = state(
         vec![attacker(Vec2::new(20.0, 0.0), 0.0)],
@@ -590,8 +615,8 @@ fn dribble_to_holds_near_the_target_and_intercepts_a_loose_ball() {
         Vec2::ZERO,
     );
     assert_eq!(
-        dribble_to(&st, &cfg(), 0, Vec2::new(40.0, 0.0)),
-        (intercept(&st, &cfg(), 0).unwrap(), true)
+        dribble_to(Body::new(&st, &cfg(), 0), Vec2::new(40.0, 0.0)),
+        (intercept(Body::new(&st, &cfg(), 0)).unwrap(), true)
     );
 }
 
@@ -687,29 +712,29 @@ fn every_skill_is_finite_on_random_states() {
     for _ in 0..1000 {
         let st = random_state(&mut rng);
         let t = Vec2::new(rng.uniform(-60.0, 60.0), rng.uniform(-40.0, 40.0));
-        if let Some(cmd) = go_to_point(&st, &c, 0, t, rng.uniform(0.0, 2.0), 100.0) {
+        if let Some(cmd) = go_to_point(Body::new(&st, &c, 0), t, rng.uniform(0.0, 2.0), 100.0) {
             check(cmd, "go_to_point", &st);
         }
-        if let Some(cmd) = intercept(&st, &c, 0) {
+        if let Some(cmd) = intercept(Body::new(&st, &c, 0)) {
             check(cmd, "intercept", &st);
         }
-        if let Some((cmd, _)) = smart_kick(&st, &c, 0, t, rng.uniform(0.0, 3.0)) {
+        if let Some((cmd, _)) = smart_kick(Body::new(&st, &c, 0), t, rng.uniform(0.0, 3.0)) {
             check(cmd, "smart_kick", &st);
         }
-        if let Some(cmd) = hold_ball(&st, &c, 0) {
+        if let Some(cmd) = hold_ball(Body::new(&st, &c, 0)) {
             check(cmd, "hold", &st);
         }
-        check(shoot(&st, &c, 0).0, "shoot", &st);
-        check(dribble(&st, &c, 0).0, "dribble", &st);
-        check(dribble_to(&st, &c, 0, t).0, "dribble_to", &st);
+        check(shoot(Body::new(&st, &c, 0)).0, "shoot", &st);
+        check(dribble(Body::new(&st, &c, 0)).0, "dribble", &st);
+        check(dribble_to(Body::new(&st, &c, 0), t).0, "dribble_to", &st);
         for a in actions {
             check(to_command(a, &st, &c, 0).0, "action", &st);
         }
         // The goalie's view (right side) too.
         if st.players.len() > 1 {
-            check(shoot(&st, &c, 1).0, "shoot (right)", &st);
-            check(dribble(&st, &c, 1).0, "dribble (right)", &st);
-            if let Some(cmd) = intercept(&st, &c, 1) {
+            check(shoot(Body::new(&st, &c, 1)).0, "shoot (right)", &st);
+            check(dribble(Body::new(&st, &c, 1)).0, "dribble (right)", &st);
+            if let Some(cmd) = intercept(Body::new(&st, &c, 1)) {
                 check(cmd, "intercept (right)", &st);
             }
         }

@@ -30,6 +30,7 @@ use crate::sim::Vec2Ext;
 use crate::sim::config::SimConfig;
 use crate::sim::state::{MatchState, Side, Vec2, normalize_angle};
 use crate::skills;
+use crate::skills::Body;
 
 /// Attacker settings.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -184,7 +185,7 @@ impl Attacker {
         let side = p.id.side;
         let goal = Vec2::new(if side == Side::Left { 52.5 } else { -52.5 }, 0.0);
         let ka = cfg.kickable_area(&cfg.player_types[p.player_type]);
-        if !skills::is_kickable(state, cfg, me) {
+        if !skills::is_kickable(Body::new(state, cfg, me)) {
             let ball = state.ball.pos;
             let bv = state.ball.vel;
             let reach = |i: usize| {
@@ -204,21 +205,22 @@ impl Attacker {
                 .min()
                 .unwrap_or(1000);
             if !mate_has_ball && (my <= 3 || (my <= mate_min && my < opp_min + 3)) {
-                return skills::intercept(state, cfg, me).unwrap_or(Command::Turn { moment: 0.0 });
+                return skills::intercept(Body::new(state, cfg, me))
+                    .unwrap_or(Command::Turn { moment: 0.0 });
             }
             // Support: a point ahead of the ball toward the goal, offset to this player's side.
             let off = if p.pos.y >= ball.y { 8.0 } else { -8.0 };
             let target = ball
                 + (goal - ball) * (10.0 / (goal - ball).length().max(10.0))
                 + Vec2::new(0.0, off);
-            return skills::go_to_point(state, cfg, me, target, 1.0, 70.0)
+            return skills::go_to_point(Body::new(state, cfg, me), target, 1.0, 70.0)
                 .unwrap_or(Command::Turn { moment: 0.0 });
         }
         // Kickable.
         let ball = state.ball.pos;
         if ball.distance(goal) <= self.config.shoot_range
             && let Some((t, v)) = best_open_shot(state, cfg, side, me, self.config.shot_speed)
-            && let Some((c, _)) = skills::smart_kick(state, cfg, me, t, v)
+            && let Some((c, _)) = skills::smart_kick(Body::new(state, cfg, me), t, v)
         {
             return c;
         }
@@ -244,7 +246,7 @@ impl Attacker {
         {
             let d = m.pos.distance(ball);
             let speed = ((d + 3.0) * (1.0 - cfg.ball.decay) + 0.5).clamp(1.0, 3.0);
-            if let Some((c, _)) = skills::smart_kick(state, cfg, me, m.pos, speed) {
+            if let Some((c, _)) = skills::smart_kick(Body::new(state, cfg, me), m.pos, speed) {
                 return c;
             }
         }
@@ -259,7 +261,7 @@ impl Attacker {
         } else {
             Vec2::new(goal.x, if goalie_y > 0.0 { -4.0 } else { 4.0 })
         };
-        skills::dribble_to(state, cfg, me, target).0
+        skills::dribble_to(Body::new(state, cfg, me), target).0
     }
 }
 

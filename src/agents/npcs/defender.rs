@@ -24,6 +24,7 @@ use crate::sim::Vec2Ext;
 use crate::sim::config::SimConfig;
 use crate::sim::state::{MatchState, Side, Vec2, normalize_angle};
 use crate::skills;
+use crate::skills::Body;
 
 /// The field defender.
 #[derive(Clone, Copy, Debug, Default)]
@@ -69,7 +70,7 @@ impl Npc for Defender {
             .min_by_key(|&i| reach(i))
             == Some(me);
         if ((first_defender && my <= opp + 1) || my <= 3)
-            && let Some(c) = skills::intercept(state, cfg, me)
+            && let Some(c) = skills::intercept(Body::new(state, cfg, me))
         {
             return c;
         }
@@ -110,7 +111,7 @@ impl Npc for Defender {
             },
             target.y,
         );
-        skills::go_to_point(state, cfg, me, target, 0.5, 100.0).unwrap_or_else(|| {
+        skills::go_to_point(Body::new(state, cfg, me), target, 0.5, 100.0).unwrap_or_else(|| {
             let face = normalize_angle((ball - p.pos).angle() - p.body).to_degrees();
             Command::Turn {
                 moment: skills::turn_moment_for(p, &cfg.player_types[p.player_type], face),

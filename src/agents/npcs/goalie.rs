@@ -29,6 +29,7 @@
 //! Approximations are listed on each function.
 
 use crate::sim::Vec2Ext;
+use crate::skills::Body;
 use std::f64::consts::PI;
 
 use serde::{Deserialize, Serialize};
@@ -177,7 +178,7 @@ impl Goalie {
             return (GoalieDecision::Catch, Command::Catch { dir });
         }
         // 2. Clear.
-        if skills::is_kickable(state, cfg, me) {
+        if skills::is_kickable(Body::new(state, cfg, me)) {
             return (GoalieDecision::Clear, self.clear(state, cfg, me, &v));
         }
         // 3. Chase.
@@ -265,7 +266,7 @@ impl Goalie {
         let self_min = if ka >= pos.distance(ball) {
             0
         } else {
-            skills::InterceptTable::compute_with(state, cfg, me, false, true)
+            skills::InterceptTable::compute_with(Body::new(state, cfg, me), false, true)
                 .first()
                 .map_or(1000, |e| e.cycle)
         };
@@ -306,7 +307,7 @@ impl Goalie {
             }
         }
         let target = Goalie::to_world(state, me, v.ball + Vec2::polar(30.0, best.1));
-        skills::smart_kick(state, cfg, me, target, 3.0)
+        skills::smart_kick(Body::new(state, cfg, me), target, 3.0)
             .map(|(c, _)| c)
             .unwrap_or_default()
     }
@@ -381,8 +382,9 @@ impl Goalie {
         }
         let p = ball_at(v.ball, v.ball_vel, v.self_min.min(30));
         let thr = 1.0 + 0.1 * v.ball_dist;
-        let intercept =
-            || skills::intercept(state, cfg, me).unwrap_or(Command::Turn { moment: 0.0 });
+        let intercept = || {
+            skills::intercept(Body::new(state, cfg, me)).unwrap_or(Command::Turn { moment: 0.0 })
+        };
         if p.x > -53.5 && p.x < PENALTY_X - thr && p.y.abs() < PENALTY_Y - thr {
             return (GoalieDecision::ChaseIntercept, intercept());
         }
@@ -634,8 +636,8 @@ impl Goalie {
         {
             let pw = self.basic_power(state, cfg, me, v, m);
             if !v.opp_kickable && v.ball_dist > 30.0 {
-                let c =
-                    skills::go_to_point(state, cfg, me, world(m), 0.5, pw).unwrap_or_else(|| {
+                let c = skills::go_to_point(Body::new(state, cfg, me), world(m), 0.5, pw)
+                    .unwrap_or_else(|| {
                         let want = if v.body > 0.0 { 90f64 } else { -90.0 };
                         let off = normalize_angle(want.to_radians() - v.body).to_degrees();
                         Command::Turn {
@@ -750,9 +752,7 @@ impl Goalie {
         let diff = normalize_angle((target - my_next).angle() - (ball_next - my_next).angle());
         if diff.abs().to_degrees() < 85.0 {
             return skills::go_to_point(
-                state,
-                cfg,
-                me,
+                Body::new(state, cfg, me),
                 Goalie::to_world(state, me, target),
                 thr,
                 power,
