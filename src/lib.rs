@@ -31,7 +31,7 @@
 //! | [`seed`] | one root seed split into named random streams; no global RNG | — |
 //! | [`stats`], [`fsio`] | the Wilson interval; the one atomic file write | — |
 //! | [`sim`] | rcssserver's cycle as a numbered list of stages, the HFO referee; rapier stays in `sim::physics` | `seed` |
-//! | [`skills`] | librcsc's body skills (go to point, intercept, smart kick, hold, dribble, shoot) and the one kickable test | `sim` |
+//! | [`skills`] | librcsc's body skills (go to point, intercept, smart kick, hold, dribble, shoot) on a [`skills::Body`] view, and the one kickable test | `sim` |
 //! | [`hfo`] | HFO's client side: trials, statuses, features, actions, rewards, tasks, `Env`/`VecEnv`, the NPC trait | `sim`, `skills` |
 //! | [`agents`] | policies and their registry, the Agent2D-like NPCs, the one episode loop ([`agents::rollout`]), the papers' evaluation | `hfo`, `skills` |
 //! | [`logs`] | HFO trace CSVs and their replay, recordings, `.rcg` game logs | `agents`, `hfo`, `sim` |
