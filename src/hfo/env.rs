@@ -25,7 +25,7 @@
 
 use crate::hfo::Status;
 use crate::hfo::actions::{self, Action, ActionError};
-use crate::hfo::features::{self, FeatureSet};
+use crate::hfo::features;
 use crate::hfo::npc::{Npc, NpcFactory, NpcRole};
 use crate::hfo::rewards::{self, Potentials, RewardMemory, RewardTerms};
 use crate::hfo::spec::{ActionSpec, ObservationSpec};
@@ -428,29 +428,16 @@ impl Env {
         let (own, other) = (self.obs_teammates(), self.obs_opponents());
         for (k, &i) in self.agent_idx.iter().enumerate() {
             if pre_placement {
-                match self.task.features {
-                    FeatureSet::Low => features::step0_low_level(cfg, own, other, &mut self.feat),
-                    FeatureSet::High => features::step0_high_level(cfg, own, other, &mut self.feat),
-                }
+                features::step0_first_offense(self.task.features, cfg, own, other, &mut self.feat)
             } else {
-                match self.task.features {
-                    FeatureSet::Low => features::extract(
-                        FeatureSet::Low,
-                        st,
-                        cfg,
-                        i,
-                        self.last_ok[k],
-                        &mut self.feat,
-                    ),
-                    FeatureSet::High => features::extract(
-                        FeatureSet::High,
-                        st,
-                        cfg,
-                        i,
-                        self.last_ok[k],
-                        &mut self.feat,
-                    ),
-                }
+                features::extract(
+                    self.task.features,
+                    st,
+                    cfg,
+                    i,
+                    self.last_ok[k],
+                    &mut self.feat,
+                )
             }
             let dst = &mut self.obs[k * self.obs_dim..(k + 1) * self.obs_dim];
             let n = self.feat.len().min(dst.len());

@@ -207,6 +207,19 @@ impl PartialFile {
         ))
     }
 
+    /// Flushes the encoder's buffered writer, syncs the temporary file and renames it into place.
+    fn commit_buffered(
+        &mut self,
+        w: std::io::BufWriter<std::fs::File>,
+    ) -> Result<PathBuf, RenderError> {
+        let path = self.path.clone();
+        w.into_inner()
+            .map_err(|e| io("cannot write", &path)(e.into_error()))?
+            .sync_all()
+            .map_err(io("cannot write", &path))?;
+        self.commit()
+    }
+
     fn commit(&mut self) -> Result<PathBuf, RenderError> {
         std::fs::rename(&self.tmp, &self.path).map_err(io("cannot rename into", &self.path))?;
         self.done = true;
@@ -302,11 +315,7 @@ impl FrameSink for GifSink {
             path: path.clone(),
             reason: e.to_string(),
         })?;
-        w.into_inner()
-            .map_err(|e| io("cannot write", &path)(e.into_error()))?
-            .sync_all()
-            .map_err(io("cannot write", &path))?;
-        self.file.commit()
+        self.file.commit_buffered(w)
     }
 
     fn frames(&self) -> u64 {
@@ -499,13 +508,7 @@ impl FrameSink for Mp4Sink {
         }
         let mut w = self.writer.take().expect("writer present until finish");
         w.write_end().map_err(|e| self.mp4_err(e))?;
-        let path = self.file.path.clone();
-        w.into_writer()
-            .into_inner()
-            .map_err(|e| io("cannot write", &path)(e.into_error()))?
-            .sync_all()
-            .map_err(io("cannot write", &path))?;
-        self.file.commit()
+        self.file.commit_buffered(w.into_writer())
     }
 
     fn frames(&self) -> u64 {

@@ -176,29 +176,18 @@ impl PlayerState {
     /// 0x800 PLAYER_COLLIDE, 0x1000 TACKLE, 0x10000 POST_COLLIDE).
     pub fn rcg_state_bits(&self) -> u32 {
         let f = &self.flags;
-        let mut s = 0x1;
-        if f.kicked {
-            s |= 0x2;
-        }
-        if self.goalie {
-            s |= 0x8;
-        }
-        if f.caught {
-            s |= 0x10;
-        }
-        if f.ball_collision {
-            s |= 0x40 | 0x400;
-        }
-        if f.player_collision {
-            s |= 0x800;
-        }
-        if f.tackled {
-            s |= 0x1000;
-        }
-        if f.post_collision {
-            s |= 0x10000;
-        }
-        s
+        [
+            (f.kicked, 0x2),
+            (self.goalie, 0x8),
+            (f.caught, 0x10),
+            (f.ball_collision, 0x40 | 0x400),
+            (f.player_collision, 0x800),
+            (f.tackled, 0x1000),
+            (f.post_collision, 0x10000),
+        ]
+        .into_iter()
+        .filter(|&(on, _)| on)
+        .fold(0x1, |s, (_, bit)| s | bit)
     }
 }
 

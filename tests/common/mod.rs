@@ -15,8 +15,9 @@ use halffield::hfo::Action;
 use halffield::sim::config::StaminaParams;
 use halffield::sim::state::{
     BallState, MatchState, PlayMode, PlayerId, PlayerState, RefereeState, Side, Vec2,
+    normalize_angle,
 };
-use halffield::sim::{Roster, Slot};
+use halffield::sim::{Roster, Slot, Vec2Ext};
 
 /// Half the log's rounding step, m.
 pub const HALF_ROUNDING: f64 = 5e-5;
@@ -147,5 +148,46 @@ pub fn random_action(r: &mut halffield::seed::Rng) -> Action {
             power: r.uniform(0.0, 100.0),
             direction: r.uniform(-180.0, 180.0),
         },
+    }
+}
+
+/// A crude ball chaser (turn to the ball, dash, kick/tackle/catch when close), so that kicks,
+/// tackles, catches and crowding around the ball actually happen in the rollouts.
+pub fn chase_command(
+    rng: &mut halffield::seed::Rng,
+    st: &MatchState,
+    i: usize,
+) -> halffield::sim::Command {
+    let p = &st.players[i];
+    let rel = st.ball.pos - p.pos;
+    let bearing = normalize_angle(rel.angle() - p.body);
+    let d = rel.length();
+    if d < 1.085 {
+        return match rng.below(4) {
+            0 => halffield::sim::Command::Tackle {
+                dir: rng.uniform(-180.0, 180.0),
+            },
+            1 if p.goalie => halffield::sim::Command::Catch {
+                dir: bearing.to_degrees() + 22.62,
+            },
+            _ => halffield::sim::Command::Kick {
+                power: rng.uniform(0.0, 100.0),
+                // toward the goal mouth and its posts as often as not
+                dir: (normalize_angle(
+                    (Vec2::new(52.44, rng.uniform(-8.0, 8.0)) - p.pos).angle() - p.body,
+                ))
+                .to_degrees(),
+            },
+        };
+    }
+    if bearing.abs() > 10f64.to_radians() {
+        halffield::sim::Command::Turn {
+            moment: bearing.to_degrees() * (1.0 + 5.0 * p.vel.length()),
+        }
+    } else {
+        halffield::sim::Command::Dash {
+            power: 100.0,
+            dir: 0.0,
+        }
     }
 }

@@ -17,9 +17,7 @@
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
-use halffield::hfo::features::{
-    FeatureSet, extract, feature_count, kickable, step0_high_level, step0_low_level,
-};
+use halffield::hfo::features::{FeatureSet, extract, feature_count, kickable, step0_first_offense};
 use halffield::logs::trace::split_csv_line;
 use halffield::sim::SimConfig;
 use halffield::sim::state::{
@@ -242,10 +240,7 @@ fn check(name: &str, set: FeatureSet) -> Summary {
         let Some(l) = row.state else {
             // Step 0: the pre-placement world, compared within 1e-6.
             assert_eq!(k, 0, "{name}: only step 0 lacks a state");
-            match set {
-                FeatureSet::Low => step0_low_level(&cfg, 0, 0, &mut out),
-                FeatureSet::High => step0_high_level(&cfg, 0, 0, &mut out),
-            }
+            step0_first_offense(set, &cfg, 0, 0, &mut out);
             for (i, (&got, &want)) in out.iter().zip(&row.features).enumerate() {
                 let err = (f64::from(got) - want).abs();
                 sum.compared += 1;

@@ -5,7 +5,7 @@
 use halffield::sim::Vec2Ext;
 use std::f64::consts::PI;
 
-use crate::common::roster_11v11;
+use crate::common::{chase_command, roster_11v11};
 use halffield::seed::{Rng, Seed, Stream};
 use halffield::sim::config::CollisionBackend;
 use halffield::sim::{
@@ -76,10 +76,8 @@ impl Commander {
 
     fn commands(&mut self, st: &MatchState, out: &mut Vec<Command>) {
         out.clear();
-        for p in &st.players {
+        for i in 0..st.players.len() {
             let r = &mut self.rng;
-            let rel = st.ball.pos - p.pos;
-            let bearing = halffield::sim::state::normalize_angle(rel.angle() - p.body);
             let c = if r.below(3) == 0 {
                 match r.below(5) {
                     0 => Command::Turn {
@@ -97,26 +95,8 @@ impl Commander {
                     },
                     _ => Command::NoOp,
                 }
-            } else if rel.length() < 1.085 {
-                if p.goalie && r.below(2) == 0 {
-                    Command::Catch {
-                        dir: bearing.to_degrees() + 22.62,
-                    }
-                } else {
-                    Command::Kick {
-                        power: r.uniform(20.0, 100.0),
-                        dir: r.uniform(-60.0, 60.0),
-                    }
-                }
-            } else if bearing.abs() > 0.2 {
-                Command::Turn {
-                    moment: bearing.to_degrees() * (1.0 + 5.0 * p.vel.length()),
-                }
             } else {
-                Command::Dash {
-                    power: 100.0,
-                    dir: 0.0,
-                }
+                chase_command(r, st, i)
             };
             out.push(c);
         }

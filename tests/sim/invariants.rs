@@ -5,16 +5,14 @@
 use halffield::sim::Vec2Ext;
 use std::f64::consts::PI;
 
-use crate::common::roster_11v11;
+use crate::common::{chase_command, roster_11v11};
 // Parameter values a fuzzer would send (ordinary, out of range, extreme, non-finite): the
 // distribution of `halffield fuzz`.
 use halffield::hfo::fuzz::param;
 use halffield::seed::{Rng, Seed, Stream};
 use halffield::sim::config::SimConfig;
 use halffield::sim::field::{GOAL_POST_RADIUS, POSTS};
-use halffield::sim::{
-    Command, Event, Match, MatchState, PlayerId, Roster, SimError, Slot, Snapshot, Vec2,
-};
+use halffield::sim::{Command, Event, Match, PlayerId, Roster, SimError, Slot, Snapshot, Vec2};
 
 /// A random body command.
 fn random_command(rng: &mut Rng) -> Command {
@@ -41,43 +39,6 @@ fn random_command(rng: &mut Rng) -> Command {
             x: param(rng, -52.5, 52.5),
             y: param(rng, -34.0, 34.0),
         },
-    }
-}
-
-/// A crude ball chaser (turn to the ball, dash, kick/tackle/catch when close), so that kicks,
-/// tackles, catches and crowding around the ball actually happen in the rollouts.
-fn chase_command(rng: &mut Rng, st: &MatchState, i: usize) -> Command {
-    let p = &st.players[i];
-    let rel = st.ball.pos - p.pos;
-    let bearing = halffield::sim::state::normalize_angle(rel.angle() - p.body);
-    let d = rel.length();
-    if d < 1.085 {
-        return match rng.below(4) {
-            0 => Command::Tackle {
-                dir: rng.uniform(-180.0, 180.0),
-            },
-            1 if p.goalie => Command::Catch {
-                dir: bearing.to_degrees() + 22.62,
-            },
-            _ => Command::Kick {
-                power: rng.uniform(0.0, 100.0),
-                // toward the goal mouth and its posts as often as not
-                dir: (halffield::sim::state::normalize_angle(
-                    (Vec2::new(52.44, rng.uniform(-8.0, 8.0)) - p.pos).angle() - p.body,
-                ))
-                .to_degrees(),
-            },
-        };
-    }
-    if bearing.abs() > 10f64.to_radians() {
-        Command::Turn {
-            moment: bearing.to_degrees() * (1.0 + 5.0 * p.vel.length()),
-        }
-    } else {
-        Command::Dash {
-            power: 100.0,
-            dir: 0.0,
-        }
     }
 }
 

@@ -785,16 +785,16 @@ mod tests {
         close(f[49], 1.0);
 
         let mut base = Vec::new();
-        step0_low_level(&cfg, 0, 0, &mut base);
-        step0_low_level(&cfg, 1, 1, &mut f);
+        step0_first_offense(FeatureSet::Low, &cfg, 0, 0, &mut base);
+        step0_first_offense(FeatureSet::Low, &cfg, 1, 1, &mut f);
         assert_eq!(f.len(), 77);
         assert_eq!(&f[..58], &base[..58]);
         assert!(f[58..74].iter().all(|&v| v == 0.0));
         assert_eq!(&f[74..], &[-1.0, -1.0, -1.0]);
 
-        step0_high_level(&cfg, 0, 0, &mut base);
+        step0_first_offense(FeatureSet::High, &cfg, 0, 0, &mut base);
         close(base[9], -2.0);
-        step0_high_level(&cfg, 1, 1, &mut f);
+        step0_first_offense(FeatureSet::High, &cfg, 1, 1, &mut f);
         assert_eq!(f.len(), 21);
         assert_eq!(&f[..9], &base[..9]);
         close(f[9], 1.0);

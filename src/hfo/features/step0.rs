@@ -58,28 +58,13 @@ pub fn step0_features(
     }
 }
 
-/// [`step0_features`] of the low-level set for the usual first offense agent (left, unum 11).
-pub fn step0_low_level(cfg: &SimConfig, teammates: usize, opponents: usize, out: &mut Vec<f32>) {
-    step0_features(
-        FeatureSet::Low,
-        cfg,
-        Side::Left,
-        11,
-        teammates,
-        opponents,
-        out,
-    );
-}
-
-/// [`step0_features`] of the high-level set for the usual first offense agent (left, unum 11).
-pub fn step0_high_level(cfg: &SimConfig, teammates: usize, opponents: usize, out: &mut Vec<f32>) {
-    step0_features(
-        FeatureSet::High,
-        cfg,
-        Side::Left,
-        11,
-        teammates,
-        opponents,
-        out,
-    );
+/// [`step0_features`] of `set` for the usual first offense agent (left, unum 11).
+pub fn step0_first_offense(
+    set: FeatureSet,
+    cfg: &SimConfig,
+    teammates: usize,
+    opponents: usize,
+    out: &mut Vec<f32>,
+) {
+    step0_features(set, cfg, Side::Left, 11, teammates, opponents, out);
 }
