@@ -59,6 +59,60 @@ impl Batch<'_> {
     }
 }
 
+/// The owned, row-major columns a [`Batch`] borrows: the trainer gathers each minibatch into one.
+#[derive(Clone, Debug, Default)]
+pub struct BatchColumns {
+    /// `[rows][obs_dim]`.
+    pub obs: Vec<f32>,
+    /// `[rows]`.
+    pub act_d: Vec<usize>,
+    /// `[rows][param_dim]`.
+    pub act_c: Vec<f32>,
+    /// `[rows]`.
+    pub logp_d: Vec<f32>,
+    /// `[rows]`.
+    pub logp_c: Vec<f32>,
+    /// `[rows]`.
+    pub v_old: Vec<f32>,
+    /// `[rows]`.
+    pub adv: Vec<f32>,
+    /// `[rows]`.
+    pub adv_c: Vec<f32>,
+    /// `[rows]`.
+    pub ret: Vec<f32>,
+}
+
+impl BatchColumns {
+    /// The batch of every row.
+    pub fn whole(&self) -> Batch<'_> {
+        let rows = self.act_d.len();
+        let obs_dim = self.obs.len().checked_div(rows).unwrap_or(0);
+        let param_dim = self.act_c.len().checked_div(rows).unwrap_or(0);
+        self.batch(0..rows, obs_dim, param_dim)
+    }
+
+    /// The batch of rows `rows` (`obs_dim` and `param_dim` wide in `obs` and `act_c`).
+    pub fn batch(
+        &self,
+        rows: std::ops::Range<usize>,
+        obs_dim: usize,
+        param_dim: usize,
+    ) -> Batch<'_> {
+        let r = rows.start.min(rows.end)..rows.end;
+        Batch {
+            obs: &self.obs[r.start * obs_dim..r.end * obs_dim],
+            act_d: &self.act_d[r.clone()],
+            act_c: &self.act_c[r.start * param_dim..r.end * param_dim],
+            logp_d: &self.logp_d[r.clone()],
+            logp_c: &self.logp_c[r.clone()],
+            v_old: &self.v_old[r.clone()],
+            adv: &self.adv[r.clone()],
+            adv_c: &self.adv_c[r.clone()],
+            ret: &self.ret[r],
+        }
+    }
+}
+
 /// Sums over a shard's samples (divided by the sample count by the trainer).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct ShardStats {

@@ -31,7 +31,7 @@ use crate::learn::buffer::RolloutBuffer;
 use crate::learn::checkpoint::{Checkpoint, CheckpointError, TrainState, VERSION};
 use crate::learn::gae::{GaeInput, compute_gae};
 use crate::learn::loss::{
-    Batch, GRAD_SHARDS, ShardStats, Workspace, add_grads, copy_grads, shard_grads,
+    BatchColumns, GRAD_SHARDS, ShardStats, Workspace, add_grads, copy_grads, shard_grads,
 };
 use crate::learn::nn::{Adam, Grads, clip_global_norm};
 use crate::learn::{Algo, Config, happo};
@@ -543,11 +543,21 @@ impl Trainer {
         // The previous minibatch's π^d and π^c gradients (for the cosines), reused buffers.
         let mut prev: Option<(Grads, Grads)> = None;
         let (mut cos_d, mut cos_c, mut pairs) = (0f64, 0f64, 0f64);
-        let mut mb_data = MinibatchData::default();
+        let mut mb_data = BatchColumns::default();
         for _ in 0..cfg.epochs {
             self.state.rng.shuffle(&mut idx);
             for mb in idx.chunks(cfg.minibatch) {
-                mb_data.gather(&self.buf, mb, adv, adv_c, ret, d, p, cfg.norm_adv);
+                gather_minibatch(
+                    &mut mb_data,
+                    &self.buf,
+                    mb,
+                    adv,
+                    adv_c,
+                    ret,
+                    d,
+                    p,
+                    cfg.norm_adv,
+                );
                 let m = mb.len();
                 let inv = 1.0 / m as f32;
                 let per = m.div_ceil(GRAD_SHARDS);
@@ -662,20 +672,6 @@ where
         .collect()
 }
 
-/// One minibatch gathered from the rollout buffer into contiguous rows (advantages normalised).
-#[derive(Default)]
-struct MinibatchData {
-    obs: Vec<f32>,
-    act_d: Vec<usize>,
-    act_c: Vec<f32>,
-    logp_d: Vec<f32>,
-    logp_c: Vec<f32>,
-    v_old: Vec<f32>,
-    adv: Vec<f32>,
-    adv_c: Vec<f32>,
-    ret: Vec<f32>,
-}
-
 /// Per-minibatch advantage normalisation (unbiased std, + 1e-8).
 fn normalize_adv(v: &mut [f32]) {
     if v.len() > 1 {
@@ -686,56 +682,41 @@ fn normalize_adv(v: &mut [f32]) {
     }
 }
 
-impl MinibatchData {
-    #[allow(clippy::too_many_arguments, reason = "the buffer's columns")]
-    fn gather(
-        &mut self,
-        buf: &RolloutBuffer,
-        mb: &[usize],
-        adv: &[f32],
-        adv_c: &[f32],
-        ret: &[f32],
-        d: usize,
-        p: usize,
-        norm_adv: bool,
-    ) {
-        self.obs.clear();
-        self.act_c.clear();
-        for &i in mb {
-            self.obs.extend_from_slice(&buf.obs[i * d..(i + 1) * d]);
-            self.act_c.extend_from_slice(&buf.act_c[i * p..(i + 1) * p]);
-        }
-        let col = |dst: &mut Vec<f32>, src: &[f32]| {
-            dst.clear();
-            dst.extend(mb.iter().map(|&i| src[i]));
-        };
-        col(&mut self.logp_d, &buf.logp_d);
-        col(&mut self.logp_c, &buf.logp_c);
-        col(&mut self.v_old, &buf.values);
-        col(&mut self.adv, adv);
-        col(&mut self.adv_c, adv_c);
-        col(&mut self.ret, ret);
-        self.act_d.clear();
-        self.act_d.extend(mb.iter().map(|&i| buf.act_d[i]));
-        if norm_adv {
-            normalize_adv(&mut self.adv);
-            normalize_adv(&mut self.adv_c);
-        }
+/// Gathers minibatch `mb` of the rollout buffer into contiguous rows of `cols` (advantages
+/// normalised over the minibatch when `norm_adv`).
+#[expect(clippy::too_many_arguments, reason = "the buffer's columns")]
+fn gather_minibatch(
+    cols: &mut BatchColumns,
+    buf: &RolloutBuffer,
+    mb: &[usize],
+    adv: &[f32],
+    adv_c: &[f32],
+    ret: &[f32],
+    d: usize,
+    p: usize,
+    norm_adv: bool,
+) {
+    cols.obs.clear();
+    cols.act_c.clear();
+    for &i in mb {
+        cols.obs.extend_from_slice(&buf.obs[i * d..(i + 1) * d]);
+        cols.act_c.extend_from_slice(&buf.act_c[i * p..(i + 1) * p]);
     }
-
-    fn batch(&self, rows: std::ops::Range<usize>, d: usize, p: usize) -> Batch<'_> {
-        let r = rows.start.min(rows.end)..rows.end;
-        Batch {
-            obs: &self.obs[r.start * d..r.end * d],
-            act_d: &self.act_d[r.clone()],
-            act_c: &self.act_c[r.start * p..r.end * p],
-            logp_d: &self.logp_d[r.clone()],
-            logp_c: &self.logp_c[r.clone()],
-            v_old: &self.v_old[r.clone()],
-            adv: &self.adv[r.clone()],
-            adv_c: &self.adv_c[r.clone()],
-            ret: &self.ret[r],
-        }
+    let col = |dst: &mut Vec<f32>, src: &[f32]| {
+        dst.clear();
+        dst.extend(mb.iter().map(|&i| src[i]));
+    };
+    col(&mut cols.logp_d, &buf.logp_d);
+    col(&mut cols.logp_c, &buf.logp_c);
+    col(&mut cols.v_old, &buf.values);
+    col(&mut cols.adv, adv);
+    col(&mut cols.adv_c, adv_c);
+    col(&mut cols.ret, ret);
+    cols.act_d.clear();
+    cols.act_d.extend(mb.iter().map(|&i| buf.act_d[i]));
+    if norm_adv {
+        normalize_adv(&mut cols.adv);
+        normalize_adv(&mut cols.adv_c);
     }
 }
 

@@ -13,42 +13,13 @@
 use halffield::hfo::spec::ActionSpec;
 use halffield::learn::agent::Agent;
 use halffield::learn::dist::ParamDist;
-use halffield::learn::loss::{Batch, assembled_loss};
+use halffield::learn::loss::{BatchColumns, assembled_loss};
 use halffield::learn::nn::{Adam, Cache, Grads, Mlp, clip_global_norm, gaussian};
 use halffield::learn::{Algo, Config, PappoClip, ValueLoss};
 use halffield::seed::{Rng, Seed, Stream};
 
 const OBS: usize = 7;
 const ROWS: usize = 12;
-
-/// Owned columns of a [`Batch`].
-struct Data {
-    obs: Vec<f32>,
-    act_d: Vec<usize>,
-    act_c: Vec<f32>,
-    logp_d: Vec<f32>,
-    logp_c: Vec<f32>,
-    v_old: Vec<f32>,
-    adv: Vec<f32>,
-    adv_c: Vec<f32>,
-    ret: Vec<f32>,
-}
-
-impl Data {
-    fn batch(&self) -> Batch<'_> {
-        Batch {
-            obs: &self.obs,
-            act_d: &self.act_d,
-            act_c: &self.act_c,
-            logp_d: &self.logp_d,
-            logp_c: &self.logp_c,
-            v_old: &self.v_old,
-            adv: &self.adv,
-            adv_c: &self.adv_c,
-            ret: &self.ret,
-        }
-    }
-}
 
 fn cfg(algo: Algo, pappo_clip: PappoClip) -> Config {
     Config {
@@ -84,7 +55,7 @@ fn ratio(rng: &mut Rng) -> f32 {
     }
 }
 
-fn setup(c: &Config, seed: u64) -> (Agent, Data) {
+fn setup(c: &Config, seed: u64) -> (Agent, BatchColumns) {
     let mut rng = Seed(seed).stream(Stream::Learner, 7);
     let mut agent = Agent::new(OBS, ActionSpec::hfo_low_level(), c, &mut rng);
     randomize(&mut agent.pol_d, &mut rng);
@@ -96,7 +67,7 @@ fn setup(c: &Config, seed: u64) -> (Agent, Data) {
     agent.pol_d.forward(&obs, ROWS, &mut cd);
     agent.pol_c.forward(&obs, ROWS, &mut cc);
     agent.val.forward(&obs, ROWS, &mut cv);
-    let mut d = Data {
+    let mut d = BatchColumns {
         obs: obs.clone(),
         act_d: Vec::new(),
         act_c: Vec::new(),
@@ -147,7 +118,7 @@ fn net(a: &mut Agent, which: usize) -> &mut Mlp {
 fn check(algo: Algo, clip: PappoClip) {
     let c = cfg(algo, clip);
     let (agent, data) = setup(&c, 11);
-    let (_, g) = assembled_loss(&agent, &c, &data.batch());
+    let (_, g) = assembled_loss(&agent, &c, &data.whole());
     let h = 2e-3f32;
     let mut checked = 0;
     for (which, gw) in g.iter().enumerate() {
@@ -171,7 +142,7 @@ fn check(algo: Algo, clip: PappoClip) {
                     } else {
                         l.w[j] += delta;
                     }
-                    assembled_loss(&a, &c, &data.batch()).0
+                    assembled_loss(&a, &c, &data.whole()).0
                 };
                 let fd = (f(h) - f(-h)) / (2.0 * h as f64);
                 let an = if bias {
@@ -197,29 +168,22 @@ fn check(algo: Algo, clip: PappoClip) {
     assert_eq!(checked, 3 * 3 * 5);
 }
 
-#[test]
-fn ppo_assembled_loss_matches_finite_differences() {
-    check(Algo::Ppo, PappoClip::Factored);
+/// One named test per algorithm (and PAPPO clip), each running [`check`].
+macro_rules! assembled_loss_matches_finite_differences {
+    ($($name:ident: $algo:expr, $clip:expr;)*) => {$(
+        #[test]
+        fn $name() {
+            check($algo, $clip);
+        }
+    )*};
 }
 
-#[test]
-fn h_ppo_assembled_loss_matches_finite_differences() {
-    check(Algo::HPpo, PappoClip::Factored);
-}
-
-#[test]
-fn pappo_factored_assembled_loss_matches_finite_differences() {
-    check(Algo::Pappo, PappoClip::Factored);
-}
-
-#[test]
-fn pappo_printed_eq5_assembled_loss_matches_finite_differences() {
-    check(Algo::Pappo, PappoClip::Eq5);
-}
-
-#[test]
-fn ha_ppo_assembled_loss_matches_finite_differences() {
-    check(Algo::HaPpo, PappoClip::Factored);
+assembled_loss_matches_finite_differences! {
+    ppo_assembled_loss_matches_finite_differences: Algo::Ppo, PappoClip::Factored;
+    h_ppo_assembled_loss_matches_finite_differences: Algo::HPpo, PappoClip::Factored;
+    pappo_factored_assembled_loss_matches_finite_differences: Algo::Pappo, PappoClip::Factored;
+    pappo_printed_eq5_assembled_loss_matches_finite_differences: Algo::Pappo, PappoClip::Eq5;
+    ha_ppo_assembled_loss_matches_finite_differences: Algo::HaPpo, PappoClip::Factored;
 }
 
 #[test]
@@ -230,7 +194,7 @@ fn value_clipping_and_huber_losses_match_finite_differences() {
             ..cfg(Algo::HaPpo, PappoClip::Factored)
         };
         let (agent, data) = setup(&c, 5);
-        let (_, g) = assembled_loss(&agent, &c, &data.batch());
+        let (_, g) = assembled_loss(&agent, &c, &data.whole());
         let h = 2e-3f32;
         let last = agent.val.layers.len() - 1;
         // The V output's bias (every sample's value term) and a hidden weight.
@@ -243,7 +207,7 @@ fn value_clipping_and_huber_losses_match_finite_differences() {
                 } else {
                     l.w[j] += delta;
                 }
-                assembled_loss(&a, &c, &data.batch()).0
+                assembled_loss(&a, &c, &data.whole()).0
             };
             let fd = (f(h) - f(-h)) / (2.0 * h as f64);
             let an = if bias {
@@ -312,7 +276,7 @@ fn flat(g: &Grads) -> Vec<f64> {
 fn global_clip_is_one_factor_over_all_networks_and_adam_descends() {
     let c = cfg(Algo::HaPpo, PappoClip::Factored);
     let (mut agent, data) = setup(&c, 3);
-    let (l0, g) = assembled_loss(&agent, &c, &data.batch());
+    let (l0, g) = assembled_loss(&agent, &c, &data.whole());
     let all: Vec<f64> = g.iter().flat_map(flat).collect();
     let norm = all.iter().map(|v| v * v).sum::<f64>().sqrt();
     let max = norm / 3.0;
@@ -345,6 +309,6 @@ fn global_clip_is_one_factor_over_all_networks_and_adam_descends() {
     adams[0].step(&mut agent.pol_d, &gd, 1e-4);
     adams[1].step(&mut agent.pol_c, &gc, 1e-4);
     adams[2].step(&mut agent.val, &gv, 1e-4);
-    let (l1, _) = assembled_loss(&agent, &c, &data.batch());
+    let (l1, _) = assembled_loss(&agent, &c, &data.whole());
     assert!(l1 < l0, "Adam step did not descend: {l0} → {l1}");
 }

@@ -6,6 +6,27 @@ use halffield::hfo::{Env, TaskConfig};
 use halffield::seed::Seed;
 use halffield::sim::{Command, Match, MatchState, Roster, SimConfig, Vec2};
 
+/// The power of the dash command the server receives for `Dash(power, 0)` from player 0.
+fn forward_dash(power: f64, st: &MatchState, cfg: &SimConfig) -> f64 {
+    match to_command(
+        Action::Dash {
+            power,
+            direction: 0.0,
+        },
+        st,
+        cfg,
+        0,
+    )
+    .0
+    {
+        Command::Dash { power, dir } => {
+            assert_eq!(dir, 0.0, "a forward dash keeps its direction");
+            power
+        }
+        other => panic!("Dash({power}, 0) sent {other:?}"),
+    }
+}
+
 fn world(offense: usize, defense: usize) -> (MatchState, SimConfig) {
     let cfg = SimConfig::deterministic();
     let m = Match::new(
@@ -57,57 +78,12 @@ fn dash_direction_is_rounded_to_45_degree_steps_half_even() {
 fn conserve_dash_power_cuts_to_stamina_and_to_the_speed_cap() {
     let (mut st, cfg) = world(1, 0);
     st.players[0].stamina = 30.0;
-    assert_eq!(
-        to_command(
-            Action::Dash {
-                power: 100.0,
-                direction: 0.0
-            },
-            &st,
-            &cfg,
-            0
-        )
-        .0,
-        Command::Dash {
-            power: 80.0,
-            dir: 0.0
-        }
-    );
-    assert_eq!(
-        to_command(
-            Action::Dash {
-                power: -100.0,
-                direction: 0.0
-            },
-            &st,
-            &cfg,
-            0
-        )
-        .0,
-        Command::Dash {
-            power: -40.0,
-            dir: 0.0
-        }
-    );
+    assert_eq!(forward_dash(100.0, &st, &cfg), 80.0);
+    assert_eq!(forward_dash(-100.0, &st, &cfg), -40.0);
     st.players[0].stamina = 8000.0;
     st.players[0].vel = Vec2::new(0.6, 0.0);
     // 0.6 + 0.006·P ≤ 1.05  ⇒  P = 75
-    assert_eq!(
-        to_command(
-            Action::Dash {
-                power: 100.0,
-                direction: 0.0
-            },
-            &st,
-            &cfg,
-            0
-        )
-        .0,
-        Command::Dash {
-            power: 75.0,
-            dir: 0.0
-        }
-    );
+    assert_eq!(forward_dash(100.0, &st, &cfg), 75.0);
 }
 
 #[test]
