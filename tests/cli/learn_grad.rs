@@ -113,13 +113,38 @@ fn net(a: &mut Agent, which: usize) -> &mut Mlp {
     }
 }
 
+/// One parameter of one network: network `which` (0 π^d, 1 π^c, 2 V), layer `li`, entry `j` of
+/// its weights or (`bias`) its biases.
+#[derive(Clone, Copy)]
+struct Probe {
+    which: usize,
+    li: usize,
+    bias: bool,
+    j: usize,
+}
+
+/// The central difference `(L(θ + h) − L(θ − h)) / 2h` of the assembled loss in one parameter.
+fn central_difference(agent: &Agent, c: &Config, data: &BatchColumns, p: Probe) -> f64 {
+    let h = 2e-3f32;
+    let f = |delta: f32| {
+        let mut a = agent.clone();
+        let l = &mut net(&mut a, p.which).layers[p.li];
+        if p.bias {
+            l.b[p.j] += delta;
+        } else {
+            l.w[p.j] += delta;
+        }
+        assembled_loss(&a, c, &data.whole()).0
+    };
+    (f(h) - f(-h)) / (2.0 * h as f64)
+}
+
 /// Central differences of the assembled loss against the analytic gradient, at the first, a
 /// middle and the last weight and the first and last bias of every layer of every network.
 fn check(algo: Algo, clip: PappoClip) {
     let c = cfg(algo, clip);
     let (agent, data) = setup(&c, 11);
     let (_, g) = assembled_loss(&agent, &c, &data.whole());
-    let h = 2e-3f32;
     let mut checked = 0;
     for (which, gw) in g.iter().enumerate() {
         let mut nonzero = 0;
@@ -134,17 +159,7 @@ fn check(algo: Algo, clip: PappoClip) {
                 (true, nb - 1),
             ];
             for (bias, j) in probes {
-                let f = |delta: f32| {
-                    let mut a = agent.clone();
-                    let l = &mut net(&mut a, which).layers[li];
-                    if bias {
-                        l.b[j] += delta;
-                    } else {
-                        l.w[j] += delta;
-                    }
-                    assembled_loss(&a, &c, &data.whole()).0
-                };
-                let fd = (f(h) - f(-h)) / (2.0 * h as f64);
+                let fd = central_difference(&agent, &c, &data, Probe { which, li, bias, j });
                 let an = if bias {
                     gw.layers[li].1[j]
                 } else {
@@ -195,21 +210,20 @@ fn value_clipping_and_huber_losses_match_finite_differences() {
         };
         let (agent, data) = setup(&c, 5);
         let (_, g) = assembled_loss(&agent, &c, &data.whole());
-        let h = 2e-3f32;
         let last = agent.val.layers.len() - 1;
         // The V output's bias (every sample's value term) and a hidden weight.
         for (li, bias, j) in [(last, true, 0usize), (0, false, 3)] {
-            let f = |delta: f32| {
-                let mut a = agent.clone();
-                let l = &mut a.val.layers[li];
-                if bias {
-                    l.b[j] += delta;
-                } else {
-                    l.w[j] += delta;
-                }
-                assembled_loss(&a, &c, &data.whole()).0
-            };
-            let fd = (f(h) - f(-h)) / (2.0 * h as f64);
+            let fd = central_difference(
+                &agent,
+                &c,
+                &data,
+                Probe {
+                    which: 2,
+                    li,
+                    bias,
+                    j,
+                },
+            );
             let an = if bias {
                 g[2].layers[li].1[j]
             } else {
