@@ -33,8 +33,10 @@ use crate::hfo::tasks::{StepMode, SuccessRule, TaskConfig};
 use crate::seed::{Rng, Seed, Stream};
 use crate::sim::{
     Command, Event, Match, MatchState, PlayerId, RefereeMessage, Roster, Side, SimError, Slot,
+    Snapshot,
 };
 use crate::skills;
+use serde::{Deserialize, Serialize};
 
 /// Errors of the environment.
 #[derive(Debug, thiserror::Error)]
@@ -72,6 +74,45 @@ pub enum EnvError {
         /// The panic's message.
         message: String,
     },
+    /// [`Env::restore`] was given a snapshot of another task, or an env whose scripted players
+    /// cannot save their memory was asked for a [`Env::snapshot`].
+    #[error("env snapshot: {0}")]
+    Snapshot(String),
+}
+
+/// Everything that decides an env's future between two steps ([`Env::snapshot`],
+/// [`Env::restore`]): the match with its random streams, every scripted player's memory
+/// ([`Npc::save`]) and random stream, and the env's own episode bookkeeping (reward potentials
+/// and memory, last-action flags, the current observation, the counters). Plain data with serde,
+/// so a training checkpoint can carry one per env and a resumed run continues bit-identically.
+/// Not included: the last step's [`StepInfo`] and rewards (a restored env reports a fresh info,
+/// as after `reset`), and the cycle recording.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct EnvSnapshot {
+    /// The match (state and streams); `None` before the first reset.
+    pub sim: Option<Snapshot>,
+    /// Each scripted player's [`Npc::save`], in slot order.
+    pub npcs: Vec<serde_json::Value>,
+    /// Each scripted player's random stream.
+    pub npc_rngs: Vec<Rng>,
+    /// The current observation (all agents, flat).
+    pub obs: Vec<f32>,
+    /// Reward potentials of the previous step, per agent.
+    pub prev_pot: Vec<Option<Potentials>>,
+    /// Reward memory of the episode, per agent.
+    pub memory: Vec<RewardMemory>,
+    /// HFO's last-action status, per agent.
+    pub last_ok: Vec<bool>,
+    /// Episode counter.
+    pub episode: u64,
+    /// Agent steps in the current episode.
+    pub episode_steps: u64,
+    /// A `reset` is required before the next step.
+    pub needs_reset: bool,
+    /// The seed of the current match.
+    pub seed: u64,
+    /// An `hfo` terminal step already began the next episode.
+    pub autoreset_pending: bool,
 }
 
 /// What `step` tells besides observation and reward.
@@ -417,6 +458,127 @@ impl Env {
             ..StepInfo::default()
         };
         Ok((&self.obs, &self.info))
+    }
+
+    /// The env's state between two steps ([`EnvSnapshot`]); an error when a scripted player cannot
+    /// save its memory ([`Npc::save`] gave `None`).
+    pub fn snapshot(&self) -> Result<EnvSnapshot, EnvError> {
+        let npcs = self
+            .npcs
+            .iter()
+            .enumerate()
+            .map(|(k, (_, npc))| {
+                npc.save().ok_or_else(|| {
+                    EnvError::Snapshot(format!(
+                        "scripted player {k} ({:?}) cannot save its memory",
+                        self.npc_ids.get(k).map(|x| x.1)
+                    ))
+                })
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok(EnvSnapshot {
+            sim: self.m.as_ref().map(Match::snapshot),
+            npcs,
+            npc_rngs: self.npc_rngs.clone(),
+            obs: self.obs.clone(),
+            prev_pot: self.prev_pot.clone(),
+            memory: self.memory.clone(),
+            last_ok: self.last_ok.clone(),
+            episode: self.episode,
+            episode_steps: self.episode_steps,
+            needs_reset: self.needs_reset,
+            seed: self.seed.0,
+            autoreset_pending: self.autoreset_pending,
+        })
+    }
+
+    /// Puts the env in the state `snap` describes (taken by [`Env::snapshot`] of an env of the same
+    /// task): the next `step` gives bit for bit what the snapshotted env's next step gave. The
+    /// scripted players are built anew by the env's factory and given their saved memory. A
+    /// snapshot that does not fit this env (other roster sizes, a state the simulation refuses, a
+    /// player memory that does not parse) is an error and leaves the env needing a `reset`.
+    pub fn restore(&mut self, snap: &EnvSnapshot) -> Result<(), EnvError> {
+        self.needs_reset = true;
+        self.m = None;
+        let n = self.agents.len();
+        let bad = |what: String| Err(EnvError::Snapshot(what));
+        if snap.obs.len() != self.obs.len()
+            || snap.prev_pot.len() != n
+            || snap.memory.len() != n
+            || snap.last_ok.len() != n
+        {
+            return bad(format!(
+                "the snapshot has {} observation values for {} agents; this env has {} for {n}",
+                snap.obs.len(),
+                snap.last_ok.len(),
+                self.obs.len()
+            ));
+        }
+        if let Some(sim) = &snap.sim {
+            if snap.npcs.len() != self.npc_ids.len() || snap.npc_rngs.len() != self.npc_ids.len() {
+                return bad(format!(
+                    "the snapshot has {} scripted players; this env has {}",
+                    snap.npcs.len(),
+                    self.npc_ids.len()
+                ));
+            }
+            let m = Match::from_snapshot(self.task.sim.clone(), sim.clone())?;
+            let st = m.state();
+            let index = |id: &PlayerId| {
+                st.index_of(*id).ok_or_else(|| {
+                    EnvError::Snapshot(format!("player {id:?} is not in the snapshot's state"))
+                })
+            };
+            let agent_idx = self
+                .agents
+                .iter()
+                .map(index)
+                .collect::<Result<Vec<_>, _>>()?;
+            let mut npcs = Vec::with_capacity(self.npc_ids.len());
+            for ((id, role), saved) in self.npc_ids.iter().zip(&snap.npcs) {
+                let mut npc = self.factory.make(*role, &self.task);
+                npc.load(saved).map_err(|e| {
+                    EnvError::Snapshot(format!("scripted player {id:?} ({role:?}): {e}"))
+                })?;
+                npcs.push((index(id)?, npc));
+            }
+            self.agent_idx = agent_idx;
+            self.npcs = npcs;
+            self.npc_rngs.clone_from(&snap.npc_rngs);
+            self.m = Some(m);
+        }
+        self.obs.copy_from_slice(&snap.obs);
+        self.rewards.iter_mut().for_each(|r| *r = 0.0);
+        self.prev_pot.clone_from(&snap.prev_pot);
+        self.memory.clone_from(&snap.memory);
+        self.last_ok.clone_from(&snap.last_ok);
+        self.episode = snap.episode;
+        self.episode_steps = snap.episode_steps;
+        self.seed = Seed(snap.seed);
+        self.autoreset_pending = snap.autoreset_pending;
+        self.in_hidden = false;
+        self.needs_reset = snap.needs_reset || self.m.is_none();
+        self.info = StepInfo {
+            status: Status::InGame,
+            cycle: self.m.as_ref().map(|m| m.state().time).unwrap_or(0),
+            episode: self.episode,
+            episode_steps: self.episode_steps,
+            last_action_ok: self.last_ok.clone(),
+            reward_terms: vec![RewardTerms::default(); n],
+            ..StepInfo::default()
+        };
+        Ok(())
+    }
+
+    /// The current observations (all agents, flat), as the last `reset`, `step` or `restore` left
+    /// them.
+    pub fn observation(&self) -> &[f32] {
+        &self.obs
+    }
+
+    /// The info of the last `reset`, `step` or `restore`.
+    pub fn info(&self) -> &StepInfo {
+        &self.info
     }
 
     /// Writes every agent's observation of the current state into `self.obs`.

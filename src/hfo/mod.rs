@@ -20,7 +20,7 @@ pub(crate) mod tasks;
 pub(crate) mod vec_env;
 
 pub use actions::{Action, ActionError, denormalize_target, to_command};
-pub use env::{CycleRecord, Env, EnvError, Step, StepInfo};
+pub use env::{CycleRecord, Env, EnvError, EnvSnapshot, Step, StepInfo};
 pub use features::FeatureSet;
 pub use tasks::{NpcParams, PRESETS, StepMode, SuccessRule, TaskConfig};
 pub use vec_env::VecEnv;

@@ -31,6 +31,31 @@ pub trait Npc: Send {
     fn act(&mut self, state: &MatchState, cfg: &SimConfig, me: usize, rng: &mut Rng) -> Command;
     /// Called when a new trial starts.
     fn reset(&mut self) {}
+    /// The player's memory (everything its future commands depend on besides the state and its
+    /// rng) as JSON, for a training checkpoint ([`crate::hfo::Env::snapshot`]). `None`, the
+    /// default, says it cannot be saved (a plugged-in player whose memory is unknown).
+    fn save(&self) -> Option<serde_json::Value> {
+        None
+    }
+    /// Restores what [`Npc::save`] gave; the error says what did not fit.
+    fn load(&mut self, state: &serde_json::Value) -> Result<(), String> {
+        let _ = state;
+        Err("this scripted player cannot restore a saved state".into())
+    }
+}
+
+/// [`Npc::save`] for a player whose whole value is its memory.
+pub fn save_serde<T: serde::Serialize>(npc: &T) -> Option<serde_json::Value> {
+    serde_json::to_value(npc).ok()
+}
+
+/// [`Npc::load`] for a player whose whole value is its memory.
+pub fn load_serde<T: serde::de::DeserializeOwned>(
+    npc: &mut T,
+    state: &serde_json::Value,
+) -> Result<(), String> {
+    *npc = T::deserialize(state).map_err(|e| e.to_string())?;
+    Ok(())
 }
 
 /// Builds the NPC of a slot from the task (its NPC settings `task.npc` and HFO's `--fullstate`

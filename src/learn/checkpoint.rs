@@ -1,19 +1,37 @@
 //! Checkpoints: one JSON file with the config, the task, the networks, the observation
-//! normaliser, the optimiser states and the trainer's position (resumable). Written to a
-//! temporary file and renamed, so an interrupted write never leaves a half file under the name.
+//! normaliser, the optimiser states and the trainer's position (resumable).
+//!
+//! # How it works
+//! 1. Written to a temporary file and renamed ([`crate::fsio::write_atomic`]), so an interrupted
+//!    write (a SIGKILL, a full disk) never leaves a half file under the name.
+//! 2. Format v2 carries its checksum as the document's last member: the file is the checkpoint's
+//!    JSON with its closing `}` replaced by `,"fnv1a64":"HEX"}`, where HEX is the FNV-1a 64 hash
+//!    ([`crate::fsio::fnv1a64`]) of the JSON as it was before that replacement. Any JSON reader
+//!    still reads it (the extra member is ignored); [`Checkpoint::load`] first checks the hash over
+//!    the exact bytes, so every single-byte change of the file (a flipped digit inside a weight
+//!    included) is an error naming the file, and a cut anywhere loses the ending.
+//! 3. Then the JSON is parsed, the version checked and the network shapes checked against each
+//!    other.
+//! 4. A training checkpoint holds everything the run's future depends on (the networks, the
+//!    normaliser, Adam's moments and step counts, the learner's RNG, the update count the learning
+//!    rate schedule reads, every env's [`EnvSnapshot`] and the metrics' [`Tally`]), so a resume
+//!    continues bit for bit (`crate::learn::train::Trainer::resume`).
 
 use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use crate::hfo::TaskConfig;
+use crate::hfo::{EnvSnapshot, TaskConfig};
 use crate::learn::Config;
 use crate::learn::agent::Agent;
 use crate::learn::nn::Adam;
 use crate::seed::Rng;
 
-/// Format version written in every checkpoint.
-pub const VERSION: u32 = 1;
+/// Format version written in every checkpoint (2: with the checksum member and env snapshots).
+pub const VERSION: u32 = 2;
+
+/// The checksum member that ends a v2 checkpoint: `,"fnv1a64":"` + 16 hex digits + `"}`.
+const SUM_KEY: &str = ",\"fnv1a64\":\"";
 
 /// Optimiser states and the trainer's position.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -26,6 +44,30 @@ pub struct TrainState {
     pub updates: u64,
     /// The learner's RNG.
     pub rng: Rng,
+    /// Every env of the trainer's `VecEnv` at this update boundary ([`crate::hfo::Env::snapshot`]),
+    /// so that a resumed run continues the same episodes and reaches the same weights bit for bit.
+    /// Absent in checkpoints of builds before it (a resume then starts fresh episodes).
+    #[serde(default)]
+    pub envs: Option<Vec<EnvSnapshot>>,
+    /// The metrics' running totals at this boundary (absent as `envs`).
+    #[serde(default)]
+    pub tally: Option<Tally>,
+}
+
+/// What the metrics count across updates: the episodes in progress, the 100-episode window and
+/// the best window success rate so far (`best.json`'s bar).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Tally {
+    /// Return so far of each env's current episode.
+    pub ep_ret: Vec<f64>,
+    /// Steps so far of each env's current episode.
+    pub ep_len: Vec<u64>,
+    /// The last (up to) 100 finished episodes: (return, success, length).
+    pub window: Vec<(f64, bool, u64)>,
+    /// Episodes finished.
+    pub episodes: u64,
+    /// Best window success rate written to `best.json` (−1: none yet).
+    pub best_rate: f64,
 }
 
 /// A saved agent.
@@ -74,10 +116,13 @@ impl Checkpoint {
             path: path.display().to_string(),
             err,
         };
-        let text = serde_json::to_string(self).map_err(|e| CheckpointError::Corrupt {
+        let mut text = serde_json::to_string(self).map_err(|e| CheckpointError::Corrupt {
             path: path.display().to_string(),
             msg: e.to_string(),
         })?;
+        let h = crate::fsio::fnv1a64(text.as_bytes());
+        text.pop(); // the closing `}` of the object
+        text.push_str(&format!("{SUM_KEY}{h:016x}\"}}"));
         crate::fsio::write_atomic(path, text.as_bytes()).map_err(|e| io(e.source))
     }
 
@@ -87,18 +132,20 @@ impl Checkpoint {
         if !path.exists() {
             return Err(CheckpointError::Missing(p));
         }
-        let text = std::fs::read_to_string(path).map_err(|err| CheckpointError::Io {
+        let bytes = std::fs::read(path).map_err(|err| CheckpointError::Io {
             path: p.clone(),
             err,
-        })?;
-        let c: Checkpoint = serde_json::from_str(&text).map_err(|e| CheckpointError::Corrupt {
-            path: p.clone(),
-            msg: e.to_string(),
         })?;
         let bad = |msg: String| CheckpointError::Corrupt {
             path: p.clone(),
             msg,
         };
+        let body = unseal(&bytes).map_err(bad)?;
+        let c: Checkpoint =
+            serde_json::from_slice(&body).map_err(|e| CheckpointError::Corrupt {
+                path: p.clone(),
+                msg: e.to_string(),
+            })?;
         if c.version != VERSION {
             return Err(bad(format!("version {} (expected {VERSION})", c.version)));
         }
@@ -120,4 +167,33 @@ impl Checkpoint {
         }
         Ok(c)
     }
+}
+
+/// The checkpoint's JSON as it was hashed (module doc, step 2), after checking the hash.
+fn unseal(bytes: &[u8]) -> Result<Vec<u8>, String> {
+    let n = bytes.len();
+    let tail = SUM_KEY.len() + 16 + 2;
+    let ending = (n >= tail).then(|| &bytes[n - tail..]).filter(|t| {
+        t.starts_with(SUM_KEY.as_bytes())
+            && t.ends_with(b"\"}")
+            && t[SUM_KEY.len()..SUM_KEY.len() + 16]
+                .iter()
+                .all(|b| b.is_ascii_digit() || (b'a'..=b'f').contains(b))
+    });
+    let Some(t) = ending else {
+        return Err(format!(
+            "it does not end with its checksum (`{SUM_KEY}` + 16 hex digits + `\"}}`) at byte {n}: cut short, changed, or a format v1 checkpoint of an older build"
+        ));
+    };
+    let hex = std::str::from_utf8(&t[SUM_KEY.len()..SUM_KEY.len() + 16]).unwrap_or_default();
+    let want = u64::from_str_radix(hex, 16).map_err(|e| e.to_string())?;
+    let mut body = bytes[..n - tail].to_vec();
+    body.push(b'}');
+    let got = crate::fsio::fnv1a64(&body);
+    if want != got {
+        return Err(format!(
+            "checksum mismatch (stored {want:016x}, the content hashes to {got:016x}): the file was changed after it was written"
+        ));
+    }
+    Ok(body)
 }

@@ -28,7 +28,7 @@ use crate::hfo::spec::ActionSpec;
 use crate::hfo::{EnvError, TaskConfig, VecEnv};
 use crate::learn::agent::{Agent, LearnedPolicy};
 use crate::learn::buffer::RolloutBuffer;
-use crate::learn::checkpoint::{Checkpoint, CheckpointError, TrainState, VERSION};
+use crate::learn::checkpoint::{Checkpoint, CheckpointError, Tally, TrainState, VERSION};
 use crate::learn::gae::{GaeInput, compute_gae};
 use crate::learn::loss::{
     Batch, GRAD_SHARDS, ShardStats, Workspace, add_grads, copy_grads, shard_grads,
@@ -229,6 +229,7 @@ pub struct Trainer {
     steps_at_start: u64,
     next_eval: u64,
     eval_secs: f64,
+    best_rate: f64,
 }
 
 impl Trainer {
@@ -258,11 +259,17 @@ impl Trainer {
             steps: 0,
             updates: 0,
             rng: Seed(cfg.seed).stream(Stream::Learner, 1),
+            envs: None,
+            tally: None,
         };
         Trainer::assemble(cfg, task, agent, state, venv)
     }
 
-    /// Resumes from a checkpoint that has its training state (envs restart from fresh episodes).
+    /// Resumes from a checkpoint that has its training state. With the envs' snapshots in it
+    /// (checkpoints of this build) the run continues exactly: the same episodes, the same metrics
+    /// and, for the same config and budget, the same final weights bit for bit as a run that was
+    /// never interrupted (any `threads`). Without them (older checkpoints) the envs start fresh
+    /// episodes from a seed derived from the update count.
     pub fn resume(ck: Checkpoint) -> Result<Trainer> {
         let state = ck.train.ok_or_else(|| {
             LearnError::Config("checkpoint has no training state to resume".into())
@@ -292,12 +299,23 @@ impl Trainer {
     ) -> Result<Trainer> {
         agent.norm.training = true;
         let b = cfg.num_envs;
-        let obs = venv
-            .reset(Some(
-                cfg.seed.wrapping_add(state.updates.wrapping_mul(7919)),
-            ))?
-            .to_vec();
+        let obs = match &state.envs {
+            Some(snaps) => venv.restore(snaps)?.to_vec(),
+            None => venv
+                .reset(Some(
+                    cfg.seed.wrapping_add(state.updates.wrapping_mul(7919)),
+                ))?
+                .to_vec(),
+        };
+        let tally = state.tally.clone().unwrap_or_default();
+        if state.tally.is_some() && (tally.ep_ret.len() != b || tally.ep_len.len() != b) {
+            return Err(LearnError::Config(format!(
+                "checkpoint counts episodes of {} envs; the config has {b}",
+                tally.ep_ret.len()
+            )));
+        }
         let buf = RolloutBuffer::new(cfg.horizon, b, agent.obs_dim(), agent.n_params());
+        let fresh = state.tally.is_none();
         Ok(Trainer {
             steps_at_start: state.steps,
             cfg,
@@ -307,13 +325,14 @@ impl Trainer {
             venv,
             obs,
             buf,
-            ep_ret: vec![0.0; b],
-            ep_len: vec![0; b],
-            window: VecDeque::new(),
-            episodes: 0,
+            ep_ret: if fresh { vec![0.0; b] } else { tally.ep_ret },
+            ep_len: if fresh { vec![0; b] } else { tally.ep_len },
+            window: tally.window.into_iter().collect(),
+            episodes: tally.episodes,
             t0: Instant::now(),
             next_eval: 0,
             eval_secs: 0.0,
+            best_rate: if fresh { -1.0 } else { tally.best_rate },
         })
     }
 
@@ -328,15 +347,25 @@ impl Trainer {
         self.state.updates >= self.total_updates()
     }
 
-    /// The checkpoint of the current state.
-    pub fn checkpoint(&self) -> Checkpoint {
-        Checkpoint {
+    /// The checkpoint of the current state, with the envs' snapshots and the metrics' tally (so a
+    /// resume from it continues exactly; see [`Trainer::resume`]). Taken between updates.
+    pub fn checkpoint(&self) -> Result<Checkpoint> {
+        let mut state = self.state.clone();
+        state.envs = Some(self.venv.snapshot()?);
+        state.tally = Some(Tally {
+            ep_ret: self.ep_ret.clone(),
+            ep_len: self.ep_len.clone(),
+            window: self.window.iter().copied().collect(),
+            episodes: self.episodes,
+            best_rate: self.best_rate,
+        });
+        Ok(Checkpoint {
             version: VERSION,
             config: self.cfg.clone(),
             task: self.task.clone(),
             agent: self.agent.clone(),
-            train: Some(self.state.clone()),
-        }
+            train: Some(state),
+        })
     }
 
     /// Collects one rollout without updating (the next [`Trainer::iterate`] collects its own), and
@@ -759,6 +788,29 @@ fn io_err(path: &Path) -> impl Fn(std::io::Error) -> LearnError + '_ {
     }
 }
 
+/// The leading complete rows of a metrics file whose update (read by `update_of`; the CSV header
+/// reads as 0) is at most `updates`: what a resume from update `updates` keeps.
+/// A missing file keeps nothing.
+fn kept_rows(path: &Path, updates: u64, update_of: impl Fn(&str) -> Option<u64>) -> Result<String> {
+    let text = match std::fs::read(path) {
+        Ok(b) => String::from_utf8_lossy(&b).into_owned(),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(String::new()),
+        Err(e) => return Err(io_err(path)(e)),
+    };
+    let mut end = 0;
+    for line in text.split_inclusive('\n') {
+        if !line.ends_with('\n') {
+            break; // a half row
+        }
+        match update_of(line.trim_end()) {
+            Some(u) if u <= updates => {}
+            _ => break,
+        }
+        end += line.len();
+    }
+    Ok(text[..end].to_string())
+}
+
 /// Reads `metrics.jsonl` (one [`Metrics`] per line), naming the file and line of a bad one.
 pub fn read_metrics(path: &Path) -> Result<Vec<Metrics>> {
     let text = std::fs::read_to_string(path).map_err(io_err(path))?;
@@ -825,41 +877,72 @@ pub fn train(
     mut progress: impl FnMut(&Metrics) -> bool,
 ) -> Result<TrainSummary> {
     std::fs::create_dir_all(out).map_err(io_err(out))?;
+    // The run's config and task, sealed with a checksum line (`fsio::seal`): `--config` and
+    // `--task` take these files back, and check them.
     let cfg_text = toml::to_string(&trainer.cfg).map_err(|e| LearnError::Config(e.to_string()))?;
-    let p = out.join("config.toml");
-    std::fs::write(&p, cfg_text).map_err(io_err(&p))?;
-    let p = out.join("task.toml");
-    std::fs::write(&p, trainer.task.to_toml()).map_err(io_err(&p))?;
+    for (name, kind, text) in [
+        ("config.toml", "config", cfg_text),
+        ("task.toml", "task", trainer.task.to_toml()),
+    ] {
+        let p = out.join(name);
+        crate::fsio::write_atomic(&p, crate::fsio::seal(kind, &text).as_bytes())
+            .map_err(|e| io_err(&p)(e.source))?;
+    }
     let csv_path = out.join("metrics.csv");
     let jsonl_path = out.join("metrics.jsonl");
-    let resumed = trainer.state.updates > 0;
+    let updates = trainer.state.updates;
+    // A resumed run first cuts both metrics files back to the checkpoint's update (rows written
+    // after it, by a run killed before its next checkpoint, and a half last row are dropped), so
+    // that the files hold each update once, as an uninterrupted run writes them.
+    let csv_keep = if updates > 0 {
+        kept_rows(&csv_path, updates, |l| {
+            if l == Metrics::CSV_HEADER {
+                return Some(0);
+            }
+            l.split(',').next().and_then(|f| f.parse::<u64>().ok())
+        })?
+    } else {
+        String::new()
+    };
+    let jsonl_keep = if updates > 0 {
+        kept_rows(&jsonl_path, updates, |l| {
+            serde_json::from_str::<Metrics>(l).ok().map(|m| m.update)
+        })?
+    } else {
+        String::new()
+    };
+    let header = format!("{}\n", Metrics::CSV_HEADER);
+    let csv_keep = match csv_keep.strip_prefix(&header) {
+        Some(_) => csv_keep,
+        None => header + csv_keep.as_str(),
+    };
+    for (p, text) in [(&csv_path, &csv_keep), (&jsonl_path, &jsonl_keep)] {
+        crate::fsio::write_atomic(p, text.as_bytes()).map_err(|e| io_err(p)(e.source))?;
+    }
     let open = |p: &Path| {
         std::fs::OpenOptions::new()
-            .create(true)
-            .append(resumed)
-            .write(true)
-            .truncate(!resumed)
+            .append(true)
             .open(p)
             .map_err(io_err(p))
     };
     let mut csv = open(&csv_path)?;
     let mut jsonl = open(&jsonl_path)?;
-    if !resumed {
-        writeln!(csv, "{}", Metrics::CSV_HEADER).map_err(io_err(&csv_path))?;
-    }
     let latest = out.join("latest.json");
     let best = out.join("best.json");
-    let mut best_rate = -1.0;
     let mut last = Metrics::default();
     let mut stopped = false;
     while !trainer.done() {
         last = trainer.iterate()?;
-        writeln!(csv, "{}", last.csv()).map_err(io_err(&csv_path))?;
+        // One write per row (a SIGKILL leaves at most one half row, which a resume cuts).
+        let row = format!("{}\n", last.csv());
+        csv.write_all(row.as_bytes()).map_err(io_err(&csv_path))?;
         let line = serde_json::to_string(&last).map_err(|e| LearnError::Config(e.to_string()))?;
-        writeln!(jsonl, "{line}").map_err(io_err(&jsonl_path))?;
-        if trainer.window_len() >= 50 && last.success_rate > best_rate {
-            best_rate = last.success_rate;
-            trainer.checkpoint().save(&best)?;
+        jsonl
+            .write_all(format!("{line}\n").as_bytes())
+            .map_err(io_err(&jsonl_path))?;
+        if trainer.window_len() >= 50 && last.success_rate > trainer.best_rate {
+            trainer.best_rate = last.success_rate;
+            trainer.checkpoint()?.save(&best)?;
         }
         let keep_going = progress(&last);
         if trainer
@@ -868,14 +951,14 @@ pub fn train(
             .is_multiple_of(trainer.cfg.checkpoint_every.max(1))
             || !keep_going
         {
-            trainer.checkpoint().save(&latest)?;
+            trainer.checkpoint()?.save(&latest)?;
         }
         if !keep_going {
             stopped = true;
             break;
         }
     }
-    let ck = trainer.checkpoint();
+    let ck = trainer.checkpoint()?;
     ck.save(&latest)?;
     Ok(TrainSummary {
         out: out.to_path_buf(),

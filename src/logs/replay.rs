@@ -7,7 +7,9 @@
 //! 2. [`replay`] runs the calls one agent step at a time on an [`Env`] with the faithful scripted
 //!    players and keeps a [`ReplayRow`] per server cycle.
 //! 3. [`write_csv`] writes the rows with the oracle's column names, so a replay and an HFO trace
-//!    can be compared column by column.
+//!    can be compared column by column, sealed with a first `#halffield trace` line and a last
+//!    checksum line ([`crate::fsio::seal`]): [`crate::logs::trace::parse_trace`] checks it, so a
+//!    flipped digit or a cut at a row boundary of a file we wrote is an error.
 
 use crate::hfo::features::{self as feat, FeatureSet};
 use crate::hfo::{Action, Env, EnvError, Status, TaskConfig};
@@ -263,7 +265,7 @@ fn object_cols(p: Option<&PlayerState>, with_stamina: bool) -> Vec<String> {
 }
 
 /// Writes replay rows as CSV with the oracle traces' columns (plus `goalie_*` when there is a goalie
-/// and `f0…` when features were computed).
+/// and `f0…` when features were computed), sealed (module doc, step 3).
 pub fn write_csv(rows: &[ReplayRow], agent_unum: u8) -> String {
     let has_goalie = rows.iter().any(|r| r.goalie_cmd_sent.is_some());
     let nf = rows.iter().map(|r| r.features.len()).max().unwrap_or(0);
@@ -337,5 +339,5 @@ pub fn write_csv(rows: &[ReplayRow], agent_unum: u8) -> String {
         out.push_str(&f.join(","));
         out.push('\n');
     }
-    out
+    crate::fsio::seal("trace", &out)
 }

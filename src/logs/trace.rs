@@ -129,9 +129,17 @@ pub fn read_trace(path: &Path) -> Result<Vec<TraceRow>, TraceError> {
 /// Parses trace CSV text (`name` is used in error messages).
 ///
 /// Corruption is an error naming the line: every row must have the header's number of fields and
-/// the text must end with a newline (a file cut inside its last row). A file cut exactly at a row
-/// boundary is a valid, shorter trace: the format has no length or checksum to tell.
+/// the text must end with a newline (a file cut inside its last row). A trace we wrote
+/// ([`crate::logs::replay::write_csv`]) is sealed ([`crate::fsio::seal`]): its checksum is checked
+/// first, so any changed byte and any cut is an error. HFO's own traces (`shared/oracle/`) carry
+/// no seal, and their format has no length or checksum: for them a cut exactly at a row boundary
+/// is a valid, shorter trace and a flipped digit can be a valid different number.
 pub fn parse_trace(text: &str, name: &str) -> Result<Vec<TraceRow>, TraceError> {
+    let sealed = crate::fsio::check_seal(text).map_err(|e| TraceError::Format {
+        path: name.into(),
+        line: text.lines().count().max(1),
+        msg: e.to_string(),
+    })?;
     if !text.is_empty() && !text.ends_with('\n') {
         return Err(TraceError::Format {
             path: name.into(),
@@ -145,7 +153,7 @@ pub fn parse_trace(text: &str, name: &str) -> Result<Vec<TraceRow>, TraceError> 
     let mut lines = text
         .lines()
         .enumerate()
-        .filter(|(_, l)| !l.trim().is_empty());
+        .filter(|(_, l)| !l.trim().is_empty() && !(sealed && l.starts_with('#')));
     let Some((_, header)) = lines.next() else {
         return Err(TraceError::Format {
             path: name.into(),

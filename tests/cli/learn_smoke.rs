@@ -170,7 +170,7 @@ fn checkpoint_reloads_and_reproduces_the_same_actions() {
     let dir = std::env::temp_dir().join(format!("halffield-learn-smoke-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let p = dir.join("latest.json");
-    t.checkpoint().save(&p).unwrap();
+    t.checkpoint().unwrap().save(&p).unwrap();
     let back = Checkpoint::load(&p).unwrap();
     assert_eq!(back.agent, t.agent);
     assert_eq!(back.train, Some(t.state.clone()));

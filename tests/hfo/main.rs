@@ -10,4 +10,5 @@ mod docs_features;
 mod env_conformance;
 mod features_oracle;
 mod fuzz;
+mod snapshot;
 mod vec_env;

@@ -32,7 +32,7 @@ use crate::sim::state::{MatchState, Side, Vec2, normalize_angle};
 use crate::skills;
 
 /// Attacker settings.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct AttackerConfig {
     /// Largest distance to the goal centre from which it shoots, m. Agent2D's shoot generator
     /// allows 30; 25 is what reproduces HFO's NPC-only 1v0 (99.2 % goals, 74 cycles per goal): from
@@ -52,7 +52,7 @@ impl Default for AttackerConfig {
 }
 
 /// The hand-coded attacker.
-#[derive(Clone, Copy, Debug, Default)]
+#[derive(Clone, Copy, Debug, Default, serde::Serialize, serde::Deserialize)]
 pub struct Attacker {
     /// Settings.
     pub config: AttackerConfig,
@@ -266,6 +266,14 @@ impl Attacker {
 impl Npc for Attacker {
     fn act(&mut self, state: &MatchState, cfg: &SimConfig, me: usize, _rng: &mut Rng) -> Command {
         self.command(state, cfg, me)
+    }
+
+    fn save(&self) -> Option<serde_json::Value> {
+        crate::hfo::npc::save_serde(self)
+    }
+
+    fn load(&mut self, state: &serde_json::Value) -> Result<(), String> {
+        crate::hfo::npc::load_serde(self, state)
     }
 }
 

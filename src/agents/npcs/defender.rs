@@ -117,6 +117,14 @@ impl Npc for Defender {
             }
         })
     }
+
+    fn save(&self) -> Option<serde_json::Value> {
+        Some(serde_json::Value::Null)
+    }
+
+    fn load(&mut self, _state: &serde_json::Value) -> Result<(), String> {
+        Ok(())
+    }
 }
 
 /// How far from its goal line a defender marks at most, m: the penalty-area line (16.5 m), where

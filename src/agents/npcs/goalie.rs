@@ -80,7 +80,7 @@ impl Default for GoalieConfig {
 }
 
 /// What the goalie decided this cycle (exposed for tests and the viewer).
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub enum GoalieDecision {
     /// A no-op cycle of the weakening.
     NoOp,
@@ -99,7 +99,7 @@ pub enum GoalieDecision {
 }
 
 /// The Agent2D-like goalie.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Goalie {
     /// Settings.
     pub config: GoalieConfig,
@@ -790,6 +790,14 @@ impl Npc for Goalie {
         let (d, c) = self.decide(state, cfg, me, rng);
         self.last = Some(d);
         c
+    }
+
+    fn save(&self) -> Option<serde_json::Value> {
+        crate::hfo::npc::save_serde(self)
+    }
+
+    fn load(&mut self, state: &serde_json::Value) -> Result<(), String> {
+        crate::hfo::npc::load_serde(self, state)
     }
 }
 

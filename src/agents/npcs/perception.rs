@@ -113,7 +113,7 @@ fn velocity_from_cues(dir: f64, dq: f64, dist_chg: f64, dir_chg_deg: f64) -> Vec
     er * dist_chg + et * (dir_chg_deg.to_radians() * dq)
 }
 
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, serde::Serialize, serde::Deserialize)]
 struct Estimate {
     pos: Vec2,
     vel: Vec2,
@@ -123,7 +123,7 @@ struct Estimate {
 }
 
 /// One NPC's perception: its beliefs and the perceived-state buffer.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug, Default, serde::Serialize, serde::Deserialize)]
 pub struct Perception {
     ball: Option<Estimate>,
     players: Vec<Option<Estimate>>,
@@ -369,6 +369,25 @@ impl<N: Npc> Npc for Perceiving<N> {
     fn reset(&mut self) {
         self.inner.reset();
         self.perception.reset();
+    }
+
+    fn save(&self) -> Option<serde_json::Value> {
+        Some(serde_json::json!({
+            "inner": self.inner.save()?,
+            "perception": serde_json::to_value(&self.perception).ok()?,
+        }))
+    }
+
+    fn load(&mut self, state: &serde_json::Value) -> Result<(), String> {
+        let part = |k: &str| {
+            state
+                .get(k)
+                .ok_or(format!("no `{k}` in the saved perceiving player"))
+        };
+        self.inner.load(part("inner")?)?;
+        self.perception =
+            serde::Deserialize::deserialize(part("perception")?).map_err(|e| e.to_string())?;
+        Ok(())
     }
 }
 

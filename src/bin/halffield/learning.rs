@@ -3,7 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Result, bail};
 use indicatif::{ProgressBar, ProgressStyle};
 
 use halffield::hfo::TaskConfig;
@@ -23,7 +23,9 @@ extern "C" fn on_sigint(_: libc::c_int) {
     }
 }
 
-/// First Ctrl-C: finish the current update, write `latest.json`, exit.
+/// First Ctrl-C (SIGINT): finish the current update, write `latest.json` (a checkpoint at that
+/// update boundary, envs included), print the resume command and exit with status 130 (128 +
+/// SIGINT, the shell's convention). A second Ctrl-C kills at once, as SIGKILL would.
 fn catch_ctrl_c() {
     #[cfg(unix)]
     // SAFETY: installs a handler that only stores an atomic and resets the disposition.
@@ -53,8 +55,7 @@ pub fn config(a: &TrainArgs) -> Result<Config> {
     let mut cfg = Config::preset(&a.preset, flag_algo.unwrap_or(Algo::HaPpo))
         .ok_or_else(|| anyhow::anyhow!("unknown preset `{}`: use fast or paper", a.preset))?;
     if let Some(p) = &a.config {
-        let text =
-            std::fs::read_to_string(p).with_context(|| format!("cannot read {}", p.display()))?;
+        let text = crate::util::read_checked_text(p)?;
         // Keys in the file override the preset; unknown keys are an error.
         let mut base = toml::Table::try_from(&cfg)?;
         let over: toml::Table = toml::from_str(&text)
@@ -83,7 +84,8 @@ pub fn config(a: &TrainArgs) -> Result<Config> {
     Ok(cfg)
 }
 
-pub fn train(a: TrainArgs) -> Result<()> {
+/// Runs `halffield train`; `Ok(true)` when Ctrl-C stopped it (after writing `latest.json`).
+pub fn train(a: TrainArgs) -> Result<bool> {
     let trainer = match &a.resume {
         Some(p) => {
             let mut ck = Checkpoint::load(p)?;
@@ -102,7 +104,7 @@ pub fn train(a: TrainArgs) -> Result<()> {
     };
     let s = train_with_progress(trainer, &a.out)?;
     print_summary(&s.0, s.1.as_ref());
-    Ok(())
+    Ok(s.0.stopped)
 }
 
 /// Trains with a progress bar and Ctrl-C handling, then writes the run report (when the run
@@ -304,8 +306,10 @@ pub fn curves(runs: &[PathBuf], out: &Path, title: &str, metric: &str) -> Result
     let mut groups: Vec<(String, Vec<Curve>)> = Vec::new();
     for r in runs {
         let cfg_path = r.join("config.toml");
-        let text = std::fs::read_to_string(&cfg_path)
-            .with_context(|| format!("{} is not a run directory", r.display()))?;
+        if !cfg_path.exists() {
+            bail!("{} is not a run directory (no config.toml)", r.display());
+        }
+        let text = crate::util::read_checked_text(&cfg_path)?;
         let cfg: Config = toml::from_str(&text)
             .map_err(|e| anyhow::anyhow!("invalid {}: {e}", cfg_path.display()))?;
         let mut label = cfg.algo.name().to_string();

@@ -57,11 +57,23 @@ pub struct CurvesArgs {
     pub metric: String,
 }
 
-/// Runs `halffield train`, holding `OUT/train.lock` for the run (see [`OutLock`]).
+/// Exit status of a `train` stopped by Ctrl-C after writing its resumable checkpoint (128 + SIGINT).
+#[cfg(feature = "learn")]
+pub const EXIT_INTERRUPTED: i32 = 130;
+
+/// Runs `halffield train`, holding `OUT/train.lock` for the run (see [`OutLock`]). A run stopped
+/// by Ctrl-C exits with [`EXIT_INTERRUPTED`] once the lock is released.
 #[cfg(feature = "learn")]
 pub fn run(a: TrainArgs) -> Result<()> {
-    let _lock = OutLock::take(&a.out)?;
-    crate::learning::train(a)
+    let lock = OutLock::take(&a.out)?;
+    let stopped = crate::learning::train(a)?;
+    drop(lock);
+    if stopped {
+        use std::io::Write;
+        std::io::stdout().flush().ok();
+        std::process::exit(EXIT_INTERRUPTED);
+    }
+    Ok(())
 }
 
 /// The lock of a `train` output directory: `OUT/train.lock`, created exclusively (`O_EXCL`) and

@@ -9,14 +9,23 @@ use halffield::agents::{self, EvalReport};
 use halffield::hfo::PRESETS;
 use halffield::hfo::TaskConfig;
 
+/// Reads a text file and checks its checksum seal when it has one (the `config.toml` and
+/// `task.toml` that `train` writes; `halffield::fsio::check_seal`). A hand-written file has none:
+/// its guards are the reader's unknown-key errors and range checks.
+pub fn read_checked_text(path: &std::path::Path) -> Result<String> {
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    halffield::fsio::check_seal(&text).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+    Ok(text)
+}
+
 pub fn load_task(name: &str) -> Result<TaskConfig> {
     if let Some(t) = TaskConfig::preset(name) {
         return Ok(t);
     }
     let path = PathBuf::from(name);
     if path.exists() {
-        let text = std::fs::read_to_string(&path)
-            .with_context(|| format!("reading {}", path.display()))?;
+        let text = read_checked_text(&path)?;
         return TaskConfig::from_toml_str(&text)
             .map_err(|e| anyhow::anyhow!("invalid task file {}: {e}", path.display()));
     }

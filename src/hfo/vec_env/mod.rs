@@ -32,7 +32,7 @@
 //!    `truncated` and rewards, so no flag of the previous episode survives a reset.
 
 use crate::hfo::actions::Action;
-use crate::hfo::env::{Env, EnvError, StepInfo};
+use crate::hfo::env::{Env, EnvError, EnvSnapshot, StepInfo};
 use crate::hfo::npc::NpcFactory;
 use crate::hfo::tasks::{StepMode, TaskConfig};
 use crate::seed::{Seed, Stream};
@@ -198,6 +198,39 @@ impl VecEnv {
         }
         all.run(job, self.agents, self.obs_per_env)
             .map_err(|f| f.first)
+    }
+
+    /// Every env's [`Env::snapshot`], in env order (for a training checkpoint).
+    pub fn snapshot(&self) -> Result<Vec<EnvSnapshot>, EnvError> {
+        self.envs.iter().map(Env::snapshot).collect()
+    }
+
+    /// Restores every env from `snaps` (one per env, as [`VecEnv::snapshot`] gave them) on the
+    /// calling thread, and writes their observations into the flat buffer; flags and rewards are
+    /// cleared and infos are fresh, as after `reset`. The next `step` gives bit for bit what the
+    /// snapshotted `VecEnv`'s next step gave, for any thread count (the worker threads step the
+    /// restored envs in place). On an error (wrong count, or an env's own error) every env needs
+    /// a `reset(Some(seed))`.
+    pub fn restore(&mut self, snaps: &[EnvSnapshot]) -> Result<&[f32], EnvError> {
+        if snaps.len() != self.envs.len() {
+            return Err(EnvError::Snapshot(format!(
+                "{} env snapshots for {} envs",
+                snaps.len(),
+                self.envs.len()
+            )));
+        }
+        let ope = self.obs_per_env;
+        for (i, (env, snap)) in self.envs.iter_mut().zip(snaps).enumerate() {
+            env.restore(snap)?;
+            self.obs[i * ope..(i + 1) * ope].copy_from_slice(env.observation());
+        }
+        self.rewards.iter_mut().for_each(|r| *r = 0.0);
+        self.terminated.iter_mut().for_each(|f| *f = false);
+        self.truncated.iter_mut().for_each(|f| *f = false);
+        for (info, env) in self.infos.iter_mut().zip(&self.envs) {
+            info.clone_from(env.info());
+        }
+        Ok(&self.obs)
     }
 
     /// Observations `[env][agent][feature]`.
