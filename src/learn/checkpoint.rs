@@ -136,11 +136,18 @@ impl Checkpoint {
             path: p.clone(),
             err,
         })?;
+        Checkpoint::from_bytes(&bytes, &p)
+    }
+
+    /// Reads and checks a checkpoint's bytes (what [`Checkpoint::load`] does after reading the
+    /// file); `name` is the file named in errors.
+    pub fn from_bytes(bytes: &[u8], name: &str) -> Result<Checkpoint, CheckpointError> {
+        let p = name.to_string();
         let bad = |msg: String| CheckpointError::Corrupt {
             path: p.clone(),
             msg,
         };
-        let body = unseal(&bytes).map_err(bad)?;
+        let body = unseal(bytes).map_err(bad)?;
         let c: Checkpoint =
             serde_json::from_slice(&body).map_err(|e| CheckpointError::Corrupt {
                 path: p.clone(),

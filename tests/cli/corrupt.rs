@@ -9,15 +9,22 @@
 //!   count, final newline): every truncation is an error; a flipped byte is an error from
 //!   `read_jsonl` or from `verify` (which re-simulates every cycle), or reads back equal (up to
 //!   the task's name and description, labels that change nothing run).
-//! - trace CSVs (HFO's format, no length or checksum): a cut inside a row is an error naming the
-//!   line; a cut exactly at a row boundary is a valid shorter trace; a flipped digit can be a valid
-//!   different number (undetectable in this format): only "no panic, errors name file:line".
+//! - trace CSVs we write (`halffield trace`) are sealed (a `#halffield trace` first line and an
+//!   FNV-1a checksum last line, `fsio::seal`): every cut and every single-byte flip is an error
+//!   naming the file.
+//! - HFO's own trace CSVs (no length or checksum in that format): a cut inside a row is an error
+//!   naming the line; a cut exactly at a row boundary is a valid shorter trace; a flipped digit
+//!   can be a valid different number (undetectable in this format): only "no panic, errors name
+//!   file:line".
 //! - action files: a cut inside a call is an error naming `file:line`; at a line boundary it is a
 //!   shorter list of calls.
-//! - task TOML: errors name the file and TOML's line and column; a cut or flip inside a value can
-//!   leave a valid different value (TOML has no checksum): only "no panic".
-//! - checkpoints (one JSON document): every truncation is an error naming the file; a flipped digit
-//!   inside a weight is a valid different checkpoint (no checksum in format v1): only "no panic".
+//! - task TOML written by `train` into a run directory (`task.toml`, `config.toml`) is sealed like
+//!   our traces: every cut and flip is an error naming the file.
+//! - hand-written task TOML cannot carry a checksum: errors name the file and TOML's line and
+//!   column; unknown keys are errors and values are range-checked, but a cut or flip inside a value
+//!   can leave a valid different value: only "no panic".
+//! - checkpoints (format v2, one JSON document ending with its FNV-1a checksum member): every cut
+//!   and every single-byte flip is an error naming the file.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -203,45 +210,181 @@ fn an_action_file_cut_inside_a_call_is_an_error_naming_the_line() {
     std::fs::remove_dir_all(&d).ok();
 }
 
-#[test]
-fn a_checkpoint_cut_anywhere_is_an_error_naming_the_file() {
-    use halffield::hfo::spec::ActionSpec;
+/// A small training checkpoint: tiny networks, one env (its snapshot included), one update done.
+fn small_checkpoint() -> halffield::learn::checkpoint::Checkpoint {
     use halffield::learn::Config;
-    use halffield::learn::agent::Agent;
-    use halffield::learn::checkpoint::{Checkpoint, VERSION};
-    let cfg = Config::default();
-    let mut rng = Seed(5).stream(Stream::Learner, 0);
-    let agent = Agent::new(4, ActionSpec::hfo_low_level(), &cfg, &mut rng);
-    let ck = Checkpoint {
-        version: VERSION,
-        config: cfg,
-        task: TaskConfig::preset("empty-goal").unwrap(),
-        agent,
-        train: None,
+    use halffield::learn::train::Trainer;
+    let cfg = Config {
+        num_envs: 1,
+        horizon: 16,
+        minibatch: 16,
+        epochs: 1,
+        hidden: vec![2],
+        ..Config::default()
     };
+    let mut t = Trainer::new(cfg, TaskConfig::preset("empty-goal").unwrap()).unwrap();
+    t.iterate().unwrap();
+    t.checkpoint().unwrap()
+}
+
+#[test]
+fn a_checkpoint_cut_anywhere_or_with_any_byte_flipped_is_an_error_naming_the_file() {
+    use halffield::learn::checkpoint::Checkpoint;
+    let ck = small_checkpoint();
     let d = tmp("ck");
     let good = d.join("good.json");
     ck.save(&good).unwrap();
     let bytes = std::fs::read(&good).unwrap();
-    let p = d.join("cut.json");
     let n = bytes.len();
-    let offsets = (0..400).map(|i| i * n / 400).chain(n.saturating_sub(64)..n);
-    for k in offsets {
-        std::fs::write(&p, &bytes[..k]).unwrap();
-        let e = Checkpoint::load(&p).unwrap_err().to_string();
-        assert!(e.contains("cut.json"), "cut at {k}: {e}");
-        assert!(
-            e.contains("line") || e.contains("column") || k == 0,
-            "cut at {k}: {e}"
-        );
+    assert!(n < 40_000, "keep the checkpoint small: {n} bytes");
+    assert_eq!(Checkpoint::load(&good).unwrap(), ck);
+    // Every cut (in memory, as `load` reads it; the name is what errors must carry).
+    for k in 0..n {
+        let e = Checkpoint::from_bytes(&bytes[..k], "ck.json")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("ck.json"), "cut at {k}: {e}");
     }
-    for (_, b) in flips(&bytes, 200, 14) {
+    // Every byte flipped (one bit, drawn from a seeded stream, per byte).
+    let mut rng = Seed(14).stream(Stream::Policy, 0);
+    let mut b = bytes.clone();
+    for k in 0..n {
+        let bit = 1u8 << rng.below(8);
+        b[k] ^= bit;
+        match Checkpoint::from_bytes(&b, "ck.json") {
+            Ok(_) => panic!(
+                "checkpoint with byte {k} flipped ({:?} → {:?}) read as valid",
+                bytes[k] as char, b[k] as char
+            ),
+            Err(e) => assert!(e.to_string().contains("ck.json"), "flip at {k}: {e}"),
+        }
+        b[k] ^= bit;
+    }
+    // Through files, and the CLI: the error names the file.
+    let p = d.join("flipped.json");
+    let mut f = bytes.clone();
+    let digit = f.iter().position(|c| c.is_ascii_digit()).unwrap_or(n / 2);
+    f[digit] = if f[digit] == b'7' { b'8' } else { b'7' };
+    std::fs::write(&p, &f).unwrap();
+    let e = Checkpoint::load(&p).unwrap_err().to_string();
+    assert!(e.contains("flipped.json") && e.contains("checksum"), "{e}");
+    let o = Command::new(env!("CARGO_BIN_EXE_halffield"))
+        .args(["eval", "--episodes", "1", "--checkpoint"])
+        .arg(&p)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("flipped.json"), "{err}");
+    std::fs::remove_dir_all(&d).ok();
+}
+
+#[test]
+fn a_trace_csv_we_wrote_cut_anywhere_or_with_any_byte_flipped_is_an_error_naming_the_file() {
+    use halffield::logs::trace::read_trace;
+    let d = tmp("ourtrace");
+    let calls = d.join("calls.txt");
+    std::fs::write(&calls, "Dash(100,0)\nTurn(90)\nKick(50,-30)\nDash(60,45)\n").unwrap();
+    let csv = d.join("ours.csv");
+    let o = Command::new(env!("CARGO_BIN_EXE_halffield"))
+        .args(["trace", "--task", "against-keeper", "--actions"])
+        .arg(&calls)
+        .arg("--out")
+        .arg(&csv)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = std::fs::read_to_string(&csv).unwrap();
+    assert!(text.starts_with("#halffield trace\n"), "not sealed");
+    let full = read_trace(&csv).unwrap();
+    assert!(!full.is_empty());
+    let n = text.len();
+    for k in 0..n {
+        let e = parse_trace(&text[..k], "ours.csv").unwrap_err().to_string();
+        assert!(e.starts_with("ours.csv:"), "cut at {k}: {e}");
+    }
+    // Every byte flipped in one of its 7 low bits (the text stays ASCII, as `parse_trace` takes a
+    // `&str`); the high bit, which makes the file invalid UTF-8, through files below.
+    let mut rng = Seed(15).stream(Stream::Policy, 0);
+    let mut b = text.clone().into_bytes();
+    for k in 0..n {
+        let bit = 1u8 << rng.below(7);
+        b[k] ^= bit;
+        let s = std::str::from_utf8(&b).unwrap();
+        match parse_trace(s, "ours.csv") {
+            Ok(_) => panic!("byte {k} flipped read as valid"),
+            Err(e) => assert!(e.to_string().starts_with("ours.csv:"), "flip at {k}: {e}"),
+        }
+        b[k] ^= bit;
+    }
+    let p = d.join("high.csv");
+    for k in (0..n).step_by(n / 20 + 1) {
+        let mut b = text.clone().into_bytes();
+        b[k] ^= 0x80;
         std::fs::write(&p, &b).unwrap();
-        if let Err(e) = Checkpoint::load(&p) {
-            assert!(e.to_string().contains("cut.json"), "{e}");
+        let e = read_trace(&p).unwrap_err().to_string();
+        assert!(e.contains("high.csv"), "flip at {k}: {e}");
+    }
+    std::fs::remove_dir_all(&d).ok();
+}
+
+#[test]
+fn a_run_directorys_task_toml_flipped_is_an_error_naming_the_file_and_hand_written_toml_is_range_checked()
+ {
+    use halffield::fsio::{check_seal, seal};
+    let body = TaskConfig::preset("against-keeper").unwrap().to_toml();
+    let text = seal("task", &body);
+    // Every cut and every flip of the sealed text fails its check (any byte, any of 7 bits).
+    let mut rng = Seed(16).stream(Stream::Policy, 0);
+    for k in 0..text.len() {
+        if text.is_char_boundary(k) {
+            // (A file cut to nothing is refused by the CLI's reader: "is empty".)
+            assert!(check_seal(&text[..k]).is_err() || k == 0, "cut at {k}");
+        }
+        let mut b = text.clone().into_bytes();
+        b[k] ^= 1 << rng.below(7);
+        // (A flip inside a multi-byte character is not UTF-8: `read_to_string` refuses it.)
+        if let Ok(s) = std::str::from_utf8(&b) {
+            assert!(check_seal(s).is_err(), "flip at {k}");
         }
     }
-    assert_eq!(Checkpoint::load(&good).unwrap(), ck);
+    // Through the CLI: a flipped digit in a sealed task.toml names the file; hand-written TOML
+    // has no seal and is guarded by unknown-key errors and range checks.
+    let d = tmp("runtoml");
+    let p = d.join("task.toml");
+    let digit = text.find(|c: char| c.is_ascii_digit()).unwrap();
+    let mut f = text.clone().into_bytes();
+    f[digit] = if f[digit] == b'7' { b'8' } else { b'7' };
+    std::fs::write(&p, &f).unwrap();
+    let eval = |p: &Path| {
+        let o = Command::new(env!("CARGO_BIN_EXE_halffield"))
+            .args(["eval", "--episodes", "1", "--task"])
+            .arg(p)
+            .output()
+            .unwrap();
+        (
+            o.status.success(),
+            String::from_utf8_lossy(&o.stderr).into_owned(),
+        )
+    };
+    let (ok, err) = eval(&p);
+    assert!(
+        !ok && err.contains("task.toml") && err.contains("checksum"),
+        "{err}"
+    );
+    std::fs::write(&p, &text).unwrap();
+    assert!(eval(&p).0, "the intact sealed task.toml is refused");
+    std::fs::write(&p, format!("{body}offense_agentz = 1\n")).unwrap();
+    let (ok, err) = eval(&p);
+    assert!(
+        !ok && err.contains("offense_agentz"),
+        "unknown key accepted: {err}"
+    );
+    std::fs::write(&p, body.replace("offense_npcs = 0", "offense_npcs = 40")).unwrap();
+    let (ok, err) = eval(&p);
+    assert!(
+        !ok && err.contains("task.toml"),
+        "out of range accepted: {err}"
+    );
     std::fs::remove_dir_all(&d).ok();
 }
 

@@ -92,7 +92,15 @@ const STEPS: &str = "7680";
 fn spawn_train(out: &Path, cfg: &Path, threads: &str) -> std::process::Child {
     Command::new(env!("CARGO_BIN_EXE_halffield"))
         .args(["train", "--algo", "ppo", "--task", "go-to-ball"])
-        .args(["--steps", STEPS, "--seed", "5", "--threads", threads, "--config"])
+        .args([
+            "--steps",
+            STEPS,
+            "--seed",
+            "5",
+            "--threads",
+            threads,
+            "--config",
+        ])
         .arg(cfg)
         .arg("--out")
         .arg(out)
@@ -152,7 +160,11 @@ fn metrics_without_timing(out: &Path) -> Vec<Vec<String>> {
         })
         .collect();
     for (i, r) in rows.iter().enumerate() {
-        assert_eq!(r[0], (i + 1).to_string(), "metrics.csv rows are not updates 1, 2, …");
+        assert_eq!(
+            r[0],
+            (i + 1).to_string(),
+            "metrics.csv rows are not updates 1, 2, …"
+        );
     }
     let jsonl = std::fs::read_to_string(out.join("metrics.jsonl")).unwrap();
     assert_eq!(jsonl.lines().count(), rows.len(), "metrics.jsonl rows");
@@ -212,7 +224,10 @@ fn ctrl_c_then_resume_reaches_the_uninterrupted_runs_weights_bit_for_bit() {
             Some(130),
             "Ctrl-C must stop train with status 130 after its checkpoint: {err}"
         );
-        assert!(!out.join("train.lock").exists(), "the lock outlived the run");
+        assert!(
+            !out.join("train.lock").exists(),
+            "the lock outlived the run"
+        );
         let ck = Checkpoint::load(&out.join("latest.json")).unwrap();
         let stopped_at = ck.train.unwrap().updates;
         assert!(stopped_at < 120, "the run was not interrupted");
@@ -223,7 +238,11 @@ fn ctrl_c_then_resume_reaches_the_uninterrupted_runs_weights_bit_for_bit() {
             fingerprint(&out.join("latest.json")) == want,
             "resumed after Ctrl-C at update {stopped_at} (threads {run_threads} then {resume_threads}): the final checkpoint differs from the uninterrupted run's"
         );
-        assert_eq!(metrics_without_timing(&out), want_metrics, "metrics after the resume");
+        assert_eq!(
+            metrics_without_timing(&out),
+            want_metrics,
+            "metrics after the resume"
+        );
     }
     std::fs::remove_dir_all(&dir).ok();
 }
@@ -250,7 +269,8 @@ fn sigkill_at_random_moments_leaves_a_loadable_checkpoint_and_the_resume_finishe
                 "at update {}",
                 c.train.map_or(0, |t| t.updates)
             )),
-            std::fs::read_to_string(out.join("metrics.csv")).map_or(0, |t| t.lines().count().saturating_sub(1))
+            std::fs::read_to_string(out.join("metrics.csv"))
+                .map_or(0, |t| t.lines().count().saturating_sub(1))
         );
         let o = if latest.exists() {
             // The last checkpoint loads (atomic write) and the run resumes from it.

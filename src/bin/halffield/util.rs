@@ -11,10 +11,14 @@ use halffield::hfo::TaskConfig;
 
 /// Reads a text file and checks its checksum seal when it has one (the `config.toml` and
 /// `task.toml` that `train` writes; `halffield::fsio::check_seal`). A hand-written file has none:
-/// its guards are the reader's unknown-key errors and range checks.
+/// its guards are the reader's unknown-key errors and range checks. An empty file is an error too
+/// (a file cut to nothing would otherwise read as all defaults).
 pub fn read_checked_text(path: &std::path::Path) -> Result<String> {
     let text =
         std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    if text.trim().is_empty() {
+        bail!("{} is empty", path.display());
+    }
     halffield::fsio::check_seal(&text).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
     Ok(text)
 }
