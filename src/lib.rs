@@ -29,7 +29,7 @@
 //! | module | what it holds | imports of ours |
 //! |---|---|---|
 //! | [`seed`] | one root seed split into named random streams; no global RNG | — |
-//! | [`stats`], [`fsio`] | the Wilson interval; the one atomic file write | — |
+//! | [`stats`], [`fsio`] | the Wilson interval; the one atomic file write and the checksum seal of text files | — |
 //! | [`sim`] | rcssserver's cycle as a numbered list of stages, the HFO referee; rapier stays in `sim::physics` | `seed` |
 //! | [`skills`] | librcsc's body skills (go to point, intercept, smart kick, hold, dribble, shoot) on a [`skills::Body`] view, and the one kickable test | `sim` |
 //! | [`hfo`] | HFO's client side: trials, statuses, features, actions, rewards, tasks, `Env`/`VecEnv`, the NPC trait | `sim`, `skills` |

@@ -150,10 +150,11 @@ pub fn parse_trace(text: &str, name: &str) -> Result<Vec<TraceRow>, TraceError> 
             ),
         });
     }
-    let mut lines = text
-        .lines()
-        .enumerate()
-        .filter(|(_, l)| !l.trim().is_empty() && !(sealed && l.starts_with('#')));
+    let mut lines = text.lines().enumerate().filter(|(_, l)| {
+        // A sealed file's mark and checksum lines are the only `#` lines in it.
+        let seal_line = sealed && l.starts_with('#');
+        !l.trim().is_empty() && !seal_line
+    });
     let Some((_, header)) = lines.next() else {
         return Err(TraceError::Format {
             path: name.into(),

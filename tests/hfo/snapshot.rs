@@ -26,8 +26,11 @@ fn tasks() -> Vec<TaskConfig> {
     out
 }
 
-/// Bit patterns of everything a step returns.
-fn outputs(v: &VecEnv) -> (Vec<u32>, Vec<u32>, Vec<bool>, Vec<bool>, Vec<u64>) {
+/// Bit patterns of everything a step returns: observations, rewards, terminated, truncated,
+/// episode counters.
+type Outputs = (Vec<u32>, Vec<u32>, Vec<bool>, Vec<bool>, Vec<u64>);
+
+fn outputs(v: &VecEnv) -> Outputs {
     (
         v.obs().iter().map(|x| x.to_bits()).collect(),
         v.rewards().iter().map(|x| x.to_bits()).collect(),
