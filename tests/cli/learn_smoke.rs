@@ -170,10 +170,13 @@ fn checkpoint_reloads_and_reproduces_the_same_actions() {
     let dir = std::env::temp_dir().join(format!("halffield-learn-smoke-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let p = dir.join("latest.json");
-    t.checkpoint().unwrap().save(&p).unwrap();
+    let ck = t.checkpoint().unwrap();
+    ck.save(&p).unwrap();
     let back = Checkpoint::load(&p).unwrap();
     assert_eq!(back.agent, t.agent);
-    assert_eq!(back.train, Some(t.state.clone()));
+    // Everything, env snapshots included, reads back equal (float bits too: `PartialEq` on f32).
+    assert_eq!(back, ck);
+    assert_eq!(back.train.as_ref().map(|s| &s.adam), Some(&t.state.adam));
     for greedy in [false, true] {
         let mut p1 = LearnedPolicy::new(t.agent.clone(), greedy);
         let mut p2 = LearnedPolicy::new(back.agent.clone(), greedy);
