@@ -430,26 +430,25 @@ impl Env {
                 match self.task.features {
                     FeatureSet::Low => features::step0_low_level(cfg, own, other, &mut self.feat),
                     FeatureSet::High => features::step0_high_level(cfg, own, other, &mut self.feat),
+                    set => features::step0_features(
+                        set,
+                        cfg,
+                        Side::Left,
+                        11,
+                        own,
+                        other,
+                        &mut self.feat,
+                    ),
                 }
             } else {
-                match self.task.features {
-                    FeatureSet::Low => features::extract(
-                        FeatureSet::Low,
-                        st,
-                        cfg,
-                        i,
-                        self.last_ok[k],
-                        &mut self.feat,
-                    ),
-                    FeatureSet::High => features::extract(
-                        FeatureSet::High,
-                        st,
-                        cfg,
-                        i,
-                        self.last_ok[k],
-                        &mut self.feat,
-                    ),
-                }
+                features::extract(
+                    self.task.features,
+                    st,
+                    cfg,
+                    i,
+                    self.last_ok[k],
+                    &mut self.feat,
+                );
             }
             let dst = &mut self.obs[k * self.obs_dim..(k + 1) * self.obs_dim];
             let n = self.feat.len().min(dst.len());

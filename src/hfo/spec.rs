@@ -37,6 +37,10 @@ impl ObservationSpec {
             FeatureSet::Low => (-1.0, 1.0),
             // Invalid values are −2; unums are raw integers up to 11.
             FeatureSet::High => (-2.0, 11.0),
+            // Metres (seed 004 §3.3.1), un-normalised.
+            FeatureSet::Gtb | FeatureSet::Btg | FeatureSet::Bgopp => {
+                (-features::THESIS_BOUND, features::THESIS_BOUND)
+            }
         };
         ObservationSpec {
             set,
@@ -249,6 +253,50 @@ pub enum Psi {
 }
 
 impl Psi {
+    /// The CLI names (`--action-space`), in the thesis' order.
+    pub const NAMES: [&'static str; 5] = [
+        "directional-dash",
+        "complete-dash",
+        "low",
+        "mid",
+        "mid-high",
+    ];
+
+    /// The constant dash power C^power of the directional dash (the thesis gives no value; 100,
+    /// HFO's maximum, is ours).
+    pub const DIRECTIONAL_DASH_POWER: f64 = 100.0;
+
+    /// Parses a CLI name (see [`Psi::NAMES`]).
+    pub fn parse(s: &str) -> Option<Psi> {
+        Some(match s {
+            "directional-dash" => Psi::DirectionalDash {
+                power: Psi::DIRECTIONAL_DASH_POWER,
+            },
+            "complete-dash" => Psi::CompleteDash,
+            "low" => Psi::LowLevel,
+            "mid" => Psi::MidLevel,
+            "mid-high" => Psi::MidHigh,
+            _ => return None,
+        })
+    }
+
+    /// The CLI name.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Psi::DirectionalDash { .. } => "directional-dash",
+            Psi::CompleteDash => "complete-dash",
+            Psi::LowLevel => "low",
+            Psi::MidLevel => "mid",
+            Psi::MidHigh => "mid-high",
+        }
+    }
+
+    /// ψ(a) for a learner: [`Psi::map`], with a wrong length or a non-finite output mapped to
+    /// NOOP (the documented fallback: the env never sees a NaN, the step is spent doing nothing).
+    pub fn map_or_noop(&self, a: &[f64]) -> Action {
+        self.map(a).unwrap_or(Action::NoOp)
+    }
+
     /// The length of the network output this parameterisation reads.
     pub fn dim(&self) -> usize {
         match self {
@@ -385,5 +433,45 @@ mod tests {
         assert_eq!(Psi::MidHigh.map(&[0.9, 0.0, 0.0, 0.0]), Some(Action::Shoot));
         assert_eq!(Psi::MidHigh.map(&[0.0, 0.0]), None);
         assert_eq!(Psi::CompleteDash.map(&[f64::INFINITY, 0.0]), None);
+        assert_eq!(
+            Psi::CompleteDash.map_or_noop(&[f64::NAN, 0.0]),
+            Action::NoOp
+        );
+    }
+
+    #[test]
+    fn psi_bins_edges_clamps_and_names() {
+        // t splits [−1, 1] into three equal bins; the edges −1/3 and 1/3 belong to the upper bin,
+        // t = 1 to the last.
+        let kind = |t: f64| match Psi::MidHigh.map(&[t, 0.0, 0.0, 0.0]).unwrap() {
+            Action::DribbleTo { .. } => 0,
+            Action::MoveTo { .. } => 1,
+            Action::Shoot => 2,
+            other => panic!("{other:?}"),
+        };
+        assert_eq!(
+            [-1.0, -0.34, -1.0 / 3.0 + 1e-12, 0.0, 0.34, 1.0, 5.0, -7.0].map(kind),
+            [0, 0, 1, 1, 2, 2, 2, 0]
+        );
+        // Out-of-range parameters clamp to [−1, 1] before the linear maps.
+        assert_eq!(
+            Psi::CompleteDash.map(&[3.0, -2.0]),
+            Some(Action::Dash {
+                power: 100.0,
+                direction: -180.0
+            })
+        );
+        assert_eq!(
+            Psi::MidLevel.map(&[-1.0, 0.5, 9.0, -1.0]),
+            Some(Action::KickTo {
+                x: 0.5,
+                y: 1.0,
+                speed: 0.0
+            })
+        );
+        for name in Psi::NAMES {
+            assert_eq!(Psi::parse(name).unwrap().name(), name);
+        }
+        assert_eq!(Psi::parse("high"), None);
     }
 }

@@ -407,19 +407,7 @@ impl ReplaySession {
         let features = match id.and_then(|id| state.index_of(id)) {
             Some(i) => {
                 let mut out = Vec::new();
-                match self.set {
-                    FeatureSet::Low => {
-                        features::extract(FeatureSet::Low, state, self.config(), i, false, &mut out)
-                    }
-                    FeatureSet::High => features::extract(
-                        FeatureSet::High,
-                        state,
-                        self.config(),
-                        i,
-                        false,
-                        &mut out,
-                    ),
-                }
+                features::extract(self.set, state, self.config(), i, false, &mut out);
                 feature_rows(&self.names, &out)
             }
             None => Vec::new(),

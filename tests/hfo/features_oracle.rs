@@ -144,10 +144,7 @@ fn last_action_ok(prev: &Row, cfg: &SimConfig) -> bool {
 
 fn compute(set: FeatureSet, l: &Logged, cfg: &SimConfig, ok: bool, out: &mut Vec<f32>) {
     let s = state_of(l, cfg);
-    match set {
-        FeatureSet::Low => extract(FeatureSet::Low, &s, cfg, 0, ok, out),
-        FeatureSet::High => extract(FeatureSet::High, &s, cfg, 0, ok, out),
-    }
+    extract(set, &s, cfg, 0, ok, out);
 }
 
 /// Per-index worst-case effect of the log's rounding on our own function, plus [`FLOAT_SLACK`]:
@@ -245,6 +242,7 @@ fn check(name: &str, set: FeatureSet) -> Summary {
             match set {
                 FeatureSet::Low => step0_low_level(&cfg, 0, 0, &mut out),
                 FeatureSet::High => step0_high_level(&cfg, 0, 0, &mut out),
+                other => panic!("no oracle for {other:?}"),
             }
             for (i, (&got, &want)) in out.iter().zip(&row.features).enumerate() {
                 let err = (f64::from(got) - want).abs();

@@ -59,12 +59,15 @@ mod encode;
 mod high;
 mod low;
 mod step0;
+mod thesis;
 mod view;
 
 use encode::*;
 use high::*;
 use low::*;
 pub use step0::*;
+use thesis::*;
+pub use thesis::{THESIS_BOUND, thesis_count};
 use view::*;
 
 /// Which HFO feature vector.
@@ -76,6 +79,29 @@ pub enum FeatureSet {
     Low,
     /// HFO's `HIGH_LEVEL_FEATURE_SET`: 10 + 6T + 3O + 2 values, −2 marks an invalid value.
     High,
+    /// The thesis' go-to-ball set S^gtb (seed 004 §3.3.1): agent − ball, 2 values in metres.
+    Gtb,
+    /// The thesis' ball-to-goal set S^btg: agent and ball positions (m) and kickable (0/1), 5 values.
+    Btg,
+    /// The thesis' ball-to-goal-with-opponent set S^bgopp: S^btg and the opponent's position, 7 values.
+    Bgopp,
+}
+
+impl FeatureSet {
+    /// Every feature set's CLI name (`--obs`).
+    pub const NAMES: [&'static str; 5] = ["low", "high", "gtb", "btg", "bgopp"];
+
+    /// Parses a CLI name (`low`, `high`, `gtb`, `btg`, `bgopp`).
+    pub fn parse(s: &str) -> Option<FeatureSet> {
+        Some(match s {
+            "low" => FeatureSet::Low,
+            "high" => FeatureSet::High,
+            "gtb" => FeatureSet::Gtb,
+            "btg" => FeatureSet::Btg,
+            "bgopp" => FeatureSet::Bgopp,
+            _ => return None,
+        })
+    }
 }
 
 /// One feature's index, name and value range (for docs, the CLI and observation specs).
@@ -159,6 +185,9 @@ const PLAYER_BLOCK: [&str; LOW_FEATURES_PER_PLAYER] = [
 
 /// Number of values of a feature set for `teammates` (T) and `opponents` (O) slots.
 pub fn feature_count(set: FeatureSet, teammates: usize, opponents: usize) -> usize {
+    if let Some(n) = thesis_count(set) {
+        return n;
+    }
     match set {
         FeatureSet::Low => {
             LOW_BASIC_FEATURES + (LOW_FEATURES_PER_PLAYER + 1) * (teammates + opponents) + 1
@@ -169,6 +198,7 @@ pub fn feature_count(set: FeatureSet, teammates: usize, opponents: usize) -> usi
                 + HIGH_FEATURES_PER_OPPONENT * opponents
                 + 2
         }
+        FeatureSet::Gtb | FeatureSet::Btg | FeatureSet::Bgopp => 0,
     }
 }
 
@@ -209,6 +239,7 @@ pub fn extract(
     match set {
         FeatureSet::Low => fill_low(&view, t, o, last_action_ok, out),
         FeatureSet::High => fill_high(&view, t, o, last_action_ok, out),
+        FeatureSet::Gtb | FeatureSet::Btg | FeatureSet::Bgopp => fill_thesis(&view, set, out),
     }
 }
 
@@ -320,6 +351,16 @@ pub fn feature_names(set: FeatureSet, teammates: usize, opponents: usize) -> Vec
             }
             add("last_action_ok".into(), -1.0, 1.0);
             add("self_stamina".into(), -1.0, 1.0);
+        }
+        FeatureSet::Gtb | FeatureSet::Btg | FeatureSet::Bgopp => {
+            for name in thesis_names(set) {
+                let (lo, hi) = if *name == "self_kickable" {
+                    (0.0, 1.0)
+                } else {
+                    (-THESIS_BOUND, THESIS_BOUND)
+                };
+                add((*name).into(), lo, hi);
+            }
         }
     }
     v

@@ -55,6 +55,7 @@ pub fn step0_features(
     match set {
         FeatureSet::Low => fill_low(&view, teammates, opponents, false, out),
         FeatureSet::High => fill_high(&view, teammates, opponents, false, out),
+        FeatureSet::Gtb | FeatureSet::Btg | FeatureSet::Bgopp => fill_thesis(&view, set, out),
     }
 }
 
