@@ -41,7 +41,10 @@
 //! - [`ppo`], [`hppo`], [`pappo`], [`happo`]: the per-sample objectives.
 //! - [`agent`]: networks + normaliser; acting; the `agents::Policy` adapter for evaluation.
 //! - [`train`]: the trainer loop, metrics, checkpoints.
+//! - [`ac`]: the off-policy actor–critic learners (DDPG, TD3, SAC with the thesis' ψ; PA-DDPG),
+//!   one file each, on their replay buffer, Polyak targets and input gradients.
 
+pub mod ac;
 pub mod agent;
 pub mod buffer;
 pub mod checkpoint;

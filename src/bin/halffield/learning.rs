@@ -44,8 +44,9 @@ pub fn config(a: &TrainArgs) -> Result<Config> {
     let parse = |name: &str| {
         Algo::parse(name).ok_or_else(|| {
             anyhow::anyhow!(
-                "unknown algorithm `{name}`: use one of {}",
-                Algo::NAMES.join(", ")
+                "unknown algorithm `{name}`: use one of {}, {}",
+                Algo::NAMES.join(", "),
+                halffield::learn::ac::AcAlgo::NAMES.join(", ")
             )
         })
     };
@@ -84,6 +85,31 @@ pub fn config(a: &TrainArgs) -> Result<Config> {
 }
 
 pub fn train(a: TrainArgs) -> Result<()> {
+    let mut task = crate::util::load_task(&a.task)?;
+    if let Some(o) = &a.obs {
+        task.features = halffield::hfo::FeatureSet::parse(o).ok_or_else(|| {
+            anyhow::anyhow!(
+                "unknown --obs `{o}`: use one of {}",
+                halffield::hfo::FeatureSet::NAMES.join(", ")
+            )
+        })?;
+    }
+    if let Some(algo) = a
+        .algo
+        .as_deref()
+        .and_then(halffield::learn::ac::AcAlgo::parse)
+    {
+        return crate::ac::train(&a, algo, task);
+    }
+    if a.action_space.as_deref().is_some_and(|s| s != "low") {
+        bail!(
+            "--action-space {} needs an actor–critic learner (--algo ddpg, td3 or sac); the PPO family uses HFO's low-level space",
+            a.action_space.as_deref().unwrap_or_default()
+        );
+    }
+    if a.obs.is_some() && a.resume.is_some() {
+        bail!("--obs cannot change a resumed run's observations");
+    }
     let trainer = match &a.resume {
         Some(p) => {
             let mut ck = Checkpoint::load(p)?;
@@ -98,7 +124,7 @@ pub fn train(a: TrainArgs) -> Result<()> {
             }
             Trainer::resume(ck)?
         }
-        None => Trainer::new(config(&a)?, crate::util::load_task(&a.task)?)?,
+        None => Trainer::new(config(&a)?, task)?,
     };
     let s = train_with_progress(trainer, &a.out)?;
     print_summary(&s.0, s.1.as_ref());
@@ -259,6 +285,9 @@ pub fn eval(
     if episodes == 0 {
         bail!("--episodes must be at least 1");
     }
+    if halffield::learn::ac::AcCheckpoint::is_ac(path) {
+        return crate::ac::eval(path, task, episodes, seed, greedy, json);
+    }
     let ck = Checkpoint::load(path)?;
     let task = task.unwrap_or_else(|| ck.task.clone());
     let pb = if json {
@@ -391,6 +420,8 @@ mod tests {
         TrainArgs {
             algo: algo.map(str::to_string),
             task: "empty-goal".into(),
+            obs: None,
+            action_space: None,
             threads: None,
             steps: None,
             seed: None,

@@ -10,6 +10,8 @@ use std::io::Write;
 use anyhow::Result;
 use clap::{Parser, Subcommand};
 
+#[cfg(feature = "learn")]
+mod ac;
 mod bench;
 mod eval;
 mod export;

@@ -8,13 +8,23 @@ use anyhow::Result;
 /// The arguments of `halffield train`.
 #[derive(clap::Args)]
 pub struct TrainArgs {
-    /// Algorithm: ppo, h-ppo, pappo, ha-ppo [default: the `--config` file's `algo`, else
-    /// ha-ppo]; an explicit `--algo` wins over the file.
+    /// Algorithm: ppo, h-ppo, pappo, ha-ppo (PPO family), or ddpg, td3, sac, pa-ddpg (off-policy
+    /// actor–critic) [default: the `--config` file's `algo`, else ha-ppo]; an explicit `--algo`
+    /// wins over the file.
     #[arg(long)]
     pub algo: Option<String>,
     /// Task preset or TOML file.
     #[arg(long, default_value = "empty-goal")]
     pub task: String,
+    /// Observation set: low, high (HFO's), gtb, btg, bgopp (the thesis', seed 004 §3.3.1)
+    /// [default: the task's].
+    #[arg(long)]
+    pub obs: Option<String>,
+    /// Action mapping of ddpg / td3 / sac: the thesis' ψ, directional-dash, complete-dash, low,
+    /// mid, mid-high [default: the config's, mid-high]. PPO-family runs use HFO's low-level space
+    /// and pa-ddpg HFO's low-level DASH/TURN/KICK (only `low` is accepted for them).
+    #[arg(long)]
+    pub action_space: Option<String>,
     /// Threads of the trainer (env steps and gradient shards; results are bit-identical for
     /// any value) [default: the config's `threads`, else 1].
     #[arg(long)]
@@ -25,7 +35,8 @@ pub struct TrainArgs {
     /// Root seed (overrides the config).
     #[arg(long)]
     pub seed: Option<u64>,
-    /// Hyper-parameter preset: `fast` (default, minutes-scale) or `paper` (seed 000 Table V).
+    /// Hyper-parameter preset: `fast` (default, minutes-scale) or `paper` (seed 000 Table V);
+    /// the actor–critic learners always start from the thesis' Table 3.1.
     #[arg(long, default_value = "fast")]
     pub preset: String,
     /// A TOML file of hyper-parameters over the preset (keys as in the run's config.toml).

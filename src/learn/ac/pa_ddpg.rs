@@ -1,0 +1,136 @@
+//! PA-DDPG (Hausknecht & Stone, "Deep reinforcement learning in parameterized action space",
+//! ICLR 2016): DDPG whose actor outputs the discrete action scores and every parameter at once,
+//! kept in bounds by *inverting gradients*.
+//!
+//! # How it works
+//! * The actor is linear at its output: 3 scores (DASH, TURN, KICK) and 5 parameters, all meant
+//!   to stay in [−1, 1]. The env action is the arg-max type with its parameters
+//!   ([`crate::learn::ac::AcActions::HfoLowLevel`]); the critic sees all 8 values.
+//! * **Inverting gradients** (the paper's §4.3.3): for the ascent direction ∇ₚQ of an output p in
+//!   [p_min, p_max], `∇ₚ ← ∇ₚ · (p_max − p)/(p_max − p_min)` if ∇ₚ > 0 (increase p), else
+//!   `∇ₚ · (p − p_min)/(p_max − p_min)` ([`invert`]). The step shrinks as p nears the bound it
+//!   moves towards and reverses once p is past it, so the outputs stay bounded without a squashing
+//!   function that would saturate.
+//! * Critic and targets as DDPG ([`super::ddpg`]); the target actor's output is clamped to the
+//!   bounds before Q'. Exploration is ε-greedy (uniform random actions, ε annealed 1 → 0.1 over
+//!   the first 10 k steps, as the paper) in the trainer. Not reproduced: the paper's mixing of
+//!   Monte-Carlo returns into the target (β), which its main results did not use.
+
+use crate::learn::ac::core::{self, Batch, concat, forward, param_grad, polyak};
+use crate::learn::ac::ddpg::{dq_da, td_target};
+use crate::learn::ac::{AcLearner, UpdateStats, clip};
+use crate::learn::nn::{Cache, Grads, Mlp};
+
+/// Inverting gradients on the ascent direction `g` of an output `p` bounded by [lo, hi].
+pub fn invert(g: f32, p: f32, lo: f32, hi: f32) -> f32 {
+    let w = hi - lo;
+    if g > 0.0 {
+        g * (hi - p) / w
+    } else {
+        g * (p - lo) / w
+    }
+}
+
+/// The actor's loss `−mean Q(s, actor(s))` and its parameter gradient with the ascent direction
+/// ∂Q/∂p passed through [`invert`] (bounds [−1, 1]). The gradient is the *modified* one: it is
+/// the exact gradient of the loss only where the inversion factors are 1.
+pub fn actor_loss_grad(actor: &Mlp, critic: &Mlp, obs: &[f32], n: usize) -> (f64, Grads) {
+    let mut ca = Cache::default();
+    actor.forward(obs, n, &mut ca);
+    let p = ca.output().to_vec();
+    let (gq, q) = dq_da(critic, obs, &p, n);
+    let du: Vec<f32> = gq
+        .iter()
+        .zip(&p)
+        .map(|(&g, &pv)| -invert(g, pv, -1.0, 1.0) / n as f32)
+        .collect();
+    let loss = -q.iter().map(|&v| f64::from(v)).sum::<f64>() / n as f64;
+    (loss, param_grad(actor, &ca, &du))
+}
+
+/// One PA-DDPG update (see the module doc).
+pub fn update(l: &mut AcLearner, b: &Batch) -> UpdateStats {
+    let n = b.n;
+    let cfg = l.cfg.clone();
+    let a_next: Vec<f32> = forward(&l.actor_t, &b.next, n)
+        .iter()
+        .map(|v| v.clamp(-1.0, 1.0))
+        .collect();
+    let q_next = forward(&l.critics_t[0], &concat(&b.next, &a_next, n), n);
+    let y = td_target(b, &q_next, cfg.gamma);
+    let x = concat(&b.obs, &b.act, n);
+    let critic_loss = core::critic_step(
+        &mut l.agent.critics[0],
+        &mut l.adam_critics[0],
+        &x,
+        &y,
+        n,
+        cfg.lr_critic,
+    );
+    let (actor_loss, mut g) = actor_loss_grad(&l.agent.actor, &l.agent.critics[0], &b.obs, n);
+    clip(&mut g, cfg.max_grad_norm);
+    l.adam_actor.step(&mut l.agent.actor, &g, cfg.lr_actor);
+    polyak(&mut l.actor_t, &l.agent.actor, cfg.tau);
+    polyak(&mut l.critics_t[0], &l.agent.critics[0], cfg.tau);
+    UpdateStats {
+        critic_loss,
+        actor_loss,
+        q_mean: -actor_loss,
+        ..UpdateStats::default()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::learn::ac::ddpg::tests::{check_fd, nets};
+
+    #[test]
+    fn inverting_gradients_closed_form() {
+        // Towards the upper bound: scaled by the remaining room (1 − p)/2.
+        assert_eq!(invert(2.0, 0.5, -1.0, 1.0), 0.5);
+        // Towards the lower bound: scaled by (p + 1)/2.
+        assert_eq!(invert(-2.0, 0.5, -1.0, 1.0), -1.5);
+        // At the bound the push outwards vanishes; past it, it reverses.
+        assert_eq!(invert(1.0, 1.0, -1.0, 1.0), 0.0);
+        assert!(invert(1.0, 1.5, -1.0, 1.0) < 0.0);
+        assert!(invert(-1.0, -1.5, -1.0, 1.0) > 0.0);
+    }
+
+    #[test]
+    fn gradient_is_the_loss_gradient_times_the_inversion_factors() {
+        // With outputs well inside the bounds the factors are in (0, 1); check the chain rule by
+        // finite differences of a surrogate whose exact gradient equals the inverted one: the
+        // loss −mean Σ wᵢ·Qᵢ is not it, so compare against a recomputation instead: the analytic
+        // gradient with the factors replaced by 1 must match finite differences of the loss.
+        let (actor, critic, obs) = nets(3, 8, 8);
+        let n = 8;
+        let plain = |a: &Mlp| -> (f64, Grads) {
+            let mut ca = Cache::default();
+            a.forward(&obs, n, &mut ca);
+            let p = ca.output().to_vec();
+            let (gq, q) = dq_da(&critic, &obs, &p, n);
+            let du: Vec<f32> = gq.iter().map(|g| -g / n as f32).collect();
+            (
+                -q.iter().map(|&v| f64::from(v)).sum::<f64>() / n as f64,
+                param_grad(a, &ca, &du),
+            )
+        };
+        let (_, g) = plain(&actor);
+        check_fd(&actor, &g, |a| plain(a).0, 30);
+        // And the inverted gradient of the last layer's bias equals the plain one scaled row by
+        // row by the inversion factor.
+        let (_, gi) = actor_loss_grad(&actor, &critic, &obs, n);
+        let mut ca = Cache::default();
+        actor.forward(&obs, n, &mut ca);
+        let p = ca.output().to_vec();
+        let (gq, _) = dq_da(&critic, &obs, &p, n);
+        let last = actor.layers.len() - 1;
+        for j in 0..8 {
+            let want: f32 = (0..n)
+                .map(|r| -invert(gq[r * 8 + j], p[r * 8 + j], -1.0, 1.0) / n as f32)
+                .sum();
+            assert!((gi.layers[last].1[j] - want).abs() < 1e-5);
+        }
+    }
+}

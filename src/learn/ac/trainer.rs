@@ -1,0 +1,255 @@
+//! The actor–critic trainer: one env, a replay buffer, one update per step.
+//!
+//! # How it works
+//! [`train`] runs `total_steps` env steps of the task (its `features` is the `--obs` set):
+//! the first `warmup` actions are uniform in [−1, 1]ⁿ, then the agent explores (SAC samples;
+//! DDPG / TD3 add Gaussian noise; PA-DDPG is ε-greedy with ε annealed linearly from 1 to
+//! `eps_end` over `eps_steps` steps after the warm-up). Every transition goes into the replay
+//! buffer with `done` = *terminated* (a time-out bootstraps; in `hfo` step mode the next state of a
+//! terminal step is `info.final_obs`, the env having moved on to the next episode). After the
+//! warm-up each step runs `updates_per_step` updates. Every `log_every` steps one
+//! [`Metrics`] row (training success, return and length over the last 100 episodes, mean actor
+//! and critic losses, SAC's entropy) goes to `metrics.csv` / `metrics.jsonl`; `latest.json` every
+//! `checkpoint_every` steps and at the end, `best.json` at the best 100-episode window (≥ 50
+//! episodes). Every draw comes from the config's seed, so a run is reproducible bit for bit.
+
+use std::collections::VecDeque;
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use crate::hfo::{Env, StepMode, TaskConfig};
+use crate::learn::ac::core::Replay;
+use crate::learn::ac::{AC_VERSION, AcAlgo, AcCheckpoint, AcConfig, AcLearner, obs_scale};
+use crate::learn::train::{LearnError, Metrics, Result};
+use crate::seed::Rng;
+
+/// What a finished (or stopped) run returns.
+#[derive(Clone, Debug)]
+pub struct AcSummary {
+    /// The run directory.
+    pub out: PathBuf,
+    /// The last metrics row.
+    pub last: Metrics,
+    /// The final checkpoint (also `latest.json`).
+    pub checkpoint: AcCheckpoint,
+    /// Stopped early by `progress`.
+    pub stopped: bool,
+}
+
+fn io_err(path: &Path) -> impl Fn(std::io::Error) -> LearnError + '_ {
+    move |err| LearnError::Io {
+        path: path.display().to_string(),
+        err,
+    }
+}
+
+/// ε of PA-DDPG's ε-greedy at env step `step`.
+pub fn epsilon(cfg: &AcConfig, step: u64) -> f64 {
+    let t = step.saturating_sub(cfg.warmup) as f64 / cfg.eps_steps.max(1) as f64;
+    (1.0 - t * (1.0 - cfg.eps_end)).max(cfg.eps_end)
+}
+
+/// Trains `cfg` on `task` into `out` (see the module doc). `progress` sees every metrics row and
+/// returns false to stop (the latest checkpoint is written first).
+pub fn train(
+    cfg: AcConfig,
+    task: TaskConfig,
+    out: &Path,
+    mut progress: impl FnMut(&Metrics) -> bool,
+) -> Result<AcSummary> {
+    cfg.validate().map_err(LearnError::Config)?;
+    let mut env = Env::new(task.clone())?;
+    if env.agent_ids().len() != 1 {
+        return Err(LearnError::Config(format!(
+            "the actor–critic learners control one agent; task `{}` has {}",
+            task.name,
+            env.agent_ids().len()
+        )));
+    }
+    let obs_dim = env.obs_dim();
+    let mut l = AcLearner::new(cfg.clone(), obs_dim, obs_scale(task.features))
+        .map_err(LearnError::Config)?;
+    let act_dim = l.agent.act_dim();
+    std::fs::create_dir_all(out).map_err(io_err(out))?;
+    let p = out.join("config.toml");
+    let text = toml::to_string(&cfg).map_err(|e| LearnError::Config(e.to_string()))?;
+    std::fs::write(&p, text).map_err(io_err(&p))?;
+    let p = out.join("task.toml");
+    std::fs::write(&p, task.to_toml()).map_err(io_err(&p))?;
+    let csv_path = out.join("metrics.csv");
+    let jsonl_path = out.join("metrics.jsonl");
+    let mut csv = std::fs::File::create(&csv_path).map_err(io_err(&csv_path))?;
+    let mut jsonl = std::fs::File::create(&jsonl_path).map_err(io_err(&jsonl_path))?;
+    writeln!(csv, "{}", Metrics::CSV_HEADER).map_err(io_err(&csv_path))?;
+    let (latest, best) = (out.join("latest.json"), out.join("best.json"));
+
+    let mut act_rng = Rng::from_key(cfg.seed ^ 0x5eed_ac);
+    let mut replay = Replay::new(obs_dim, act_dim, cfg.buffer);
+    let (o, _) = env.reset(Some(cfg.seed))?;
+    let mut obs = l.agent.scale(o);
+    let mut window: VecDeque<(f64, bool, u64)> = VecDeque::new();
+    let (mut ep_ret, mut ep_len, mut episodes) = (0.0f64, 0u64, 0u64);
+    let (mut sum_actor, mut n_actor, mut sum_critic, mut sum_ent, mut n_upd) =
+        (0.0f64, 0u64, 0.0f64, 0.0f64, 0u64);
+    let mut best_rate = -1.0;
+    let mut last = Metrics::default();
+    let start = Instant::now();
+    let mut stopped = false;
+    let ckpt = |l: &AcLearner, steps: u64| AcCheckpoint {
+        ac_version: AC_VERSION,
+        config: cfg.clone(),
+        task: task.clone(),
+        agent: l.agent.clone(),
+        steps,
+    };
+    let mut steps = 0u64;
+    while steps < cfg.total_steps {
+        let random = steps < cfg.warmup
+            || (cfg.algo == AcAlgo::PaDdpg && act_rng.bernoulli(epsilon(&cfg, steps)));
+        let a: Vec<f32> = if random {
+            (0..act_dim)
+                .map(|_| act_rng.uniform(-1.0, 1.0) as f32)
+                .collect()
+        } else if cfg.algo == AcAlgo::PaDdpg {
+            l.agent.greedy(&obs)
+        } else {
+            l.agent.explore(&obs, cfg.explore_noise, &mut act_rng)
+        };
+        let action = l.agent.actions.to_action(&a);
+        let st = env.step(&[action])?;
+        let (r, term, trunc) = (st.rewards[0], st.terminated, st.truncated);
+        let success = st.info.success;
+        let end = term || trunc;
+        let next_raw: Vec<f32> = match (&st.info.final_obs, end) {
+            (Some(f), true) => f[..obs_dim].to_vec(),
+            _ => st.obs[..obs_dim].to_vec(),
+        };
+        let mut following = l.agent.scale(st.obs);
+        let next = l.agent.scale(&next_raw);
+        if end && task.step_mode == StepMode::Clean {
+            let (o, _) = env.reset(None)?;
+            following = l.agent.scale(o);
+        }
+        replay.push(&obs, &a, r * cfg.reward_scale, &next, term);
+        obs = following;
+        ep_ret += f64::from(r);
+        ep_len += 1;
+        steps += 1;
+        if end {
+            episodes += 1;
+            window.push_back((ep_ret, success, ep_len));
+            if window.len() > 100 {
+                window.pop_front();
+            }
+            (ep_ret, ep_len) = (0.0, 0);
+        }
+        if steps > cfg.warmup {
+            for _ in 0..cfg.updates_per_step {
+                let b = replay.sample(cfg.batch, &mut l.rng);
+                let s = l.update(&b);
+                sum_critic += s.critic_loss;
+                if s.actor_loss.is_finite() {
+                    sum_actor += s.actor_loss;
+                    n_actor += 1;
+                }
+                sum_ent += s.entropy;
+                n_upd += 1;
+            }
+        }
+        if steps.is_multiple_of(cfg.log_every.max(1)) || steps == cfg.total_steps {
+            let w = window.len().max(1) as f64;
+            let secs = start.elapsed().as_secs_f64();
+            last = Metrics {
+                update: l.updates,
+                steps,
+                episodes,
+                ep_return: window.iter().map(|e| e.0).sum::<f64>() / w,
+                success_rate: window.iter().filter(|e| e.1).count() as f64 / w,
+                ep_len: window.iter().map(|e| e.2 as f64).sum::<f64>() / w,
+                policy_loss: sum_actor / n_actor.max(1) as f64,
+                value_loss: sum_critic / n_upd.max(1) as f64,
+                entropy: sum_ent / n_upd.max(1) as f64,
+                lr: f64::from(cfg.lr_actor),
+                steps_per_sec: steps as f64 / secs.max(1e-9),
+                secs,
+                ..Metrics::default()
+            };
+            (sum_actor, n_actor, sum_critic, sum_ent, n_upd) = (0.0, 0, 0.0, 0.0, 0);
+            writeln!(csv, "{}", last.csv()).map_err(io_err(&csv_path))?;
+            let line =
+                serde_json::to_string(&last).map_err(|e| LearnError::Config(e.to_string()))?;
+            writeln!(jsonl, "{line}").map_err(io_err(&jsonl_path))?;
+            if window.len() >= 50 && last.success_rate > best_rate {
+                best_rate = last.success_rate;
+                ckpt(&l, steps).save(&best)?;
+            }
+            let keep_going = progress(&last);
+            if steps.is_multiple_of(cfg.checkpoint_every.max(1)) || !keep_going {
+                ckpt(&l, steps).save(&latest)?;
+            }
+            if !keep_going {
+                stopped = true;
+                break;
+            }
+        }
+    }
+    let checkpoint = ckpt(&l, steps);
+    checkpoint.save(&latest)?;
+    Ok(AcSummary {
+        out: out.to_path_buf(),
+        last,
+        checkpoint,
+        stopped,
+    })
+}
+
+/// Evaluates a checkpoint on `task` (greedy: the deterministic action; else the training
+/// exploration) with [`crate::agents::evaluate`].
+pub fn evaluate_ac(
+    ck: &AcCheckpoint,
+    task: &TaskConfig,
+    episodes: u64,
+    seed: u64,
+    greedy: bool,
+    progress: impl FnMut(u64),
+) -> Result<crate::agents::EvalReport> {
+    let mut env = Env::new(task.clone())?;
+    if env.obs_dim() != ck.agent.obs_dim() || env.agent_ids().len() != 1 {
+        return Err(LearnError::Config(format!(
+            "checkpoint observation width {} (one agent) does not match task `{}` ({} agent(s) of width {}): evaluate with the --obs set it was trained on",
+            ck.agent.obs_dim(),
+            task.name,
+            env.agent_ids().len(),
+            env.obs_dim()
+        )));
+    }
+    let mut p = super::AcPolicy {
+        agent: ck.agent.clone(),
+        greedy,
+        noise: ck.config.explore_noise,
+    };
+    let name = format!("{}-checkpoint", ck.config.algo.name());
+    Ok(crate::agents::evaluate(
+        &mut env, &mut p, &name, episodes, seed, progress,
+    )?)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn epsilon_anneals_linearly_after_the_warmup() {
+        let cfg = AcConfig {
+            warmup: 100,
+            eps_steps: 1000,
+            eps_end: 0.1,
+            ..AcConfig::thesis(AcAlgo::PaDdpg)
+        };
+        assert_eq!(epsilon(&cfg, 0), 1.0);
+        assert_eq!(epsilon(&cfg, 100), 1.0);
+        assert!((epsilon(&cfg, 600) - 0.55).abs() < 1e-12);
+        assert_eq!(epsilon(&cfg, 5000), 0.1);
+    }
+}
