@@ -5,6 +5,7 @@
 #[path = "../common/mod.rs"]
 mod common;
 
+mod ac_smoke;
 mod architecture;
 mod commands;
 mod corrupt;

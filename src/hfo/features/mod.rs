@@ -1,6 +1,7 @@
 //! HFO's state features: the low-level vector (58 + 9T + 9O + 1 values) and the high-level vector
 //! (10 + 6T + 3O + 2 values) that `HFOEnvironment::getState()` returns, as pure functions of a
-//! [`MatchState`] (spec: `shared/spec/hfo.md` §3–4, checked against the real HFO in §3.4).
+//! [`MatchState`] (spec: `shared/spec/hfo.md` §3–4, checked against the real HFO in §3.4); and
+//! the thesis' (seed 004) small sets S^gtb, S^btg, S^bgopp in metres (`thesis.rs`).
 //!
 //! # How it works
 //! 1. **Own frame.** librcsc reports the world in the observer's *team* frame. The offense (left

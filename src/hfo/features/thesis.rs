@@ -80,3 +80,82 @@ pub(super) fn thesis_names(set: FeatureSet) -> &'static [&'static str] {
         FeatureSet::Low | FeatureSet::High => &[],
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use crate::hfo::features::{FeatureSet, extract, feature_count, feature_names};
+    use crate::sim::config::SimConfig;
+    use crate::sim::state::{
+        BallState, MatchState, PlayMode, PlayerId, PlayerState, RefereeState, Side, Vec2,
+    };
+
+    fn state(ball: Vec2, players: &[(Side, u8, f64, f64)]) -> MatchState {
+        let cfg = SimConfig::default();
+        MatchState {
+            time: 1,
+            play_mode: PlayMode::PlayOn,
+            ball: BallState {
+                pos: ball,
+                vel: Vec2::ZERO,
+            },
+            players: players
+                .iter()
+                .map(|&(side, unum, x, y)| {
+                    PlayerState::new(
+                        PlayerId { side, unum },
+                        false,
+                        Vec2::new(x, y),
+                        &cfg.stamina,
+                    )
+                })
+                .collect(),
+            referee: RefereeState::default(),
+        }
+    }
+
+    fn obs(set: FeatureSet, s: &MatchState, me: usize) -> Vec<f32> {
+        let mut out = Vec::new();
+        extract(set, s, &SimConfig::default(), me, true, &mut out);
+        out
+    }
+
+    #[test]
+    fn thesis_sets_in_metres_closed_form() {
+        let s = state(
+            Vec2::new(12.0, -3.0),
+            &[(Side::Left, 11, 10.0, 5.0), (Side::Right, 1, 50.0, 0.5)],
+        );
+        assert_eq!(obs(FeatureSet::Gtb, &s, 0), vec![-2.0, 8.0]);
+        assert_eq!(
+            obs(FeatureSet::Btg, &s, 0),
+            vec![10.0, 5.0, 12.0, -3.0, 0.0]
+        );
+        assert_eq!(
+            obs(FeatureSet::Bgopp, &s, 0),
+            vec![10.0, 5.0, 12.0, -3.0, 0.0, 50.0, 0.5]
+        );
+        // The defense observer sees its own frame (rotated by 180°).
+        assert_eq!(
+            obs(FeatureSet::Bgopp, &s, 1),
+            vec![-50.0, -0.5, -12.0, 3.0, 0.0, -10.0, -5.0]
+        );
+        // Kickable: the ball 0.5 m away (inside librcsc's 1.03 m).
+        let k = state(Vec2::new(10.5, 5.0), &[(Side::Left, 11, 10.0, 5.0)]);
+        assert_eq!(obs(FeatureSet::Btg, &k, 0)[4], 1.0);
+        // No opponent: its two values are 0.
+        assert_eq!(&obs(FeatureSet::Bgopp, &k, 0)[5..], &[0.0, 0.0]);
+        for (set, n) in [
+            (FeatureSet::Gtb, 2),
+            (FeatureSet::Btg, 5),
+            (FeatureSet::Bgopp, 7),
+        ] {
+            assert_eq!(feature_count(set, 3, 4), n);
+            assert_eq!(feature_names(set, 3, 4).len(), n);
+        }
+        for name in FeatureSet::NAMES {
+            let set = FeatureSet::parse(name).unwrap();
+            let text = serde_json::to_string(&set).unwrap();
+            assert_eq!(text, format!("\"{name}\""));
+        }
+    }
+}
