@@ -25,7 +25,7 @@
 
 use crate::hfo::Status;
 use crate::hfo::actions::{self, Action, ActionError};
-use crate::hfo::features::{self, FeatureSet};
+use crate::hfo::features;
 use crate::hfo::npc::{Npc, NpcFactory, NpcRole};
 use crate::hfo::rewards::{self, Potentials, RewardMemory, RewardTerms};
 use crate::hfo::spec::{ActionSpec, ObservationSpec};
@@ -35,6 +35,7 @@ use crate::sim::{
     Command, Event, Match, MatchState, PlayerId, RefereeMessage, Roster, Side, SimError, Slot,
 };
 use crate::skills;
+use crate::skills::Body;
 
 /// Errors of the environment.
 #[derive(Debug, thiserror::Error)]
@@ -427,19 +428,7 @@ impl Env {
         let (own, other) = (self.obs_teammates(), self.obs_opponents());
         for (k, &i) in self.agent_idx.iter().enumerate() {
             if pre_placement {
-                match self.task.features {
-                    FeatureSet::Low => features::step0_low_level(cfg, own, other, &mut self.feat),
-                    FeatureSet::High => features::step0_high_level(cfg, own, other, &mut self.feat),
-                    set => features::step0_features(
-                        set,
-                        cfg,
-                        Side::Left,
-                        11,
-                        own,
-                        other,
-                        &mut self.feat,
-                    ),
-                }
+                features::step0_first_offense(self.task.features, cfg, own, other, &mut self.feat)
             } else {
                 features::extract(
                     self.task.features,
@@ -448,7 +437,7 @@ impl Env {
                     i,
                     self.last_ok[k],
                     &mut self.feat,
-                );
+                )
             }
             let dst = &mut self.obs[k * self.obs_dim..(k + 1) * self.obs_dim];
             let n = self.feat.len().min(dst.len());
@@ -570,7 +559,7 @@ impl Env {
                 && self
                     .agent_idx
                     .iter()
-                    .any(|&i| skills::is_kickable(m.state(), m.config(), i));
+                    .any(|&i| skills::is_kickable(Body::new(m.state(), m.config(), i)));
             (kick, m.state().referee.finished)
         };
         if st_done {
