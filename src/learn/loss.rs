@@ -148,6 +148,9 @@ pub fn policy_terms(cfg: &Config, rd: f32, rc: f32, a: f32, ac: f32) -> (f32, f3
             PappoClip::Factored => pappo::policy_loss_factored(rd, rc, a, cfg.clip),
         },
         Algo::HaPpo => happo::policy_loss(rd, rc, a, ac, cfg.clip),
+        // The off-policy learners never reach the PPO loss (`Trainer::new` refuses them); PPO's
+        // objective keeps this total.
+        _ => ppo::policy_loss(rd, rc, a, cfg.clip),
     }
 }
 

@@ -46,6 +46,7 @@ pub mod agent;
 pub mod buffer;
 pub mod checkpoint;
 pub mod dist;
+pub mod explore;
 pub mod gae;
 pub mod happo;
 pub mod hppo;
@@ -54,6 +55,9 @@ pub mod nn;
 pub mod normalize;
 pub mod pappo;
 pub mod ppo;
+pub mod replay;
+pub mod target;
+pub mod td;
 pub mod train;
 
 use serde::{Deserialize, Serialize};
@@ -72,11 +76,49 @@ pub enum Algo {
     Pappo,
     /// HA-PPO: PAPPO's policies with the hierarchical advantage and the Q^d head.
     HaPpo,
+    /// DQN (Mnih et al. 2015) on HFO's high-level discrete actions.
+    Dqn,
+    /// Double DQN (van Hasselt et al. 2016): the online network picks the next action, the
+    /// target network values it.
+    DoubleDqn,
+    /// Dueling DQN (Wang et al. 2016): Q = V + A − mean A.
+    DuelingDqn,
+    /// Double + dueling (D3QN).
+    D3qn,
+    /// P-DQN (Xiong et al. 2018): a parameter network x(s) and Q(s, k, x) on the parameterized
+    /// action space.
+    PDqn,
+    /// MP-DQN (Bester et al. 2019): P-DQN with one Q pass per discrete action, the other
+    /// actions' parameters zeroed.
+    MpDqn,
+    /// PA-DDPG (Hausknecht & Stone 2016) with inverting gradients.
+    PaDdpg,
+    /// DDPG (Lillicrap et al. 2016).
+    Ddpg,
+    /// TD3 (Fujimoto et al. 2018).
+    Td3,
+    /// SAC (Haarnoja et al. 2018).
+    Sac,
 }
 
 impl Algo {
     /// Every algorithm's CLI name.
-    pub const NAMES: [&'static str; 4] = ["ppo", "h-ppo", "pappo", "ha-ppo"];
+    pub const NAMES: [&'static str; 14] = [
+        "ppo",
+        "h-ppo",
+        "pappo",
+        "ha-ppo",
+        "dqn",
+        "double-dqn",
+        "dueling-dqn",
+        "d3qn",
+        "p-dqn",
+        "mp-dqn",
+        "pa-ddpg",
+        "ddpg",
+        "td3",
+        "sac",
+    ];
 
     /// Parses a CLI name.
     pub fn parse(s: &str) -> Option<Algo> {
@@ -85,6 +127,16 @@ impl Algo {
             "h-ppo" | "hppo" => Algo::HPpo,
             "pappo" => Algo::Pappo,
             "ha-ppo" | "happo" => Algo::HaPpo,
+            "dqn" => Algo::Dqn,
+            "double-dqn" | "ddqn" => Algo::DoubleDqn,
+            "dueling-dqn" => Algo::DuelingDqn,
+            "d3qn" => Algo::D3qn,
+            "p-dqn" | "pdqn" => Algo::PDqn,
+            "mp-dqn" | "mpdqn" => Algo::MpDqn,
+            "pa-ddpg" | "paddpg" => Algo::PaDdpg,
+            "ddpg" => Algo::Ddpg,
+            "td3" => Algo::Td3,
+            "sac" => Algo::Sac,
             _ => return None,
         })
     }
@@ -96,7 +148,207 @@ impl Algo {
             Algo::HPpo => "h-ppo",
             Algo::Pappo => "pappo",
             Algo::HaPpo => "ha-ppo",
+            Algo::Dqn => "dqn",
+            Algo::DoubleDqn => "double-dqn",
+            Algo::DuelingDqn => "dueling-dqn",
+            Algo::D3qn => "d3qn",
+            Algo::PDqn => "p-dqn",
+            Algo::MpDqn => "mp-dqn",
+            Algo::PaDdpg => "pa-ddpg",
+            Algo::Ddpg => "ddpg",
+            Algo::Td3 => "td3",
+            Algo::Sac => "sac",
         }
+    }
+
+    /// True for the replay-buffer learners (everything but the PPO family), which train
+    /// through [`offpolicy`] instead of [`train::Trainer`].
+    pub fn is_off_policy(self) -> bool {
+        !matches!(self, Algo::Ppo | Algo::HPpo | Algo::Pappo | Algo::HaPpo)
+    }
+}
+
+/// The off-policy learners' action spaces (`--action-space`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ActionSpace {
+    /// HFO's low-level parameterized DASH/TURN/KICK (the PPO family's and P-DQN's).
+    #[default]
+    Low,
+    /// HFO's high-level discrete actions (MOVE, SHOOT, DRIBBLE, NOOP, PASS(k)): the DQN family.
+    High,
+    /// The thesis' ψ: DASH at a constant power, the network gives the direction.
+    DirectionalDash,
+    /// The thesis' ψ: DASH(power, direction).
+    CompleteDash,
+    /// The thesis' ψ: KICK_TO / DRIBBLE_TO / MOVE_TO.
+    Mid,
+    /// The thesis' ψ: DRIBBLE_TO / MOVE_TO / SHOOT.
+    MidHigh,
+}
+
+impl ActionSpace {
+    /// The CLI name.
+    pub fn name(self) -> &'static str {
+        match self {
+            ActionSpace::Low => "low",
+            ActionSpace::High => "high",
+            ActionSpace::DirectionalDash => "directional-dash",
+            ActionSpace::CompleteDash => "complete-dash",
+            ActionSpace::Mid => "mid",
+            ActionSpace::MidHigh => "mid-high",
+        }
+    }
+
+    /// Parses a CLI name.
+    pub fn parse(s: &str) -> Option<ActionSpace> {
+        Some(match s {
+            "low" => ActionSpace::Low,
+            "high" => ActionSpace::High,
+            "directional-dash" => ActionSpace::DirectionalDash,
+            "complete-dash" => ActionSpace::CompleteDash,
+            "mid" => ActionSpace::Mid,
+            "mid-high" => ActionSpace::MidHigh,
+            _ => return None,
+        })
+    }
+}
+
+/// The off-policy learners' observation sets (`--obs`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ObsSet {
+    /// The task's own feature set (its `features` key: low-level by default).
+    #[default]
+    Task,
+    /// HFO's low-level features.
+    Low,
+    /// HFO's high-level features.
+    High,
+    /// The thesis' S_gtb: agent − ball (2 values).
+    Gtb,
+    /// The thesis' S_btg: agent and ball positions and kickable (5).
+    Btg,
+    /// The thesis' S_bgopp: S_btg and the opponent (7).
+    Bgopp,
+}
+
+impl ObsSet {
+    /// The CLI name.
+    pub fn name(self) -> &'static str {
+        match self {
+            ObsSet::Task => "task",
+            ObsSet::Low => "low",
+            ObsSet::High => "high",
+            ObsSet::Gtb => "gtb",
+            ObsSet::Btg => "btg",
+            ObsSet::Bgopp => "bgopp",
+        }
+    }
+
+    /// Parses a CLI name.
+    pub fn parse(s: &str) -> Option<ObsSet> {
+        Some(match s {
+            "task" => ObsSet::Task,
+            "low" => ObsSet::Low,
+            "high" => ObsSet::High,
+            "gtb" => ObsSet::Gtb,
+            "btg" => ObsSet::Btg,
+            "bgopp" => ObsSet::Bgopp,
+            _ => return None,
+        })
+    }
+}
+
+/// The off-policy learners' settings (the `[off]` table of a config file; every key has a
+/// default, and a file's keys override the preset's one by one).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct OffConfig {
+    /// Action space.
+    pub action_space: ActionSpace,
+    /// Observation set.
+    pub obs: ObsSet,
+    /// Replay capacity (transitions).
+    pub buffer_size: usize,
+    /// Minibatch size of each gradient update.
+    pub batch_size: usize,
+    /// Env steps of uniformly random actions before learning starts (the warm-up).
+    pub learning_starts: u64,
+    /// Env steps (over all envs) per gradient update.
+    pub train_freq: u64,
+    /// Hard target sync every this many updates (used when `tau` = 1).
+    pub target_sync: u64,
+    /// Polyak τ after every update (1 = hard syncs every `target_sync` updates instead).
+    pub tau: f32,
+    /// ε at the start of training.
+    pub eps_start: f64,
+    /// ε at the end of its ramp.
+    pub eps_end: f64,
+    /// Env steps of the ε ramp (counted from 0, warm-up included).
+    pub eps_steps: u64,
+    /// n-step returns (1 = one-step TD).
+    pub n_step: usize,
+    /// Huber threshold κ of the TD loss (0 = squared error).
+    pub huber_kappa: f32,
+    /// Learning rate of the actor / parameter network (the top-level `lr` is the Q network's).
+    pub actor_lr: f32,
+    /// Std of Gaussian noise on the continuous parameters while exploring (unit space).
+    pub param_noise: f64,
+    /// Episodes between the saliency snapshots written to the run directory (0 = only the
+    /// final one).
+    pub saliency_samples: usize,
+}
+
+impl Default for OffConfig {
+    /// The DQN family of the RL reports (seeds 002, 003): replay 1e5, batch 64, 10 k random
+    /// warm-up steps, ε 1.0 → 0.01, hard target sync every 1,000 updates, Huber κ = 1.
+    fn default() -> OffConfig {
+        OffConfig {
+            action_space: ActionSpace::Low,
+            obs: ObsSet::Task,
+            buffer_size: 100_000,
+            batch_size: 64,
+            learning_starts: 10_000,
+            train_freq: 4,
+            target_sync: 1_000,
+            tau: 1.0,
+            eps_start: 1.0,
+            eps_end: 0.01,
+            eps_steps: 100_000,
+            n_step: 1,
+            huber_kappa: 1.0,
+            actor_lr: 1e-4,
+            param_noise: 0.1,
+            saliency_samples: 1_000,
+        }
+    }
+}
+
+impl OffConfig {
+    /// Checks the values.
+    pub fn validate(&self) -> Result<(), String> {
+        if self.buffer_size == 0 || self.batch_size == 0 || self.train_freq == 0 {
+            return Err(
+                "off.buffer_size, off.batch_size and off.train_freq must be at least 1".into(),
+            );
+        }
+        if self.n_step == 0 {
+            return Err("off.n_step must be at least 1".into());
+        }
+        if !(0.0..=1.0).contains(&self.tau) || (self.tau == 1.0 && self.target_sync == 0) {
+            return Err("off.tau must be in [0, 1] (and off.target_sync ≥ 1 when tau = 1)".into());
+        }
+        if !(0.0..=1.0).contains(&self.eps_start) || !(0.0..=1.0).contains(&self.eps_end) {
+            return Err("off.eps_start and off.eps_end must be in [0, 1]".into());
+        }
+        if !(self.huber_kappa >= 0.0) || !(self.actor_lr > 0.0 && self.actor_lr.is_finite()) {
+            return Err("off.huber_kappa must be ≥ 0 and off.actor_lr positive".into());
+        }
+        if !(self.param_noise >= 0.0) {
+            return Err("off.param_noise must be ≥ 0".into());
+        }
+        Ok(())
     }
 }
 
@@ -193,6 +445,8 @@ pub struct Config {
     pub eval_every: u64,
     /// Episodes of each periodic evaluation.
     pub periodic_eval_episodes: u64,
+    /// The off-policy learners' settings (ignored by the PPO family).
+    pub off: OffConfig,
 }
 
 impl Default for Config {
@@ -235,17 +489,52 @@ impl Default for Config {
             checkpoint_every: 10,
             eval_every: 0,
             periodic_eval_episodes: 100,
+            off: OffConfig::default(),
         }
     }
 }
 
 impl Config {
-    /// The fast default with `algo`.
+    /// The fast default with `algo` (for the off-policy learners [`Config::off_policy`]).
     pub fn fast(algo: Algo) -> Config {
+        if algo.is_off_policy() {
+            return Config::off_policy(algo);
+        }
         Config {
             algo,
             ..Config::default()
         }
+    }
+
+    /// The off-policy learners' default: one env, the DQN family's settings of [`OffConfig`]
+    /// (Adam 1e-4, grad-norm clip 10, γ 0.99, no observation normalisation: HFO's features are
+    /// already in [−1, 1]); P-DQN / MP-DQN with [256, 128, 64] networks on the low-level
+    /// parameterized actions, the DQN family with [256, 256] on the high-level actions.
+    pub fn off_policy(algo: Algo) -> Config {
+        let mut c = Config {
+            algo,
+            total_steps: 300_000,
+            num_envs: 1,
+            lr: 1e-4,
+            anneal_lr: false,
+            max_grad_norm: 10.0,
+            l2: 0.0,
+            norm_obs: false,
+            hidden: vec![256, 256],
+            eval_every: 0,
+            ..Config::default()
+        };
+        match algo {
+            Algo::Dqn | Algo::DoubleDqn | Algo::DuelingDqn | Algo::D3qn => {
+                c.off.action_space = ActionSpace::High;
+            }
+            Algo::PDqn | Algo::MpDqn => {
+                c.hidden = vec![256, 128, 64];
+                c.off.action_space = ActionSpace::Low;
+            }
+            _ => {}
+        }
+        c
     }
 
     /// Seed 000 Table V: learning rate 2e-5, 16 workers, minibatch 64, horizon 512, c1 = c2 = 0.5,
@@ -269,10 +558,12 @@ impl Config {
         }
     }
 
-    /// A named preset: `fast` or `paper`.
+    /// A named preset: `fast` or `paper` (the off-policy learners have the one preset,
+    /// [`Config::off_policy`], under both names).
     pub fn preset(name: &str, algo: Algo) -> Option<Config> {
         match name {
             "fast" => Some(Config::fast(algo)),
+            "paper" if algo.is_off_policy() => Some(Config::off_policy(algo)),
             "paper" => Some(Config::paper(algo)),
             _ => None,
         }
@@ -300,6 +591,9 @@ impl Config {
         }
         if !(self.clip > 0.0) || !(self.init_std > 0.0) {
             return Err("clip and init_std must be positive".into());
+        }
+        if self.algo.is_off_policy() {
+            self.off.validate()?;
         }
         Ok(())
     }

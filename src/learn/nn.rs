@@ -279,31 +279,71 @@ impl Mlp {
 
     /// Backward pass: `dy` = dLoss/dOutput `[n][out]`; gradients are added to `g`.
     pub fn backward(&self, cache: &Cache, dy: &[f32], g: &mut Grads) {
+        self.backward_full(cache, dy, Some(g), None);
+    }
+
+    /// Backward pass to the input only: `dx` becomes dLoss/dInput `[n][in]` (the parameters'
+    /// gradients are not formed). For ∂Q/∂a of the actor–critic updates (the action is part of
+    /// the critic's input) and for saliency maps (|∂ max_a Q / ∂ input|).
+    pub fn input_grad(&self, cache: &Cache, dy: &[f32], dx: &mut Vec<f32>) {
+        self.backward_full(cache, dy, None, Some(dx));
+    }
+
+    /// The general backward pass: parameter gradients added to `g` when given, dLoss/dInput
+    /// written to `dx_out` (`[n][in]`, overwritten) when given. The input gradient is the same
+    /// chain as the hidden layers' (dX = dY · W), taken one layer further; it costs one more
+    /// GEMM of the first layer's shape.
+    pub fn backward_full(
+        &self,
+        cache: &Cache,
+        dy: &[f32],
+        mut g: Option<&mut Grads>,
+        mut dx_out: Option<&mut Vec<f32>>,
+    ) {
         let n = cache.n;
+        assert_eq!(dy.len(), n * self.out(), "output-gradient shape");
         let mut d = dy.to_vec();
         let mut dx = Vec::new();
         for i in (0..self.layers.len()).rev() {
             let l = &self.layers[i];
             let inp = &cache.acts[i];
-            let (gw, gb) = &mut g.layers[i];
-            // dW[out×in] += dYᵀ[out×n] · X[n×in]
-            gemm(
-                l.out,
-                n,
-                l.inp,
-                &d,
-                (1, l.out as isize),
-                inp,
-                (l.inp as isize, 1),
-                1.0,
-                gw,
-            );
-            for r in 0..n {
-                for (o, gbo) in gb.iter_mut().enumerate() {
-                    *gbo += d[r * l.out + o];
+            if let Some(g) = g.as_deref_mut() {
+                let (gw, gb) = &mut g.layers[i];
+                // dW[out×in] += dYᵀ[out×n] · X[n×in]
+                gemm(
+                    l.out,
+                    n,
+                    l.inp,
+                    &d,
+                    (1, l.out as isize),
+                    inp,
+                    (l.inp as isize, 1),
+                    1.0,
+                    gw,
+                );
+                for r in 0..n {
+                    for (o, gbo) in gb.iter_mut().enumerate() {
+                        *gbo += d[r * l.out + o];
+                    }
                 }
             }
             if i == 0 {
+                if let Some(out) = dx_out.as_deref_mut() {
+                    // dX[n×in] = dY[n×out] · W[out×in] (the input has no ReLU).
+                    out.clear();
+                    out.resize(n * l.inp, 0.0);
+                    gemm(
+                        n,
+                        l.out,
+                        l.inp,
+                        &d,
+                        (l.out as isize, 1),
+                        &l.w,
+                        (l.inp as isize, 1),
+                        0.0,
+                        out,
+                    );
+                }
                 break;
             }
             // dX[n×in] = dY[n×out] · W[out×in], then through the ReLU of layer i−1.
@@ -468,6 +508,48 @@ mod tests {
                     g.layers[li].0[k]
                 );
             }
+        }
+    }
+
+    #[test]
+    fn input_gradient_matches_finite_differences() {
+        let mut rng = Seed(4).stream(Stream::Learner, 0);
+        let net = Mlp::new(&[5, 7, 6, 2], 1.0, &mut rng);
+        let n = 3;
+        let x: Vec<f32> = (0..n * 5).map(|_| gaussian(&mut rng) as f32).collect();
+        let c = [0.8f32, -0.5];
+        let loss = |x: &[f32]| {
+            let mut cache = Cache::default();
+            net.forward(x, n, &mut cache);
+            cache
+                .output()
+                .chunks(2)
+                .map(|r| (r[0] * c[0] + r[1] * c[1]) as f64)
+                .sum::<f64>()
+        };
+        let mut cache = Cache::default();
+        net.forward(&x, n, &mut cache);
+        let dy: Vec<f32> = (0..n).flat_map(|_| c).collect();
+        let mut dx = Vec::new();
+        net.input_grad(&cache, &dy, &mut dx);
+        assert_eq!(dx.len(), x.len());
+        // Both at once give the same parameter gradients as `backward`.
+        let (mut g1, mut g2) = (net.zero_grads(), net.zero_grads());
+        net.backward(&cache, &dy, &mut g1);
+        let mut dx2 = Vec::new();
+        net.backward_full(&cache, &dy, Some(&mut g2), Some(&mut dx2));
+        assert_eq!(g1, g2);
+        assert_eq!(dx, dx2);
+        for i in 0..x.len() {
+            let (mut p, mut m) = (x.clone(), x.clone());
+            p[i] += 1e-3;
+            m[i] -= 1e-3;
+            let fd = (loss(&p) - loss(&m)) / 2e-3;
+            assert!(
+                (fd - dx[i] as f64).abs() < 2e-3,
+                "input {i}: fd {fd} vs {}",
+                dx[i]
+            );
         }
     }
 

@@ -235,6 +235,12 @@ impl Trainer {
     /// A fresh trainer.
     pub fn new(cfg: Config, task: TaskConfig) -> Result<Trainer> {
         cfg.validate().map_err(LearnError::Config)?;
+        if cfg.algo.is_off_policy() {
+            return Err(LearnError::Config(format!(
+                "`{}` is an off-policy learner: train it with `learn::offpolicy`, not the PPO trainer",
+                cfg.algo.name()
+            )));
+        }
         // The same Agent2D-like scripted players as the evaluation (`Env::new`), so a policy is
         // evaluated against the goalie it trained with.
         let venv = VecEnv::new(&task, cfg.num_envs, cfg.env_threads.max(cfg.threads))?;
