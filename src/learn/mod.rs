@@ -46,14 +46,18 @@ pub mod agent;
 pub mod buffer;
 pub mod checkpoint;
 pub mod dist;
+pub mod dqn;
 pub mod explore;
 pub mod gae;
 pub mod happo;
 pub mod hppo;
+pub mod invert;
 pub mod loss;
 pub mod nn;
 pub mod normalize;
+pub mod offpolicy;
 pub mod pappo;
+pub mod pdqn;
 pub mod ppo;
 pub mod replay;
 pub mod target;
@@ -295,9 +299,10 @@ pub struct OffConfig {
     pub actor_lr: f32,
     /// Std of Gaussian noise on the continuous parameters while exploring (unit space).
     pub param_noise: f64,
-    /// Episodes between the saliency snapshots written to the run directory (0 = only the
-    /// final one).
-    pub saliency_samples: usize,
+    /// Replayed states averaged in the final `saliency.csv`.
+    pub saliency_states: usize,
+    /// Env steps between metrics rows.
+    pub log_every: u64,
 }
 
 impl Default for OffConfig {
@@ -320,7 +325,8 @@ impl Default for OffConfig {
             huber_kappa: 1.0,
             actor_lr: 1e-4,
             param_noise: 0.1,
-            saliency_samples: 1_000,
+            saliency_states: 1_000,
+            log_every: 2_000,
         }
     }
 }

@@ -129,6 +129,18 @@ pub struct Metrics {
     pub eval_secs: f64,
     /// Seconds of this update's gradient shards (the part of `learn_secs` that `threads` splits).
     pub shard_secs: f64,
+    /// Off-policy: ε of the exploration at this row (1 during the warm-up).
+    pub epsilon: f64,
+    /// Off-policy: mean Q(s, a) of the stored actions over this row's minibatches.
+    pub q_mean: f64,
+    /// Off-policy: mean TD target over this row's minibatches.
+    pub target_mean: f64,
+    /// Off-policy periodic evaluation: mean max_a Q over the states of the greedy episodes
+    /// (Q-value tracking).
+    pub eval_max_q: Option<f64>,
+    /// Off-policy periodic evaluation: mean discounted return collected from those states (what
+    /// `eval_max_q` estimates; the gap is the overestimation bias).
+    pub eval_disc_return: Option<f64>,
 }
 
 /// Cosine similarity of two gradients of one network.
@@ -167,13 +179,13 @@ fn cosine(a: &Grads, b: &Grads) -> f64 {
 
 impl Metrics {
     /// CSV header.
-    pub const CSV_HEADER: &'static str = "update,steps,episodes,ep_return,success_rate,ep_len,policy_loss,value_loss,qd_loss,entropy,approx_kl,clip_frac,grad_norm,lr,steps_per_sec,secs,rollout_secs,learn_secs,kl_d,kl_c,active_d,active_c,cos_d,cos_c,eval_success,eval_steps_to_goal,eval_greedy_success,eval_greedy_steps_to_goal,eval_secs,shard_secs";
+    pub const CSV_HEADER: &'static str = "update,steps,episodes,ep_return,success_rate,ep_len,policy_loss,value_loss,qd_loss,entropy,approx_kl,clip_frac,grad_norm,lr,steps_per_sec,secs,rollout_secs,learn_secs,kl_d,kl_c,active_d,active_c,cos_d,cos_c,eval_success,eval_steps_to_goal,eval_greedy_success,eval_greedy_steps_to_goal,eval_secs,shard_secs,epsilon,q_mean,target_mean,eval_max_q,eval_disc_return";
 
     /// One CSV row (an update without a periodic evaluation leaves its `eval_*` fields empty).
     pub fn csv(&self) -> String {
         let o = |v: Option<f64>| v.map(|x| x.to_string()).unwrap_or_default();
         format!(
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
             self.update,
             self.steps,
             self.episodes,
@@ -203,7 +215,12 @@ impl Metrics {
             o(self.eval_greedy_success),
             o(self.eval_greedy_steps_to_goal),
             self.eval_secs,
-            self.shard_secs
+            self.shard_secs,
+            self.epsilon,
+            self.q_mean,
+            self.target_mean,
+            o(self.eval_max_q),
+            o(self.eval_disc_return)
         )
     }
 }
