@@ -1035,3 +1035,96 @@ fn write_saliency(t: &OffTrainer, path: &Path) -> Result<()> {
     }
     std::fs::write(path, text).map_err(io_err(path))
 }
+
+/// Either kind of saved agent, told apart by the config's algorithm: what `eval --checkpoint`,
+/// `train --resume` and the run report read.
+#[derive(Clone, Debug)]
+pub enum Saved {
+    /// A PPO-family checkpoint.
+    OnPolicy(crate::learn::checkpoint::Checkpoint),
+    /// An off-policy checkpoint.
+    OffPolicy(OffCheckpoint),
+}
+
+impl Saved {
+    /// Reads a checkpoint of either kind. A file that is not JSON, or whose `config.algo` is not
+    /// an off-policy learner, is read (and its errors reported) as a PPO-family checkpoint.
+    pub fn load(path: &Path) -> std::result::Result<Saved, CheckpointError> {
+        use crate::learn::checkpoint::Checkpoint;
+        let Ok(text) = std::fs::read_to_string(path) else {
+            return Checkpoint::load(path).map(Saved::OnPolicy);
+        };
+        let algo = serde_json::from_str::<serde_json::Value>(&text)
+            .ok()
+            .and_then(|v| {
+                v.get("config")
+                    .and_then(|c| c.get("algo"))
+                    .and_then(|a| a.as_str())
+                    .and_then(Algo::parse)
+            });
+        match algo {
+            Some(a) if a.is_off_policy() => {
+                OffCheckpoint::from_text(&text, path).map(Saved::OffPolicy)
+            }
+            _ => Checkpoint::load(path).map(Saved::OnPolicy),
+        }
+    }
+
+    /// Training configuration.
+    pub fn config(&self) -> &Config {
+        match self {
+            Saved::OnPolicy(c) => &c.config,
+            Saved::OffPolicy(c) => &c.config,
+        }
+    }
+
+    /// The task trained on.
+    pub fn task(&self) -> &TaskConfig {
+        match self {
+            Saved::OnPolicy(c) => &c.task,
+            Saved::OffPolicy(c) => &c.task,
+        }
+    }
+
+    /// Env steps trained (0 for a policy-only export).
+    pub fn steps(&self) -> u64 {
+        match self {
+            Saved::OnPolicy(c) => c.train.as_ref().map(|t| t.steps).unwrap_or(0),
+            Saved::OffPolicy(c) => c.train.as_ref().map(|t| t.steps).unwrap_or(0),
+        }
+    }
+
+    /// The agent as a policy: greedy, or its stochastic form (sampling for the PPO family,
+    /// ε = `off.eps_end` for the off-policy learners).
+    pub fn policy(&self, greedy: bool) -> Box<dyn Policy> {
+        match self {
+            Saved::OnPolicy(c) => Box::new(crate::learn::agent::LearnedPolicy::new(
+                c.agent.clone(),
+                greedy,
+            )),
+            Saved::OffPolicy(c) => Box::new(OffPolicy {
+                agent: c.agent.clone(),
+                eps: if greedy { 0.0 } else { c.config.off.eps_end },
+                noise: 0.0,
+                q_log: None,
+            }),
+        }
+    }
+
+    /// Evaluates the agent on `task` (the observation widths must match).
+    pub fn evaluate_on(
+        &self,
+        task: &TaskConfig,
+        episodes: u64,
+        seed: u64,
+        greedy: bool,
+        progress: impl FnMut(u64),
+    ) -> Result<EvalReport> {
+        match self {
+            Saved::OnPolicy(c) => {
+                crate::learn::train::evaluate_agent_on(c, task, episodes, seed, greedy, progress)
+            }
+            Saved::OffPolicy(c) => evaluate_off_on(c, task, episodes, seed, greedy, progress),
+        }
+    }
+}

@@ -211,15 +211,31 @@ impl PdqnAgent {
     pub fn q_loss_grads(&self, s: &Sample, y: &[f32], kappa: f32, g: &mut Grads) -> (f64, f64) {
         let k = self.n_actions();
         let mut c = Cache::default();
-        let q = self.q_all(&self.q, &s.obs, &s.act_c, s.n, &mut c);
-        let qa: Vec<f32> = (0..s.n).map(|i| q[i * k + s.act_d[i]]).collect();
+        let qa: Vec<f32> = if self.multipass {
+            // Only the taken action's pass is needed: one row [s_i, x_i ⊙ m_{a_i}] per sample.
+            let (d, p) = (self.obs_dim(), self.n_params());
+            let mut rows = Vec::with_capacity(s.n * (d + p));
+            for i in 0..s.n {
+                rows.extend_from_slice(&s.obs[i * d..(i + 1) * d]);
+                let at = rows.len();
+                rows.resize(at + p, 0.0);
+                for &j in &self.slots[s.act_d[i]] {
+                    rows[at + j] = s.act_c[i * p + j];
+                }
+            }
+            self.q.forward(&rows, s.n, &mut c);
+            (0..s.n).map(|i| c.output()[i * k + s.act_d[i]]).collect()
+        } else {
+            let q = self.q_all(&self.q, &s.obs, &s.act_c, s.n, &mut c);
+            (0..s.n).map(|i| q[i * k + s.act_d[i]]).collect()
+        };
         let mut d = Vec::new();
         let loss = td_loss(&qa, y, kappa, &mut d);
-        let mut dq = vec![0f32; s.n * k];
+        // One output row per sample in both forms: the gradient goes to column a_i.
+        let mut dy = vec![0f32; s.n * k];
         for i in 0..s.n {
-            dq[i * k + s.act_d[i]] = d[i];
+            dy[i * k + s.act_d[i]] = d[i];
         }
-        let dy = self.q_output_grad(&dq, s.n);
         self.q.backward(&c, &dy, g);
         let q_mean = qa.iter().map(|&v| v as f64).sum::<f64>() / s.n.max(1) as f64;
         (loss, q_mean)

@@ -8,8 +8,9 @@ use indicatif::{ProgressBar, ProgressStyle};
 
 use halffield::hfo::TaskConfig;
 use halffield::learn::checkpoint::Checkpoint;
-use halffield::learn::train::{TrainSummary, Trainer, evaluate_agent_on, train as run_train};
-use halffield::learn::{Algo, Config};
+use halffield::learn::offpolicy::{OffSummary, OffTrainer, Saved, train_off};
+use halffield::learn::train::{TrainSummary, Trainer, train as run_train};
+use halffield::learn::{ActionSpace, Algo, Config, ObsSet};
 
 static STOP: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
 
@@ -55,19 +56,46 @@ pub fn config(a: &TrainArgs) -> Result<Config> {
     if let Some(p) = &a.config {
         let text =
             std::fs::read_to_string(p).with_context(|| format!("cannot read {}", p.display()))?;
-        // Keys in the file override the preset; unknown keys are an error.
+        // Keys in the file override the preset (a table such as `[off]` key by key); unknown
+        // keys are an error.
         let mut base = toml::Table::try_from(&cfg)?;
         let over: toml::Table = toml::from_str(&text)
             .map_err(|e| anyhow::anyhow!("invalid config {}: {e}", p.display()))?;
         for (k, v) in over {
-            base.insert(k, v);
+            match (base.get_mut(&k), v) {
+                (Some(toml::Value::Table(b)), toml::Value::Table(o)) => {
+                    for (kk, vv) in o {
+                        b.insert(kk, vv);
+                    }
+                }
+                (_, v) => {
+                    base.insert(k, v);
+                }
+            }
         }
         cfg = base
             .try_into()
             .map_err(|e| anyhow::anyhow!("invalid config {}: {e}", p.display()))?;
     }
     if let Some(algo) = flag_algo {
+        if algo.is_off_policy() != cfg.algo.is_off_policy() {
+            // The preset of the other family: start from this algorithm's own.
+            let file = cfg.clone();
+            cfg = Config::preset(&a.preset, algo).unwrap_or(file);
+        }
         cfg.algo = algo;
+    }
+    if let Some(s) = &a.action_space {
+        cfg.off.action_space = ActionSpace::parse(s).ok_or_else(|| {
+            anyhow::anyhow!(
+                "unknown action space `{s}`: use low, high, directional-dash, complete-dash, mid or mid-high"
+            )
+        })?;
+    }
+    if let Some(s) = &a.obs {
+        cfg.off.obs = ObsSet::parse(s).ok_or_else(|| {
+            anyhow::anyhow!("unknown observation set `{s}`: use task, low, high, gtb, btg or bgopp")
+        })?;
     }
     if let Some(t) = a.threads {
         cfg.threads = t;
@@ -84,6 +112,13 @@ pub fn config(a: &TrainArgs) -> Result<Config> {
 }
 
 pub fn train(a: TrainArgs) -> Result<()> {
+    let off = match &a.resume {
+        Some(p) => matches!(Saved::load(p)?, Saved::OffPolicy(_)),
+        None => config(&a)?.algo.is_off_policy(),
+    };
+    if off {
+        return train_off_policy(a);
+    }
     let trainer = match &a.resume {
         Some(p) => {
             let mut ck = Checkpoint::load(p)?;
@@ -101,7 +136,78 @@ pub fn train(a: TrainArgs) -> Result<()> {
         None => Trainer::new(config(&a)?, crate::util::load_task(&a.task)?)?,
     };
     let s = train_with_progress(trainer, &a.out)?;
-    print_summary(&s.0, s.1.as_ref());
+    print_summary(&Ended::of(&s.0), s.1.as_ref());
+    Ok(())
+}
+
+/// `train` for the off-policy learners: [`OffTrainer`] with a progress bar and Ctrl-C
+/// handling, then the same run report as the PPO family.
+fn train_off_policy(a: TrainArgs) -> Result<()> {
+    let trainer = match &a.resume {
+        Some(p) => {
+            let Saved::OffPolicy(mut ck) = Saved::load(p)? else {
+                bail!("{} is not an off-policy checkpoint", p.display());
+            };
+            if let Some(s) = a.steps {
+                ck.config.total_steps = s;
+            }
+            if let Some(t) = a.threads {
+                if t == 0 {
+                    bail!("--threads must be at least 1");
+                }
+                ck.config.threads = t;
+            }
+            OffTrainer::resume(ck)?
+        }
+        None => OffTrainer::new(config(&a)?, crate::util::load_task(&a.task)?)?,
+    };
+    let total = trainer.cfg.total_steps;
+    let o = &trainer.cfg.off;
+    println!(
+        "training {} on {} for {} steps (seed {}, lr {}, {} env(s), replay {}, batch {}, one update per {} env steps after {} warm-up steps, ε {} → {} over {} steps, {} actions) → {}",
+        trainer.cfg.algo.name(),
+        trainer.task.name,
+        total,
+        trainer.cfg.seed,
+        trainer.cfg.lr,
+        trainer.cfg.num_envs,
+        o.buffer_size,
+        o.batch_size,
+        o.train_freq,
+        o.learning_starts,
+        o.eps_start,
+        o.eps_end,
+        o.eps_steps,
+        o.action_space.name(),
+        a.out.display()
+    );
+    let pb = ProgressBar::new(total);
+    pb.set_style(
+        ProgressStyle::with_template(
+            "{spinner} [{bar:30}] {pos}/{len} steps ({elapsed}, eta {eta}) {msg}",
+        )
+        .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    catch_ctrl_c();
+    let s: OffSummary = train_off(trainer, &a.out, |m| {
+        pb.set_position(m.steps);
+        pb.set_message(format!(
+            "{:.0} steps/s  success {:.2}  return {:.2}  ε {:.2}  Q {:.2}",
+            m.steps_per_sec, m.success_rate, m.ep_return, m.epsilon, m.q_mean
+        ));
+        !STOP.load(std::sync::atomic::Ordering::SeqCst)
+    })?;
+    pb.set_message("evaluating and writing the report".to_string());
+    let report = if s.checkpoint.config.eval_episodes > 0 && !s.stopped {
+        Some(write_report(
+            &a.out,
+            &Saved::OffPolicy(s.checkpoint.clone()),
+        )?)
+    } else {
+        None
+    };
+    pb.finish_and_clear();
+    print_summary(&Ended::of_off(&s), report.as_ref());
     Ok(())
 }
 
@@ -142,7 +248,7 @@ fn train_with_progress(trainer: Trainer, out: &Path) -> Result<(TrainSummary, Op
         !STOP.load(std::sync::atomic::Ordering::SeqCst)
     })?;
     let report = if s.checkpoint.config.eval_episodes > 0 && !s.stopped {
-        Some(write_report(out, &s.checkpoint)?)
+        Some(write_report(out, &Saved::OnPolicy(s.checkpoint.clone()))?)
     } else {
         None
     };
@@ -150,7 +256,32 @@ fn train_with_progress(trainer: Trainer, out: &Path) -> Result<(TrainSummary, Op
     Ok((s, report))
 }
 
-fn print_summary(s: &TrainSummary, report: Option<&Report>) {
+/// What [`print_summary`] reads of a finished run of either family.
+struct Ended {
+    out: PathBuf,
+    last: halffield::learn::train::Metrics,
+    stopped: bool,
+}
+
+impl Ended {
+    fn of(s: &TrainSummary) -> Ended {
+        Ended {
+            out: s.out.clone(),
+            last: s.last.clone(),
+            stopped: s.stopped,
+        }
+    }
+
+    fn of_off(s: &OffSummary) -> Ended {
+        Ended {
+            out: s.out.clone(),
+            last: s.last.clone(),
+            stopped: s.stopped,
+        }
+    }
+}
+
+fn print_summary(s: &Ended, report: Option<&Report>) {
     if s.stopped {
         println!(
             "interrupted at {} steps: resumable checkpoint {} (halffield train --resume {} --out {})",
@@ -229,7 +360,7 @@ pub fn main_job() -> Result<()> {
     }
     let trainer = Trainer::new(cfg, task)?;
     let s = train_with_progress(trainer, &out)?;
-    print_summary(&s.0, s.1.as_ref());
+    print_summary(&Ended::of(&s.0), s.1.as_ref());
     Ok(())
 }
 
@@ -259,14 +390,14 @@ pub fn eval(
     if episodes == 0 {
         bail!("--episodes must be at least 1");
     }
-    let ck = Checkpoint::load(path)?;
-    let task = task.unwrap_or_else(|| ck.task.clone());
+    let ck = Saved::load(path)?;
+    let task = task.unwrap_or_else(|| ck.task().clone());
     let pb = if json {
         ProgressBar::hidden()
     } else {
         ProgressBar::new(episodes)
     };
-    let r = evaluate_agent_on(&ck, &task, episodes, seed, greedy, |n| pb.set_position(n))?;
+    let r = ck.evaluate_on(&task, episodes, seed, greedy, |n| pb.set_position(n))?;
     pb.finish_and_clear();
     if json {
         println!("{}", serde_json::to_string_pretty(&r)?);
@@ -274,7 +405,7 @@ pub fn eval(
         println!(
             "checkpoint {} ({} steps trained)",
             path.display(),
-            ck.train.as_ref().map(|t| t.steps).unwrap_or(0)
+            ck.steps()
         );
         crate::util::print_eval(&r);
     }
@@ -390,6 +521,8 @@ mod tests {
     fn args(algo: Option<&str>, file: &std::path::Path) -> TrainArgs {
         TrainArgs {
             algo: algo.map(str::to_string),
+            action_space: None,
+            obs: None,
             task: "empty-goal".into(),
             threads: None,
             steps: None,

@@ -17,8 +17,8 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use halffield::agents::EvalReport;
-use halffield::learn::checkpoint::Checkpoint;
-use halffield::learn::train::{LearnError, Metrics, Result, evaluate_agent, read_metrics};
+use halffield::learn::offpolicy::Saved;
+use halffield::learn::train::{LearnError, Metrics, Result, read_metrics};
 
 /// What the report holds.
 #[derive(Clone, Debug, Default)]
@@ -71,8 +71,8 @@ fn save_json(path: &Path, r: &EvalReport) -> Result<()> {
 }
 
 /// Writes the report of the run in `out` for its final checkpoint `ck` (see the module doc).
-pub fn write_report(out: &Path, ck: &Checkpoint) -> Result<Report> {
-    let cfg = &ck.config;
+pub fn write_report(out: &Path, ck: &Saved) -> Result<Report> {
+    let cfg = ck.config();
     let mut rep = Report::default();
     for (f, what) in [
         (
@@ -90,6 +90,10 @@ pub fn write_report(out: &Path, ck: &Checkpoint) -> Result<Report> {
             "final checkpoint (`halffield eval --checkpoint`, `train --resume`)",
         ),
         ("best.json", "checkpoint of the best training window"),
+        (
+            "saliency.csv",
+            "off-policy learners: mean |∂ max_a Q / ∂ input| per observation feature over the last replayed states",
+        ),
     ] {
         if out.join(f).exists() {
             rep.files.push((f.into(), what.into()));
@@ -97,7 +101,7 @@ pub fn write_report(out: &Path, ck: &Checkpoint) -> Result<Report> {
     }
     let eval_seed = cfg.seed.wrapping_add(1_000_003);
     if cfg.eval_episodes > 0 {
-        let r = evaluate_agent(ck, cfg.eval_episodes, eval_seed, false, |_| {})?;
+        let r = ck.evaluate_on(ck.task(), cfg.eval_episodes, eval_seed, false, |_| {})?;
         save_json(&out.join("eval.json"), &r)?;
         rep.files.push((
             "eval.json".into(),
@@ -108,7 +112,7 @@ pub fn write_report(out: &Path, ck: &Checkpoint) -> Result<Report> {
         ));
         rep.eval = Some(r);
         if cfg.eval_greedy {
-            let r = evaluate_agent(ck, cfg.eval_episodes, eval_seed, true, |_| {})?;
+            let r = ck.evaluate_on(ck.task(), cfg.eval_episodes, eval_seed, true, |_| {})?;
             save_json(&out.join("eval-greedy.json"), &r)?;
             rep.files.push((
                 "eval-greedy.json".into(),
@@ -132,14 +136,14 @@ pub fn write_report(out: &Path, ck: &Checkpoint) -> Result<Report> {
 }
 
 #[cfg(not(feature = "render"))]
-fn media(_out: &Path, _ck: &Checkpoint, _metrics: &[Metrics], rep: &mut Report) {
+fn media(_out: &Path, _ck: &Saved, _metrics: &[Metrics], rep: &mut Report) {
     rep.notes.push(
         "learning curve, heatmap and video skipped: this build has no `render` feature".into(),
     );
 }
 
 #[cfg(feature = "render")]
-fn media(out: &Path, ck: &Checkpoint, metrics: &[Metrics], rep: &mut Report) {
+fn media(out: &Path, ck: &Saved, metrics: &[Metrics], rep: &mut Report) {
     use halffield::render::plot::{Series, learning_curve};
     let pts = curve(metrics);
     if pts.is_empty() {
@@ -148,13 +152,13 @@ fn media(out: &Path, ck: &Checkpoint, metrics: &[Metrics], rep: &mut Report) {
     } else {
         let title = format!(
             "{} ON {}, SEED {}",
-            ck.config.algo.name(),
-            ck.task.name,
-            ck.config.seed
+            ck.config().algo.name(),
+            ck.task().name,
+            ck.config().seed
         );
         let f = learning_curve(
             &[Series {
-                label: ck.config.algo.name().into(),
+                label: ck.config().algo.name().into(),
                 points: pts,
             }],
             &title,
@@ -179,20 +183,20 @@ fn media(out: &Path, ck: &Checkpoint, metrics: &[Metrics], rep: &mut Report) {
 #[cfg(feature = "render")]
 fn gpu_media(
     out: &Path,
-    ck: &Checkpoint,
+    ck: &Saved,
     rep: &mut Report,
 ) -> std::result::Result<(), Box<dyn std::error::Error>> {
     use halffield::render::heatmap::{Entity, Heatmap};
     use halffield::render::{Renderer, Style, VideoConfig, open_sink, scene_with_trails};
     let (heat_eps, video_eps) = (
-        ck.config.report_heatmap_episodes,
-        ck.config.report_video_episodes,
+        ck.config().report_heatmap_episodes,
+        ck.config().report_video_episodes,
     );
     if heat_eps == 0 && video_eps == 0 {
         return Ok(());
     }
     let mut renderer = Renderer::new()?;
-    let seed = ck.config.seed.wrapping_add(2_000_003);
+    let seed = ck.config().seed.wrapping_add(2_000_003);
     if heat_eps > 0 {
         let mut h = Heatmap::new(1.0);
         let mut agent = None;
@@ -204,8 +208,8 @@ fn gpu_media(
         })?;
         let title = format!(
             "{} {}: AGENT POSITIONS, {heat_eps} EPISODES",
-            ck.task.name,
-            ck.config.algo.name()
+            ck.task().name,
+            ck.config().algo.name()
         );
         let frame = renderer.render(&h.to_scene(&title, 800, 640))?;
         frame.save_png(out.join("heatmap.png"))?;
@@ -240,7 +244,7 @@ fn gpu_media(
                     let sc = sc.with_caption(
                         &style,
                         1,
-                        &format!("{} EPISODE {episode}", ck.config.algo.name()),
+                        &format!("{} EPISODE {episode}", ck.config().algo.name()),
                     );
                     if err.is_none() {
                         err = renderer.render(&sc).and_then(|f| sink.push(&f)).err();
@@ -276,17 +280,17 @@ fn gpu_media(
 /// [`halffield::agents::rollout`] loop, calling `f` after every step (with the step's cycle log when
 /// `record`).
 pub fn run_policy(
-    ck: &Checkpoint,
+    ck: &Saved,
     episodes: u64,
     seed: u64,
     record: bool,
     f: impl FnMut(halffield::agents::StepView<'_>),
 ) -> Result<()> {
-    let mut env = halffield::hfo::Env::new(ck.task.clone())?;
-    let mut pol = halffield::learn::agent::LearnedPolicy::new(ck.agent.clone(), false);
+    let mut env = halffield::hfo::Env::new(ck.task().clone())?;
+    let mut pol = ck.policy(false);
     halffield::agents::rollout(
         &mut env,
-        &mut pol,
+        pol.as_mut(),
         halffield::agents::Controls::FirstAgent,
         episodes,
         seed,
@@ -313,14 +317,14 @@ fn eval_line(r: &EvalReport) -> String {
     )
 }
 
-fn markdown(ck: &Checkpoint, metrics: &[Metrics], rep: &Report) -> String {
+fn markdown(ck: &Saved, metrics: &[Metrics], rep: &Report) -> String {
     let mut s = String::new();
-    let cfg = &ck.config;
+    let cfg = ck.config();
     let _ = writeln!(
         s,
         "# {} on {}, seed {}\n",
         cfg.algo.name(),
-        ck.task.name,
+        ck.task().name,
         cfg.seed
     );
     if let Some(m) = metrics.last() {

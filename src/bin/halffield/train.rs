@@ -8,10 +8,18 @@ use anyhow::Result;
 /// The arguments of `halffield train`.
 #[derive(clap::Args)]
 pub struct TrainArgs {
-    /// Algorithm: ppo, h-ppo, pappo, ha-ppo [default: the `--config` file's `algo`, else
-    /// ha-ppo]; an explicit `--algo` wins over the file.
+    /// Algorithm: ppo, h-ppo, pappo, ha-ppo, or an off-policy learner (dqn, double-dqn,
+    /// dueling-dqn, d3qn, p-dqn, mp-dqn) [default: the `--config` file's `algo`, else ha-ppo];
+    /// an explicit `--algo` wins over the file.
     #[arg(long)]
     pub algo: Option<String>,
+    /// Off-policy learners: action space, `high` (HFO's high-level discrete actions; the DQN
+    /// family's default) or `low` (DASH/TURN/KICK with parameters; P-DQN's default).
+    #[arg(long)]
+    pub action_space: Option<String>,
+    /// Off-policy learners: observation set, `task` (the task's features), `low` or `high`.
+    #[arg(long)]
+    pub obs: Option<String>,
     /// Task preset or TOML file.
     #[arg(long, default_value = "empty-goal")]
     pub task: String,
