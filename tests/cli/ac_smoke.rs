@@ -133,7 +133,6 @@ fn cli_trains_and_evaluates_an_actor_critic_checkpoint() {
     for args in [
         vec!["--algo", "sac", "--action-space", "sideways"],
         vec!["--algo", "sac", "--obs", "everything"],
-        vec!["--algo", "ppo", "--action-space", "mid-high"],
         vec!["--algo", "pa-ddpg", "--action-space", "mid"],
     ] {
         let o = Command::new(bin)

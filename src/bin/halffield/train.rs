@@ -8,23 +8,25 @@ use anyhow::Result;
 /// The arguments of `halffield train`.
 #[derive(clap::Args)]
 pub struct TrainArgs {
-    /// Algorithm: ppo, h-ppo, pappo, ha-ppo (PPO family), or ddpg, td3, sac, pa-ddpg (off-policy
-    /// actor–critic) [default: the `--config` file's `algo`, else ha-ppo]; an explicit `--algo`
-    /// wins over the file.
+    /// Algorithm: ppo, h-ppo, pappo, ha-ppo, an off-policy learner (dqn, double-dqn,
+    /// dueling-dqn, d3qn, p-dqn, mp-dqn), or an off-policy actor–critic (ddpg, td3, sac,
+    /// pa-ddpg: `learn::ac`) [default: the `--config` file's `algo`, else ha-ppo]; an explicit
+    /// `--algo` wins over the file.
     #[arg(long)]
     pub algo: Option<String>,
+    /// Off-policy learners: action space, `high` (HFO's high-level discrete actions; the DQN
+    /// family's default) or `low` (DASH/TURN/KICK with parameters; P-DQN's default). ddpg / td3 /
+    /// sac: the thesis' ψ, `directional-dash`, `complete-dash`, `low`, `mid`, `mid-high` (their
+    /// default); pa-ddpg always uses HFO's low-level DASH/TURN/KICK (`low`).
+    #[arg(long)]
+    pub action_space: Option<String>,
+    /// Off-policy learners: observation set, `task` (the task's features), `low` or `high`;
+    /// ddpg / td3 / sac / pa-ddpg also the thesis' `gtb`, `btg`, `bgopp` (seed 004 §3.3.1).
+    #[arg(long)]
+    pub obs: Option<String>,
     /// Task preset or TOML file.
     #[arg(long, default_value = "empty-goal")]
     pub task: String,
-    /// Observation set: low, high (HFO's), gtb, btg, bgopp (the thesis', seed 004 §3.3.1)
-    /// [default: the task's].
-    #[arg(long)]
-    pub obs: Option<String>,
-    /// Action mapping of ddpg / td3 / sac: the thesis' ψ, directional-dash, complete-dash, low,
-    /// mid, mid-high [default: the config's, mid-high]. PPO-family runs use HFO's low-level space
-    /// and pa-ddpg HFO's low-level DASH/TURN/KICK (only `low` is accepted for them).
-    #[arg(long)]
-    pub action_space: Option<String>,
     /// Threads of the trainer (env steps and gradient shards; results are bit-identical for
     /// any value) [default: the config's `threads`, else 1].
     #[arg(long)]
