@@ -5,12 +5,14 @@
 #[path = "../common/mod.rs"]
 mod common;
 
+mod ac_smoke;
 mod architecture;
 mod commands;
 mod corrupt;
 mod crash;
 mod learn_cli;
 mod learn_grad;
+mod learn_offpolicy_parts;
 mod learn_smoke;
 mod learn_units;
 mod own_learner;

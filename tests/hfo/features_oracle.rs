@@ -142,10 +142,7 @@ fn last_action_ok(prev: &Row, cfg: &SimConfig) -> bool {
 
 fn compute(set: FeatureSet, l: &Logged, cfg: &SimConfig, ok: bool, out: &mut Vec<f32>) {
     let s = state_of(l, cfg);
-    match set {
-        FeatureSet::Low => extract(FeatureSet::Low, &s, cfg, 0, ok, out),
-        FeatureSet::High => extract(FeatureSet::High, &s, cfg, 0, ok, out),
-    }
+    extract(set, &s, cfg, 0, ok, out);
 }
 
 /// Per-index worst-case effect of the log's rounding on our own function, plus [`FLOAT_SLACK`]:
