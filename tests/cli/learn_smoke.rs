@@ -198,3 +198,49 @@ fn checkpoint_reloads_and_reproduces_the_same_actions() {
     let r = Trainer::resume(back).unwrap();
     assert_eq!(r.state.steps, t.state.steps);
 }
+
+/// In process, on a task with a perceiving goalie: a resume from a mid-run checkpoint (through its
+/// JSON bytes) reaches the uninterrupted run's networks bit for bit, and the env snapshots are what
+/// makes it so: the same checkpoint without them (fresh episodes, as before format v2) ends with
+/// other weights.
+#[test]
+fn a_resume_is_bit_identical_and_needs_the_env_snapshots() {
+    let cfg = Config {
+        num_envs: 2,
+        horizon: 32,
+        minibatch: 32,
+        hidden: vec![8],
+        ..small(Algo::HaPpo, 640)
+    };
+    let task = TaskConfig::preset("against-keeper").unwrap();
+    let mut whole = Trainer::new(cfg.clone(), task.clone()).unwrap();
+    while !whole.done() {
+        whole.iterate().unwrap();
+    }
+    let mut first = Trainer::new(cfg, task).unwrap();
+    for _ in 0..4 {
+        first.iterate().unwrap();
+    }
+    let dir = std::env::temp_dir().join(format!("halffield-resume-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = dir.join("mid.json");
+    first.checkpoint().unwrap().save(&p).unwrap();
+    let finish = |ck: Checkpoint| {
+        let mut t = Trainer::resume(ck).unwrap();
+        while !t.done() {
+            t.iterate().unwrap();
+        }
+        t.agent
+    };
+    assert_eq!(finish(Checkpoint::load(&p).unwrap()), whole.agent);
+    let mut stripped = Checkpoint::load(&p).unwrap();
+    if let Some(s) = stripped.train.as_mut() {
+        s.envs = None;
+    }
+    assert_ne!(
+        finish(stripped),
+        whole.agent,
+        "the env snapshots changed nothing"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
