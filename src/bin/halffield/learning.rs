@@ -232,6 +232,12 @@ pub fn main_job() -> Result<()> {
     let trainer = Trainer::new(cfg, task)?;
     let s = train_with_progress(trainer, &out)?;
     print_summary(&s.0, s.1.as_ref());
+    if s.0.stopped {
+        // As `train`: Ctrl-C after the checkpoint exits with 130.
+        use std::io::Write;
+        std::io::stdout().flush().ok();
+        std::process::exit(crate::train::EXIT_INTERRUPTED);
+    }
     Ok(())
 }
 
