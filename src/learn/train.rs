@@ -216,7 +216,8 @@ pub struct Trainer {
     pub task: TaskConfig,
     /// Networks and normaliser.
     pub agent: Agent,
-    /// Optimisers, position, RNG.
+    /// Optimisers, position, RNG (its `envs` and `tally` are `None`: the live ones are the
+    /// trainer's, and [`Trainer::checkpoint`] fills them in).
     pub state: TrainState,
     venv: VecEnv,
     obs: Vec<f32>,
@@ -294,12 +295,14 @@ impl Trainer {
         cfg: Config,
         task: TaskConfig,
         mut agent: Agent,
-        state: TrainState,
+        mut state: TrainState,
         mut venv: VecEnv,
     ) -> Result<Trainer> {
         agent.norm.training = true;
         let b = cfg.num_envs;
-        let obs = match &state.envs {
+        // The live envs and counters are the trainer's own; `checkpoint` writes them back.
+        let (envs, saved) = (state.envs.take(), state.tally.take());
+        let obs = match &envs {
             Some(snaps) => venv.restore(snaps)?.to_vec(),
             None => venv
                 .reset(Some(
@@ -307,15 +310,15 @@ impl Trainer {
                 ))?
                 .to_vec(),
         };
-        let tally = state.tally.clone().unwrap_or_default();
-        if state.tally.is_some() && (tally.ep_ret.len() != b || tally.ep_len.len() != b) {
+        let fresh = saved.is_none();
+        let tally = saved.unwrap_or_default();
+        if !fresh && (tally.ep_ret.len() != b || tally.ep_len.len() != b) {
             return Err(LearnError::Config(format!(
                 "checkpoint counts episodes of {} envs; the config has {b}",
                 tally.ep_ret.len()
             )));
         }
         let buf = RolloutBuffer::new(cfg.horizon, b, agent.obs_dim(), agent.n_params());
-        let fresh = state.tally.is_none();
         Ok(Trainer {
             steps_at_start: state.steps,
             cfg,
