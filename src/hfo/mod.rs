@@ -23,7 +23,7 @@ pub use actions::{Action, ActionError, denormalize_target, to_command};
 pub use env::{CycleRecord, Env, EnvError, Step, StepInfo};
 pub use features::FeatureSet;
 pub use tasks::{NpcParams, PRESETS, StepMode, SuccessRule, TaskConfig};
-pub use vec_env::VecEnv;
+pub use vec_env::{Autoreset, VecEnv};
 
 use serde::{Deserialize, Serialize};
 

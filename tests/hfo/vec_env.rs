@@ -1,13 +1,15 @@
 //! `VecEnv` on worker threads: every output bit-identical for 1, 2 and 3 threads in both step
 //! modes (7 envs: blocks of 7, of 4+3, of 3+3+1), errors returned as `Err` with the same state for
 //! any thread count, and a clean shutdown when dropped mid-run (also from another thread).
+//! `Autoreset::NextStep`: bit for bit a loop of single `Env`s driven by Gymnasium's next-step rule,
+//! on any thread count.
 
 use std::sync::mpsc;
 use std::time::Duration;
 
 use crate::common::random_action;
 use halffield::hfo::ActionError;
-use halffield::hfo::{Action, EnvError, StepInfo, StepMode, TaskConfig, VecEnv};
+use halffield::hfo::{Action, Autoreset, Env, EnvError, StepInfo, StepMode, TaskConfig, VecEnv};
 use halffield::seed::{Seed, Stream};
 
 /// The thread counts compared: 1 (no workers) always, 2 and 3 with the `parallel` feature.
@@ -264,5 +266,133 @@ fn handoffs_survive_tiny_steps_pauses_and_take_backs() {
                 assert_eq!(go(envs, threads), base, "{envs} envs, {threads} threads");
             }
         }
+    }
+}
+
+/// One step of a loop of single envs under Gymnasium 1.x's next-step rule (the reference the
+/// `NextStep` `VecEnv` must equal): a pending env is reset (`reset(None)`) and returns that
+/// observation with rewards 0 and flags false; otherwise it steps and returns the terminal
+/// observation of an ending step (`final_obs` in `hfo` step mode).
+fn next_step_reference(
+    envs: &mut [Env],
+    pending: &mut [bool],
+    acts: &[Action],
+    a: usize,
+) -> Record {
+    let mut rec = Record {
+        result: "Ok(())".into(),
+        obs: Vec::new(),
+        rewards: Vec::new(),
+        terminated: Vec::new(),
+        truncated: Vec::new(),
+        infos: Vec::new(),
+    };
+    for (i, env) in envs.iter_mut().enumerate() {
+        let bits = |x: &[f32]| x.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+        if pending[i] {
+            pending[i] = false;
+            let (o, info) = env.reset(None).unwrap();
+            rec.obs.extend(bits(o));
+            rec.rewards.extend(std::iter::repeat_n(0f32.to_bits(), a));
+            rec.terminated.push(false);
+            rec.truncated.push(false);
+            rec.infos.push(info.clone());
+        } else {
+            let s = env.step(&acts[i * a..(i + 1) * a]).unwrap();
+            rec.obs
+                .extend(bits(s.info.final_obs.as_deref().unwrap_or(s.obs)));
+            rec.rewards.extend(bits(s.rewards));
+            rec.terminated.push(s.terminated);
+            rec.truncated.push(s.truncated);
+            rec.infos.push(s.info.clone());
+            pending[i] = s.terminated || s.truncated;
+        }
+    }
+    rec
+}
+
+#[test]
+fn next_step_autoreset_is_a_loop_of_single_envs_bit_for_bit_on_any_thread_count() {
+    let n = 7;
+    for (task, steps) in [("empty-goal", 1500), ("against-keeper", 800)] {
+        for mode in [StepMode::Hfo, StepMode::Clean] {
+            let mut t = TaskConfig::preset(task).unwrap();
+            t.step_mode = mode;
+            let a = 1;
+            // The reference: 7 single envs seeded as `VecEnv::reset(Some(17))` seeds them.
+            let mut envs: Vec<Env> = (0..n).map(|_| Env::new(t.clone()).unwrap()).collect();
+            for (i, e) in envs.iter_mut().enumerate() {
+                e.reset(Some(Seed(17).child(Stream::Env, i as u64).0))
+                    .unwrap();
+            }
+            let mut pending = vec![false; n];
+            let mut r = Seed(5).stream(Stream::Policy, 0);
+            let acts: Vec<Vec<Action>> = (0..steps)
+                .map(|_| (0..n * a).map(|_| random_action(&mut r)).collect())
+                .collect();
+            let reference: Vec<Record> = acts
+                .iter()
+                .map(|ac| next_step_reference(&mut envs, &mut pending, ac, a))
+                .collect();
+            let (mut ends, mut resets) = (0, 0);
+            for w in reference.windows(2) {
+                for i in 0..n {
+                    if w[0].terminated[i] || w[0].truncated[i] {
+                        ends += 1;
+                        // The reset step: flags false, reward 0, a fresh episode's info.
+                        assert!(!w[1].terminated[i] && !w[1].truncated[i]);
+                        assert_eq!(w[1].rewards[i], 0f32.to_bits());
+                        assert_eq!(w[1].infos[i].episode_steps, 0);
+                        resets += 1;
+                    }
+                }
+            }
+            assert!(
+                ends >= n && resets >= n,
+                "{task} {mode:?}: {ends} episode ends"
+            );
+            for threads in thread_counts() {
+                let mut v = VecEnv::new(&t, n, threads)
+                    .unwrap()
+                    .with_autoreset(Autoreset::NextStep);
+                assert_eq!(v.autoreset(), Autoreset::NextStep);
+                v.reset(Some(17)).unwrap();
+                for (k, ac) in acts.iter().enumerate() {
+                    let res = v.step(ac);
+                    let rec = record(&v, &res);
+                    assert_eq!(
+                        rec, reference[k],
+                        "{task} {mode:?} {threads} threads: step {k}"
+                    );
+                    let ended: Vec<bool> = (0..n)
+                        .map(|i| v.terminated()[i] || v.truncated()[i])
+                        .collect();
+                    assert_eq!(v.pending(), &ended[..]);
+                }
+                // A reset clears the pending resets: the next step steps every env.
+                v.reset(Some(17)).unwrap();
+                assert!(v.pending().iter().all(|&p| !p));
+            }
+        }
+    }
+}
+
+#[test]
+fn same_step_is_the_default_and_set_autoreset_switches_back() {
+    let t = TaskConfig::preset("empty-goal").unwrap();
+    let mut v = VecEnv::new(&t, 2, 1).unwrap();
+    assert_eq!(v.autoreset(), Autoreset::SameStep);
+    v.set_autoreset(Autoreset::NextStep);
+    v.reset(Some(3)).unwrap();
+    let acts = vec![Action::NoOp; 2];
+    while !v.pending().iter().any(|&p| p) {
+        v.step(&acts).unwrap();
+    }
+    // Switching modes drops the pending resets; same-step never leaves one.
+    v.set_autoreset(Autoreset::SameStep);
+    assert!(v.pending().iter().all(|&p| !p));
+    for _ in 0..300 {
+        v.step(&acts).unwrap();
+        assert!(v.pending().iter().all(|&p| !p));
     }
 }

@@ -13,12 +13,23 @@
 //!    the calling thread instead, so a busy machine costs at most the single-threaded time. Each
 //!    env is independent and always stepped by the same code in the same order, so results are
 //!    bit-identical for any thread count.
-//! 3. Autoreset (same-step, like SB3's VecEnv):
+//! 3. Autoreset, [`Autoreset::SameStep`] (the default, like SB3's VecEnv; what the learner uses):
 //!
-//! | mode | the step that ends an episode returns | the next step |
+//! | step mode | the step that ends an episode returns | the next step |
 //! |---|---|---|
 //! | `hfo` | `terminated`/`truncated` set, obs = the next episode's first observation (HFO already reset), `info.final_obs` = the terminal observation | continues the new episode |
 //! | `clean` | `terminated`/`truncated` set, obs = the new episode's first observation after an automatic `reset(None)`; `info.final_obs` = the terminal observation | continues the new episode |
+//!
+//!    [`Autoreset::NextStep`] (Gymnasium 1.x's `AutoresetMode.NEXT_STEP`, the default of its
+//!    vector envs, `gymnasium/vector/sync_vector_env.py` `step`): the step that ends env `i`'s
+//!    episode returns the terminal observation (in `hfo` step mode the env's `info.final_obs`, in
+//!    `clean` mode the returned one) with `terminated`/`truncated` set, and marks env `i`
+//!    [`pending`](VecEnv::pending). On the next `step` env `i` ignores its actions, runs
+//!    `Env::reset(None)` instead (in `hfo` step mode: the episode HFO already began, no cycle is
+//!    run) and returns that observation with rewards 0, both flags false and the reset's info.
+//!    `infos[i]` is always the env's own [`StepInfo`] of that step or reset. So each env's outputs
+//!    are, bit for bit, those of a single [`Env`] driven by that rule (tests/hfo/vec_env.rs). The
+//!    pending flags travel with the blocks, so the worker threads honour the mode too.
 //!
 //! 4. Errors: when an env's step (or its `clean`-mode autoreset) fails, every other env is still
 //!    stepped, the failing env's outputs keep their previous values, and `step` returns the error
@@ -38,9 +49,24 @@ use crate::hfo::tasks::{StepMode, TaskConfig};
 use crate::seed::{Seed, Stream};
 use std::sync::Arc;
 
+/// When a [`VecEnv`] resets an env whose episode ended (module docs, item 3).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum Autoreset {
+    /// The ending step already returns the next episode's first observation (terminal one in
+    /// `info.final_obs`). SB3's convention and the learner's.
+    #[default]
+    SameStep,
+    /// The ending step returns the terminal observation; the env's next step is its reset
+    /// (actions ignored, rewards 0, flags false). Gymnasium 1.x's default.
+    NextStep,
+}
+
 /// N environments of one task.
 pub struct VecEnv {
     envs: Vec<Env>,
+    autoreset: Autoreset,
+    /// Env `i` ended an episode on the last step and resets on the next (`NextStep` only).
+    pending: Vec<bool>,
     obs: Vec<f32>,
     rewards: Vec<f32>,
     terminated: Vec<bool>,
@@ -109,6 +135,8 @@ impl VecEnv {
         };
         debug_assert_eq!(envs.len(), n);
         Ok(VecEnv {
+            autoreset: Autoreset::SameStep,
+            pending: vec![false; n],
             obs: vec![0.0; n * obs_per_env],
             rewards: vec![0.0; n * agents],
             terminated: vec![false; n],
@@ -121,6 +149,30 @@ impl VecEnv {
             pool,
             envs,
         })
+    }
+
+    /// This `VecEnv` with autoreset `mode` (see [`VecEnv::set_autoreset`]).
+    pub fn with_autoreset(mut self, mode: Autoreset) -> VecEnv {
+        self.set_autoreset(mode);
+        self
+    }
+
+    /// Sets the autoreset mode (module docs, item 3). Clears the pending resets: call it before
+    /// the first `reset`, or right after one.
+    pub fn set_autoreset(&mut self, mode: Autoreset) {
+        self.autoreset = mode;
+        self.pending.fill(false);
+    }
+
+    /// The autoreset mode.
+    pub fn autoreset(&self) -> Autoreset {
+        self.autoreset
+    }
+
+    /// Per env: its episode ended on the last step, so the next `step` resets it instead of
+    /// stepping it (always false in `SameStep` mode).
+    pub fn pending(&self) -> &[bool] {
+        &self.pending
     }
 
     /// Number of envs.
@@ -160,13 +212,15 @@ impl VecEnv {
     /// Resets every env, as [`Env::reset`] does one: `Some(root)` starts env `i` on a new match
     /// from the `i`-th child seed of `root` (stream `Env`); `None` starts every env's next trial.
     /// (Each block on its own thread, like `step`; every env is reset even if one fails, and the
-    /// first failing env's error is returned.)
+    /// first failing env's error is returned.) Clears the pending `NextStep` resets of the envs
+    /// it reset.
     pub fn reset(&mut self, seed: Option<u64>) -> Result<&[f32], EnvError> {
         self.run(Job::Reset(seed), &[])?;
         Ok(&self.obs)
     }
 
-    /// Steps every env. `actions` holds `agents` actions per env, env-major.
+    /// Steps every env (in `NextStep` mode a [pending](VecEnv::pending) env is reset instead and
+    /// its actions are ignored). `actions` holds `agents` actions per env, env-major.
     pub fn step(&mut self, actions: &[Action]) -> Result<(), EnvError> {
         if actions.len() != self.agents * self.envs.len() {
             return Err(EnvError::ActionCount {
@@ -174,7 +228,7 @@ impl VecEnv {
                 got: actions.len(),
             });
         }
-        self.run(Job::Step, actions)
+        self.run(Job::Step(self.autoreset), actions)
     }
 
     /// Runs `job` over every env: the blocks on the worker pool (with `parallel`), or all of
@@ -190,6 +244,7 @@ impl VecEnv {
                 infos: &mut self.infos,
                 term: &mut self.terminated,
                 trunc: &mut self.truncated,
+                pending: &mut self.pending,
             },
         };
         #[cfg(feature = "parallel")]
@@ -233,6 +288,8 @@ struct Out<'a> {
     infos: &'a mut [StepInfo],
     term: &'a mut [bool],
     trunc: &'a mut [bool],
+    /// The envs' pending `NextStep` resets.
+    pending: &'a mut [bool],
 }
 
 /// A contiguous block of envs with its actions and its part of the flat buffers.
@@ -253,7 +310,8 @@ struct Failed {
 /// What a block is asked to do.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Job {
-    Step,
+    /// `step` of every env, with that autoreset.
+    Step(Autoreset),
     /// `reset` of every env: `Some(root)` from the root seed's per-env seeds, `None` the next trial.
     Reset(Option<u64>),
 }
@@ -261,7 +319,7 @@ enum Job {
 impl BlockMut<'_> {
     fn run(self, job: Job, a: usize, ope: usize) -> Result<(), Failed> {
         match job {
-            Job::Step => self.step(a, ope),
+            Job::Step(mode) => self.step(a, ope, mode),
             Job::Reset(seed) => self.reset(seed, ope),
         }
     }
@@ -281,6 +339,7 @@ impl BlockMut<'_> {
                 out.term[k] = false;
                 out.trunc[k] = false;
                 out.rewards[k * a..(k + 1) * a].fill(0.0);
+                out.pending[k] = false;
                 Ok(())
             });
             match r {
@@ -296,13 +355,14 @@ impl BlockMut<'_> {
     }
 
     /// Steps every env of the block in order, even after a failure; `a` agents per env, `ope`
-    /// observation values per env. A failing env's outputs are left as they were.
+    /// observation values per env, autoreset `mode`. A failing env's outputs (and its pending
+    /// flag) are left as they were.
     ///
     /// The flags and rewards are a few bytes per env, so a block's share of them sits in the same
     /// cache lines as its neighbours' shares (a 64-byte line holds 64 flags): they are staged per
     /// group of envs and written in one burst, so that those lines cross between the cores once
     /// per group, not once per env.
-    fn step(self, a: usize, ope: usize) -> Result<(), Failed> {
+    fn step(self, a: usize, ope: usize, mode: Autoreset) -> Result<(), Failed> {
         const GROUP: usize = 64;
         const STAGE: usize = 256;
         let g = (STAGE / a.max(1)).clamp(1, GROUP);
@@ -322,14 +382,18 @@ impl BlockMut<'_> {
             let k0 = c * g;
             for (j, env) in envs.iter_mut().enumerate() {
                 let k = k0 + j;
+                let pending = &mut out.pending[k];
                 let r = catch_env(self.first + k, || {
-                    step_one(
-                        env,
+                    let (actions, obs, rewards, info) = (
                         &self.actions[k * a..(k + 1) * a],
                         &mut out.obs[k * ope..(k + 1) * ope],
                         &mut rew[j * a..(j + 1) * a],
                         &mut out.infos[k],
-                    )
+                    );
+                    match mode {
+                        Autoreset::SameStep => step_one(env, actions, obs, rewards, info),
+                        Autoreset::NextStep => step_next(env, actions, obs, rewards, info, pending),
+                    }
                 });
                 ok[j] = r.is_ok();
                 match r {
@@ -392,6 +456,34 @@ fn step_one(
         rewards.copy_from_slice(s.rewards);
         info.clone_from(s.info);
     }
+    Ok((term, trunc))
+}
+
+/// One env's step in `NextStep` mode: its reset if `pending`, else its step with the terminal
+/// observation returned as is. Writes the outputs (and `pending`) only once nothing can fail.
+fn step_next(
+    env: &mut Env,
+    actions: &[Action],
+    obs: &mut [f32],
+    rewards: &mut [f32],
+    info: &mut StepInfo,
+    pending: &mut bool,
+) -> Result<(bool, bool), EnvError> {
+    if *pending {
+        let (o, i) = env.reset(None)?;
+        obs.copy_from_slice(o);
+        rewards.fill(0.0);
+        info.clone_from(i);
+        *pending = false;
+        return Ok((false, false));
+    }
+    let s = env.step(actions)?;
+    let (term, trunc) = (s.terminated, s.truncated);
+    // In `hfo` step mode the returned observation already belongs to the next episode.
+    obs.copy_from_slice(s.info.final_obs.as_deref().unwrap_or(s.obs));
+    rewards.copy_from_slice(s.rewards);
+    info.clone_from(s.info);
+    *pending = term || trunc;
     Ok((term, trunc))
 }
 

@@ -35,7 +35,7 @@ use std::sync::{Arc, Mutex};
 use std::thread::{self, JoinHandle, Thread};
 use std::time::{Duration, Instant};
 
-use super::{Action, BlockMut, EnvError, Failed, Job, NpcFactory, Out};
+use super::{Action, Autoreset, BlockMut, EnvError, Failed, Job, NpcFactory, Out};
 use crate::hfo::env::{Env, StepInfo};
 use crate::hfo::tasks::TaskConfig;
 
@@ -80,6 +80,7 @@ struct RawBlock {
     infos: *mut StepInfo,
     term: *mut bool,
     trunc: *mut bool,
+    pending: *mut bool,
 }
 
 impl RawBlock {
@@ -95,6 +96,7 @@ impl RawBlock {
             infos: b.out.infos.as_mut_ptr(),
             term: b.out.term.as_mut_ptr(),
             trunc: b.out.trunc.as_mut_ptr(),
+            pending: b.out.pending.as_mut_ptr(),
         }
     }
 
@@ -123,6 +125,7 @@ impl RawBlock {
                     infos: std::slice::from_raw_parts_mut(self.infos, n),
                     term: std::slice::from_raw_parts_mut(self.term, n),
                     trunc: std::slice::from_raw_parts_mut(self.trunc, n),
+                    pending: std::slice::from_raw_parts_mut(self.pending, n),
                 },
             }
         }
@@ -134,7 +137,7 @@ impl RawBlock {
 struct ToWorker {
     /// Epoch of the latest job, `| TAKEN` once claimed.
     job: AtomicU64,
-    /// 0: step; 1: reset from `seed`.
+    /// 0: same-step step; 1: reset from `seed`; 2: reset to the next trial; 3: next-step step.
     kind: AtomicU64,
     seed: AtomicU64,
     first: AtomicUsize,
@@ -147,6 +150,7 @@ struct ToWorker {
     infos: AtomicPtr<StepInfo>,
     term: AtomicPtr<bool>,
     trunc: AtomicPtr<bool>,
+    pending: AtomicPtr<bool>,
     /// The worker is parked or about to park: the caller must unpark it.
     sleeping: AtomicBool,
 }
@@ -170,9 +174,10 @@ impl Slot {
     fn publish(&self, b: RawBlock, job: Job, e: u64) {
         let t = &self.to_worker;
         let (kind, seed) = match job {
-            Job::Step => (0, 0),
+            Job::Step(Autoreset::SameStep) => (0, 0),
             Job::Reset(Some(seed)) => (1, seed),
             Job::Reset(None) => (2, 0),
+            Job::Step(Autoreset::NextStep) => (3, 0),
         };
         t.kind.store(kind, Ordering::Relaxed);
         t.seed.store(seed, Ordering::Relaxed);
@@ -186,6 +191,7 @@ impl Slot {
         t.infos.store(b.infos, Ordering::Relaxed);
         t.term.store(b.term, Ordering::Relaxed);
         t.trunc.store(b.trunc, Ordering::Relaxed);
+        t.pending.store(b.pending, Ordering::Relaxed);
         // SeqCst: ordered before the `sleeping` load that follows (see `wait_until`).
         t.job.store(e, Ordering::SeqCst);
     }
@@ -203,9 +209,10 @@ impl Slot {
     fn raw(&self) -> (RawBlock, Job) {
         let t = &self.to_worker;
         let job = match t.kind.load(Ordering::Relaxed) {
-            0 => Job::Step,
+            0 => Job::Step(Autoreset::SameStep),
             1 => Job::Reset(Some(t.seed.load(Ordering::Relaxed))),
-            _ => Job::Reset(None),
+            2 => Job::Reset(None),
+            _ => Job::Step(Autoreset::NextStep),
         };
         let raw = RawBlock {
             first: t.first.load(Ordering::Relaxed),
@@ -218,6 +225,7 @@ impl Slot {
             infos: t.infos.load(Ordering::Relaxed),
             term: t.term.load(Ordering::Relaxed),
             trunc: t.trunc.load(Ordering::Relaxed),
+            pending: t.pending.load(Ordering::Relaxed),
         };
         (raw, job)
     }
@@ -306,6 +314,7 @@ impl Pool {
                 infos: AtomicPtr::new(ptr::null_mut()),
                 term: AtomicPtr::new(ptr::null_mut()),
                 trunc: AtomicPtr::new(ptr::null_mut()),
+                pending: AtomicPtr::new(ptr::null_mut()),
                 sleeping: AtomicBool::new(false),
             },
             to_caller: ToCaller {
@@ -385,19 +394,23 @@ impl Pool {
             .zip(out.infos.chunks_mut(chunk))
             .zip(out.term.chunks_mut(chunk))
             .zip(out.trunc.chunks_mut(chunk))
+            .zip(out.pending.chunks_mut(chunk))
             .enumerate()
             .map(
-                |(b, ((((((envs, actions), obs), rewards), infos), term), trunc))| BlockMut {
-                    first: b * chunk,
-                    envs,
-                    actions,
-                    out: Out {
-                        obs,
-                        rewards,
-                        infos,
-                        term,
-                        trunc,
-                    },
+                |(b, (((((((envs, actions), obs), rewards), infos), term), trunc), pending))| {
+                    BlockMut {
+                        first: b * chunk,
+                        envs,
+                        actions,
+                        out: Out {
+                            obs,
+                            rewards,
+                            infos,
+                            term,
+                            trunc,
+                            pending,
+                        },
+                    }
                 },
             );
         let Some(own) = blocks.next() else {
