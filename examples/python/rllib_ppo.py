@@ -60,10 +60,16 @@ def main():
         dt = time.perf_counter() - t0
         runners = res.get("env_runners", {})
         steps = int(runners.get("num_env_steps_sampled_lifetime", res.get("num_env_steps_sampled_lifetime", 0)))
+        timers = res.get("timers", {})
+        sampling = timers.get("env_runner_sampling_timer")
         row = {
             "iteration": it,
             "env_steps": steps,
             "env_steps_per_s": round((steps - last_steps) / dt, 1),
+            # The runners' share of the iteration (the learner's update is the rest).
+            "sampling_seconds": round(sampling, 2) if sampling else None,
+            "env_steps_per_sampling_s": round((steps - last_steps) / sampling, 1) if sampling else None,
+            "learner_seconds": round(timers["learner_update_timer"], 2) if "learner_update_timer" in timers else None,
             "episode_return_mean": runners.get("episode_return_mean"),
             "seconds": round(dt, 2),
         }
@@ -71,10 +77,18 @@ def main():
         rows.append(row)
         print(json.dumps(row), flush=True)
     total = time.perf_counter() - t_start
+    # Iteration 1 includes the runners' warm-up: the steady rate is over the later iterations.
+    later = rows[1:] or rows
+    later_steps = later[-1]["env_steps"] - (rows[0]["env_steps"] if len(rows) > 1 else 0)
+    later_s = sum(r["seconds"] for r in later)
+    samp = [r["sampling_seconds"] for r in later if r["sampling_seconds"]]
     print(json.dumps({
         "summary": True, "task": a.task, "num_env_runners": a.num_env_runners,
         "iterations": a.iterations, "env_steps": last_steps, "seconds": round(total, 1),
         "env_steps_per_s": round(last_steps / total, 1),
+        "env_steps_per_s_after_first": round(later_steps / later_s, 1) if later_s else None,
+        "env_steps_per_sampling_s_after_first": round(later_steps / sum(samp), 1) if samp else None,
+        "load_average": [round(x, 2) for x in os.getloadavg()],
         "cluster_cpus": ray.cluster_resources().get("CPU"),
     }), flush=True)
     algo.stop()
