@@ -14,26 +14,25 @@
 //! 3. [`NativeEnv`] wraps one [`Env`] with the Agent2D-like scripted players
 //!    (`Env::new`) and returns fresh numpy arrays per step (a single env is
 //!    dominated by Python anyway).
-//! 4. [`NativeVecEnv`] steps N envs without a Python loop and writes observations, rewards,
-//!    flags and statuses into numpy arrays the caller owns (in place), with the GIL released while
-//!    Rust steps. Two autoreset modes (the Gymnasium 1.x names):
-//!    - `next-step` (Gymnasium's default): the step that ends an episode returns its terminal
-//!      observation; the env's next step ignores its action, resets the env
+//! 4. [`NativeVecEnv`] steps N envs without a Python loop: it is the Rust `hfo::VecEnv` (with its
+//!    persistent worker threads for `threads > 1`), whose outputs it copies into numpy arrays the
+//!    caller owns (in place), with the GIL released while Rust steps. The two autoreset modes are
+//!    `VecEnv`'s ([`Autoreset`], the Gymnasium 1.x names):
+//!    - `next-step` (Gymnasium's default, `Autoreset::NextStep`): the step that ends an episode
+//!      returns its terminal observation; the env's next step ignores its action, resets the env
 //!      (`Env::reset(None)`: in HFO step mode the episode HFO already began) and returns the
-//!      first observation with reward 0 and both flags false. `Env::step` cannot be skipped
-//!      inside `hfo::VecEnv`, so this mode runs its own loop over `Env`s (optionally split over
-//!      scoped threads); it is by construction the same as a Python loop over single envs that
-//!      calls `reset()` after each episode, which the tests check bit for bit.
-//!    - `same-step`: the Rust `hfo::VecEnv` (`VecEnv::new`, with its persistent worker
-//!      threads): the ending step returns the next episode's first observation and the terminal
-//!      one goes to `final_obs`.
+//!      first observation with reward 0 and both flags false. Bit for bit a loop of single envs
+//!      that calls `reset()` after each episode (tests/test_vector.py, and tests/hfo/vec_env.rs
+//!      on the Rust side), for any thread count.
+//!    - `same-step` (`Autoreset::SameStep`): the ending step returns the next episode's first
+//!      observation and the terminal one goes to `final_obs`.
 //!
 //!    Env `i` of a batch seeded with `root` is seeded `Seed(root).child(Stream::Env, i)` in both
 //!    modes (what `hfo::VecEnv::reset` does); [`child_seed`] exposes it for tests.
 
 use halffield::hfo::PRESETS;
 use halffield::hfo::spec::{ActionSpec, ObservationSpec};
-use halffield::hfo::{Action, Env, EnvError, StepInfo, TaskConfig, VecEnv};
+use halffield::hfo::{Action, Autoreset, Env, EnvError, StepInfo, TaskConfig, VecEnv};
 use halffield::seed::{Seed, Stream};
 use halffield::sim::Side;
 use numpy::{PyArray1, PyArray2, PyArray3, PyReadonlyArray1, PyReadonlyArray2, PyReadwriteArray1};
@@ -519,19 +518,6 @@ fn spec_list(s: &ActionSpec) -> Vec<ChoiceSpec> {
 /// One parameterized choice: (HFO name, [(parameter name, low, high)]).
 type ChoiceSpec = (String, Vec<(String, f64, f64)>);
 
-/// The stepping engine of a batch.
-enum Backend {
-    /// `next-step` autoreset: our loop over envs, `pending[i]` = env `i` ended an episode on its
-    /// last step and resets on its next one.
-    Loop {
-        envs: Vec<Env>,
-        pending: Vec<bool>,
-        threads: usize,
-    },
-    /// `same-step` autoreset: the library's `VecEnv`.
-    Vec(VecEnv),
-}
-
 /// The output slices of one batch step (row-major, `ope` observation values per env).
 struct OutBufs<'a> {
     obs: &'a mut [f32],
@@ -543,56 +529,10 @@ struct OutBufs<'a> {
     final_obs: &'a mut [f32],
 }
 
-/// Steps envs `first..` of a `next-step` batch (one thread's block).
-fn loop_block(
-    envs: &mut [Env],
-    pending: &mut [bool],
-    actions: &[Action],
-    a: usize,
-    ope: usize,
-    out: OutBufs<'_>,
-) -> Result<(), EnvError> {
-    let mut first_err = None;
-    for (k, env) in envs.iter_mut().enumerate() {
-        let r = (|| -> Result<(), EnvError> {
-            if pending[k] {
-                let (o, info) = env.reset(None)?;
-                out.obs[k * ope..(k + 1) * ope].copy_from_slice(o);
-                out.rew[k * a..(k + 1) * a]
-                    .iter_mut()
-                    .for_each(|r| *r = 0.0);
-                out.term[k] = false;
-                out.trunc[k] = false;
-                out.status[k] = status_code(info.status);
-                out.success[k] = false;
-                pending[k] = false;
-                return Ok(());
-            }
-            let s = env.step(&actions[k * a..(k + 1) * a])?;
-            let done = s.terminated || s.truncated;
-            // The episode's terminal observation: `final_obs` in HFO step mode (the returned one
-            // already belongs to the next episode), the returned one in clean mode.
-            let o = s.info.final_obs.as_deref().unwrap_or(s.obs);
-            out.obs[k * ope..(k + 1) * ope].copy_from_slice(o);
-            out.rew[k * a..(k + 1) * a].copy_from_slice(s.rewards);
-            out.term[k] = s.terminated;
-            out.trunc[k] = s.truncated;
-            out.status[k] = status_code(s.info.status);
-            out.success[k] = s.info.success;
-            pending[k] = done;
-            Ok(())
-        })();
-        if let Err(e) = r {
-            first_err.get_or_insert(e);
-        }
-    }
-    first_err.map_or(Ok(()), Err)
-}
-
 /// N envs stepped together (see the module docs for the autoreset modes).
 #[pyclass(module = "halffield._native")]
 struct NativeVecEnv {
-    backend: Excl<Backend>,
+    venv: Excl<VecEnv>,
     mode: ActionMode,
     actions: Vec<Action>,
     n: usize,
@@ -618,31 +558,24 @@ impl NativeVecEnv {
             return Err(err("threads must be at least 1"));
         }
         let task = TaskConfig::from_toml_str(task_toml).map_err(err)?;
-        let probe = Env::new(task.clone()).map_err(env_err)?;
-        let mode = ActionMode::parse(action_space, &task, &probe).map_err(err)?;
-        let agents = probe.agent_ids().len();
-        let dim = probe.obs_dim();
-        let backend = match autoreset_mode {
-            "next-step" => {
-                let mut envs = vec![probe];
-                for _ in 1..num_envs {
-                    envs.push(Env::new(task.clone()).map_err(env_err)?);
-                }
-                Backend::Loop {
-                    envs,
-                    pending: vec![false; num_envs],
-                    threads: threads.min(num_envs),
-                }
-            }
-            "same-step" => Backend::Vec(VecEnv::new(&task, num_envs, threads).map_err(env_err)?),
+        let autoreset = match autoreset_mode {
+            "next-step" => Autoreset::NextStep,
+            "same-step" => Autoreset::SameStep,
             other => {
                 return Err(err(format!(
                     "unknown autoreset_mode `{other}`: next-step or same-step"
                 )));
             }
         };
+        let venv = VecEnv::new(&task, num_envs, threads)
+            .map_err(env_err)?
+            .with_autoreset(autoreset);
+        let probe = venv.env(0);
+        let mode = ActionMode::parse(action_space, &task, probe).map_err(err)?;
+        let agents = probe.agent_ids().len();
+        let dim = probe.obs_dim();
         Ok(NativeVecEnv {
-            backend: Excl::new(backend),
+            venv: Excl::new(venv),
             mode,
             actions: Vec::new(),
             n: num_envs,
@@ -660,10 +593,7 @@ impl NativeVecEnv {
     }
 
     fn threads(&self) -> usize {
-        self.backend.with(|b| match b {
-            Backend::Loop { threads, .. } => *threads,
-            Backend::Vec(v) => v.threads(),
-        })
+        self.venv.with(|v| v.threads())
     }
 
     /// Resets env `i` from `child_seed(seed, i)`, writing `obs` `[n, agents·dim]`.
@@ -679,34 +609,14 @@ impl NativeVecEnv {
         check_shape("status", status.shape(), &[self.n])?;
         let obs = obs.as_slice_mut().map_err(err)?;
         let status = status.as_slice_mut().map_err(err)?;
-        let backend = self.backend.get();
+        let v = self.venv.get();
         py.detach(|| -> Result<(), EnvError> {
-            match backend {
-                Backend::Loop { envs, pending, .. } => {
-                    let mut first = None;
-                    for (i, env) in envs.iter_mut().enumerate() {
-                        pending[i] = false;
-                        match env.reset(Some(Seed(seed).child(Stream::Env, i as u64).0)) {
-                            Ok((o, info)) => {
-                                obs[i * ope..(i + 1) * ope].copy_from_slice(o);
-                                status[i] = status_code(info.status);
-                            }
-                            Err(e) => {
-                                first.get_or_insert(e);
-                            }
-                        }
-                    }
-                    first.map_or(Ok(()), Err)
-                }
-                Backend::Vec(v) => {
-                    let o = v.reset(Some(seed))?;
-                    obs.copy_from_slice(o);
-                    for (s, info) in status.iter_mut().zip(v.infos()) {
-                        *s = status_code(info.status);
-                    }
-                    Ok(())
-                }
+            let o = v.reset(Some(seed))?;
+            obs.copy_from_slice(o);
+            for (s, info) in status.iter_mut().zip(v.infos()) {
+                *s = status_code(info.status);
             }
+            Ok(())
         })
         .map_err(env_err)
     }
@@ -748,69 +658,24 @@ impl NativeVecEnv {
             final_obs: final_obs.as_slice_mut().map_err(err)?,
         };
         let actions = &self.actions;
-        let backend = self.backend.get();
+        let v = self.venv.get();
         py.detach(move || -> Result<(), EnvError> {
-            match backend {
-                Backend::Loop {
-                    envs,
-                    pending,
-                    threads,
-                } => {
-                    let t = *threads;
-                    if t <= 1 {
-                        return loop_block(envs, pending, actions, a, ope, out);
-                    }
-                    let chunk = n.div_ceil(t);
-                    let results: Vec<Result<(), EnvError>> = std::thread::scope(|sc| {
-                        let mut handles = Vec::new();
-                        let parts = envs
-                            .chunks_mut(chunk)
-                            .zip(pending.chunks_mut(chunk))
-                            .zip(actions.chunks(chunk * a))
-                            .zip(out.obs.chunks_mut(chunk * ope))
-                            .zip(out.rew.chunks_mut(chunk * a))
-                            .zip(out.term.chunks_mut(chunk))
-                            .zip(out.trunc.chunks_mut(chunk))
-                            .zip(out.status.chunks_mut(chunk))
-                            .zip(out.success.chunks_mut(chunk));
-                        for ((((((((e, p), ac), o), r), te), tr), st), su) in parts {
-                            let block = OutBufs {
-                                obs: o,
-                                rew: r,
-                                term: te,
-                                trunc: tr,
-                                status: st,
-                                success: su,
-                                final_obs: &mut [],
-                            };
-                            handles.push(sc.spawn(move || loop_block(e, p, ac, a, ope, block)));
-                        }
-                        handles
-                            .into_iter()
-                            .map(|h| match h.join() {
-                                Ok(r) => r,
-                                Err(p) => std::panic::resume_unwind(p),
-                            })
-                            .collect()
-                    });
-                    results.into_iter().find(|r| r.is_err()).unwrap_or(Ok(()))
-                }
-                Backend::Vec(v) => {
-                    let r = v.step(actions);
-                    out.obs.copy_from_slice(v.obs());
-                    out.rew.copy_from_slice(v.rewards());
-                    out.term.copy_from_slice(v.terminated());
-                    out.trunc.copy_from_slice(v.truncated());
-                    for (i, info) in v.infos().iter().enumerate() {
-                        out.status[i] = status_code(info.status);
-                        out.success[i] = info.success;
-                        if let Some(f) = &info.final_obs {
-                            out.final_obs[i * ope..(i + 1) * ope].copy_from_slice(f);
-                        }
-                    }
-                    r
+            // On an error every other env is still stepped and the failing env's outputs keep
+            // their previous values (`VecEnv`'s rule), so the copies are made either way.
+            let r = v.step(actions);
+            out.obs.copy_from_slice(v.obs());
+            out.rew.copy_from_slice(v.rewards());
+            out.term.copy_from_slice(v.terminated());
+            out.trunc.copy_from_slice(v.truncated());
+            let same_step = v.autoreset() == Autoreset::SameStep;
+            for (i, info) in v.infos().iter().enumerate() {
+                out.status[i] = status_code(info.status);
+                out.success[i] = info.success;
+                if same_step && let Some(f) = &info.final_obs {
+                    out.final_obs[i * ope..(i + 1) * ope].copy_from_slice(f);
                 }
             }
+            r
         })
         .map_err(env_err)
     }

@@ -43,21 +43,25 @@ def _index(batched, i):
 
 
 @pytest.mark.parametrize(
-    "task,action_space,threads",
+    "task,action_space,threads,opts",
     [
-        ("empty-goal", "parameterized", 1),
-        ("against-keeper", "flat-unit", 2),
-        ("2v2", "discrete", 1),
-        ("penalty", "flat", 3),
+        ("empty-goal", "parameterized", 1, {}),
+        ("against-keeper", "flat-unit", 2, {}),
+        ("2v2", "discrete", 1, {}),
+        ("penalty", "flat", 3, {}),
+        ("empty-goal", "flat-unit", 2, {"step_mode": "clean"}),
     ],
 )
-def test_next_step_vector_equals_loop_of_single_envs_bit_for_bit(task, action_space, threads):
+def test_next_step_vector_equals_loop_of_single_envs_bit_for_bit(task, action_space, threads, opts):
+    """The next-step mode is the Rust VecEnv's Autoreset::NextStep (worker threads for
+    threads > 1): bit for bit a Python loop of single envs, in both step modes."""
     n, steps, root = 5, 400, 1234
-    venv = halffield.make_vec(task, n, action_space=action_space, threads=threads)
+    venv = halffield.make_vec(task, n, action_space=action_space, threads=threads, **opts)
     assert venv.metadata["autoreset_mode"] == gym.vector.AutoresetMode.NEXT_STEP
+    assert venv.threads == threads
     acts = _actions(venv.action_space, steps, 7)
     obs0, _ = venv.reset(seed=root)
-    ref0, ref = _single_loop(task, n, root, acts, action_space)
+    ref0, ref = _single_loop(task, n, root, acts, action_space, **opts)
     assert obs0.tobytes() == ref0.tobytes()
     episodes_ended = 0
     for a, (o, r, te, tr) in zip(acts, ref):

@@ -641,7 +641,7 @@ fn expected_error(e: &EnvError) -> bool {
 /// The envs a case drives.
 enum Target {
     One(Box<Env>),
-    Many(VecEnv),
+    Many(Box<VecEnv>),
 }
 
 /// Runs case `case`. With `replay = Some(window)` it stops after the window and returns its
@@ -666,7 +666,7 @@ fn run_case(
     let window = replay.or(drawn);
     let root = rng.next_u64();
     let mut target = match if vec {
-        VecEnv::new(&task, n, threads).map(Target::Many)
+        VecEnv::new(&task, n, threads).map(|v| Target::Many(Box::new(v)))
     } else {
         Env::new(task.clone()).map(|e| Target::One(Box::new(e)))
     } {

@@ -15,10 +15,13 @@ Autoreset (``metadata["autoreset_mode"]``):
   the next ``step`` env ``i`` ignores its action, resets, and returns the new episode's first
   observation with reward 0 and both flags false. Identical, bit for bit, to a loop of
   ``HalffieldEnv`` that calls ``reset()`` after every episode (``tests/test_vector.py``).
-  ``threads=T`` splits the envs over T scoped threads (same results for any T).
-* ``"same-step"`` (``AutoresetMode.SAME_STEP``, the Rust ``hfo::VecEnv`` with its persistent
-  worker threads): the ending step returns the next episode's first observation, and the terminal
-  one is in ``info["final_obs"][i]`` (``info["_final_obs"][i]`` true).
+* ``"same-step"`` (``AutoresetMode.SAME_STEP``): the ending step returns the next episode's first
+  observation, and the terminal one is in ``info["final_obs"][i]`` (``info["_final_obs"][i]``
+  true).
+
+Both modes are the Rust ``hfo::VecEnv`` (``Autoreset::NextStep`` / ``Autoreset::SameStep``);
+``threads=T`` splits the envs over its T persistent threads (the calling one and T - 1 workers),
+with the same results, bit for bit, for any T.
 
 Env ``i`` of ``reset(seed=s)`` is seeded ``halffield.child_seed(s, i)``; ``reset()`` without a
 seed first draws ``s`` from the OS's entropy.
