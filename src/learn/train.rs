@@ -28,10 +28,10 @@ use crate::hfo::spec::ActionSpec;
 use crate::hfo::{EnvError, TaskConfig, VecEnv};
 use crate::learn::agent::{Agent, LearnedPolicy};
 use crate::learn::buffer::RolloutBuffer;
-use crate::learn::checkpoint::{Checkpoint, CheckpointError, TrainState, VERSION};
+use crate::learn::checkpoint::{Checkpoint, CheckpointError, Tally, TrainState, VERSION};
 use crate::learn::gae::{GaeInput, compute_gae};
 use crate::learn::loss::{
-    Batch, GRAD_SHARDS, ShardStats, Workspace, add_grads, copy_grads, shard_grads,
+    BatchColumns, GRAD_SHARDS, ShardStats, Workspace, add_grads, copy_grads, shard_grads,
 };
 use crate::learn::nn::{Adam, Grads, clip_global_norm};
 use crate::learn::{Algo, Config, happo};
@@ -229,6 +229,7 @@ pub struct Trainer {
     steps_at_start: u64,
     next_eval: u64,
     eval_secs: f64,
+    best_rate: f64,
 }
 
 impl Trainer {
@@ -258,11 +259,17 @@ impl Trainer {
             steps: 0,
             updates: 0,
             rng: Seed(cfg.seed).stream(Stream::Learner, 1),
+            envs: None,
+            tally: None,
         };
         Trainer::assemble(cfg, task, agent, state, venv)
     }
 
-    /// Resumes from a checkpoint that has its training state (envs restart from fresh episodes).
+    /// Resumes from a checkpoint that has its training state. With the envs' snapshots in it
+    /// (checkpoints of this build) the run continues exactly: the same episodes, the same metrics
+    /// and, for the same config and budget, the same final weights bit for bit as a run that was
+    /// never interrupted (any `threads`). Without them (older checkpoints) the envs start fresh
+    /// episodes from a seed derived from the update count.
     pub fn resume(ck: Checkpoint) -> Result<Trainer> {
         let state = ck.train.ok_or_else(|| {
             LearnError::Config("checkpoint has no training state to resume".into())
@@ -292,12 +299,23 @@ impl Trainer {
     ) -> Result<Trainer> {
         agent.norm.training = true;
         let b = cfg.num_envs;
-        let obs = venv
-            .reset(Some(
-                cfg.seed.wrapping_add(state.updates.wrapping_mul(7919)),
-            ))?
-            .to_vec();
+        let obs = match &state.envs {
+            Some(snaps) => venv.restore(snaps)?.to_vec(),
+            None => venv
+                .reset(Some(
+                    cfg.seed.wrapping_add(state.updates.wrapping_mul(7919)),
+                ))?
+                .to_vec(),
+        };
+        let tally = state.tally.clone().unwrap_or_default();
+        if state.tally.is_some() && (tally.ep_ret.len() != b || tally.ep_len.len() != b) {
+            return Err(LearnError::Config(format!(
+                "checkpoint counts episodes of {} envs; the config has {b}",
+                tally.ep_ret.len()
+            )));
+        }
         let buf = RolloutBuffer::new(cfg.horizon, b, agent.obs_dim(), agent.n_params());
+        let fresh = state.tally.is_none();
         Ok(Trainer {
             steps_at_start: state.steps,
             cfg,
@@ -307,13 +325,14 @@ impl Trainer {
             venv,
             obs,
             buf,
-            ep_ret: vec![0.0; b],
-            ep_len: vec![0; b],
-            window: VecDeque::new(),
-            episodes: 0,
+            ep_ret: if fresh { vec![0.0; b] } else { tally.ep_ret },
+            ep_len: if fresh { vec![0; b] } else { tally.ep_len },
+            window: tally.window.into_iter().collect(),
+            episodes: tally.episodes,
             t0: Instant::now(),
             next_eval: 0,
             eval_secs: 0.0,
+            best_rate: if fresh { -1.0 } else { tally.best_rate },
         })
     }
 
@@ -328,15 +347,25 @@ impl Trainer {
         self.state.updates >= self.total_updates()
     }
 
-    /// The checkpoint of the current state.
-    pub fn checkpoint(&self) -> Checkpoint {
-        Checkpoint {
+    /// The checkpoint of the current state, with the envs' snapshots and the metrics' tally (so a
+    /// resume from it continues exactly; see [`Trainer::resume`]). Taken between updates.
+    pub fn checkpoint(&self) -> Result<Checkpoint> {
+        let mut state = self.state.clone();
+        state.envs = Some(self.venv.snapshot()?);
+        state.tally = Some(Tally {
+            ep_ret: self.ep_ret.clone(),
+            ep_len: self.ep_len.clone(),
+            window: self.window.iter().copied().collect(),
+            episodes: self.episodes,
+            best_rate: self.best_rate,
+        });
+        Ok(Checkpoint {
             version: VERSION,
             config: self.cfg.clone(),
             task: self.task.clone(),
             agent: self.agent.clone(),
-            train: Some(self.state.clone()),
-        }
+            train: Some(state),
+        })
     }
 
     /// Collects one rollout without updating (the next [`Trainer::iterate`] collects its own), and
@@ -543,11 +572,21 @@ impl Trainer {
         // The previous minibatch's π^d and π^c gradients (for the cosines), reused buffers.
         let mut prev: Option<(Grads, Grads)> = None;
         let (mut cos_d, mut cos_c, mut pairs) = (0f64, 0f64, 0f64);
-        let mut mb_data = MinibatchData::default();
+        let mut mb_data = BatchColumns::default();
         for _ in 0..cfg.epochs {
             self.state.rng.shuffle(&mut idx);
             for mb in idx.chunks(cfg.minibatch) {
-                mb_data.gather(&self.buf, mb, adv, adv_c, ret, d, p, cfg.norm_adv);
+                gather_minibatch(
+                    &mut mb_data,
+                    &self.buf,
+                    mb,
+                    adv,
+                    adv_c,
+                    ret,
+                    d,
+                    p,
+                    cfg.norm_adv,
+                );
                 let m = mb.len();
                 let inv = 1.0 / m as f32;
                 let per = m.div_ceil(GRAD_SHARDS);
@@ -662,20 +701,6 @@ where
         .collect()
 }
 
-/// One minibatch gathered from the rollout buffer into contiguous rows (advantages normalised).
-#[derive(Default)]
-struct MinibatchData {
-    obs: Vec<f32>,
-    act_d: Vec<usize>,
-    act_c: Vec<f32>,
-    logp_d: Vec<f32>,
-    logp_c: Vec<f32>,
-    v_old: Vec<f32>,
-    adv: Vec<f32>,
-    adv_c: Vec<f32>,
-    ret: Vec<f32>,
-}
-
 /// Per-minibatch advantage normalisation (unbiased std, + 1e-8).
 fn normalize_adv(v: &mut [f32]) {
     if v.len() > 1 {
@@ -686,56 +711,41 @@ fn normalize_adv(v: &mut [f32]) {
     }
 }
 
-impl MinibatchData {
-    #[allow(clippy::too_many_arguments, reason = "the buffer's columns")]
-    fn gather(
-        &mut self,
-        buf: &RolloutBuffer,
-        mb: &[usize],
-        adv: &[f32],
-        adv_c: &[f32],
-        ret: &[f32],
-        d: usize,
-        p: usize,
-        norm_adv: bool,
-    ) {
-        self.obs.clear();
-        self.act_c.clear();
-        for &i in mb {
-            self.obs.extend_from_slice(&buf.obs[i * d..(i + 1) * d]);
-            self.act_c.extend_from_slice(&buf.act_c[i * p..(i + 1) * p]);
-        }
-        let col = |dst: &mut Vec<f32>, src: &[f32]| {
-            dst.clear();
-            dst.extend(mb.iter().map(|&i| src[i]));
-        };
-        col(&mut self.logp_d, &buf.logp_d);
-        col(&mut self.logp_c, &buf.logp_c);
-        col(&mut self.v_old, &buf.values);
-        col(&mut self.adv, adv);
-        col(&mut self.adv_c, adv_c);
-        col(&mut self.ret, ret);
-        self.act_d.clear();
-        self.act_d.extend(mb.iter().map(|&i| buf.act_d[i]));
-        if norm_adv {
-            normalize_adv(&mut self.adv);
-            normalize_adv(&mut self.adv_c);
-        }
+/// Gathers minibatch `mb` of the rollout buffer into contiguous rows of `cols` (advantages
+/// normalised over the minibatch when `norm_adv`).
+#[expect(clippy::too_many_arguments, reason = "the buffer's columns")]
+fn gather_minibatch(
+    cols: &mut BatchColumns,
+    buf: &RolloutBuffer,
+    mb: &[usize],
+    adv: &[f32],
+    adv_c: &[f32],
+    ret: &[f32],
+    d: usize,
+    p: usize,
+    norm_adv: bool,
+) {
+    cols.obs.clear();
+    cols.act_c.clear();
+    for &i in mb {
+        cols.obs.extend_from_slice(&buf.obs[i * d..(i + 1) * d]);
+        cols.act_c.extend_from_slice(&buf.act_c[i * p..(i + 1) * p]);
     }
-
-    fn batch(&self, rows: std::ops::Range<usize>, d: usize, p: usize) -> Batch<'_> {
-        let r = rows.start.min(rows.end)..rows.end;
-        Batch {
-            obs: &self.obs[r.start * d..r.end * d],
-            act_d: &self.act_d[r.clone()],
-            act_c: &self.act_c[r.start * p..r.end * p],
-            logp_d: &self.logp_d[r.clone()],
-            logp_c: &self.logp_c[r.clone()],
-            v_old: &self.v_old[r.clone()],
-            adv: &self.adv[r.clone()],
-            adv_c: &self.adv_c[r.clone()],
-            ret: &self.ret[r],
-        }
+    let col = |dst: &mut Vec<f32>, src: &[f32]| {
+        dst.clear();
+        dst.extend(mb.iter().map(|&i| src[i]));
+    };
+    col(&mut cols.logp_d, &buf.logp_d);
+    col(&mut cols.logp_c, &buf.logp_c);
+    col(&mut cols.v_old, &buf.values);
+    col(&mut cols.adv, adv);
+    col(&mut cols.adv_c, adv_c);
+    col(&mut cols.ret, ret);
+    cols.act_d.clear();
+    cols.act_d.extend(mb.iter().map(|&i| buf.act_d[i]));
+    if norm_adv {
+        normalize_adv(&mut cols.adv);
+        normalize_adv(&mut cols.adv_c);
     }
 }
 
@@ -757,6 +767,29 @@ fn io_err(path: &Path) -> impl Fn(std::io::Error) -> LearnError + '_ {
         path: path.display().to_string(),
         err,
     }
+}
+
+/// The leading complete rows of a metrics file whose update (read by `update_of`; the CSV header
+/// reads as 0) is at most `updates`: what a resume from update `updates` keeps.
+/// A missing file keeps nothing.
+fn kept_rows(path: &Path, updates: u64, update_of: impl Fn(&str) -> Option<u64>) -> Result<String> {
+    let text = match std::fs::read(path) {
+        Ok(b) => String::from_utf8_lossy(&b).into_owned(),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(String::new()),
+        Err(e) => return Err(io_err(path)(e)),
+    };
+    let mut end = 0;
+    for line in text.split_inclusive('\n') {
+        if !line.ends_with('\n') {
+            break; // a half row
+        }
+        match update_of(line.trim_end()) {
+            Some(u) if u <= updates => {}
+            _ => break,
+        }
+        end += line.len();
+    }
+    Ok(text[..end].to_string())
 }
 
 /// Reads `metrics.jsonl` (one [`Metrics`] per line), naming the file and line of a bad one.
@@ -825,41 +858,72 @@ pub fn train(
     mut progress: impl FnMut(&Metrics) -> bool,
 ) -> Result<TrainSummary> {
     std::fs::create_dir_all(out).map_err(io_err(out))?;
+    // The run's config and task, sealed with a checksum line (`fsio::seal`): `--config` and
+    // `--task` take these files back, and check them.
     let cfg_text = toml::to_string(&trainer.cfg).map_err(|e| LearnError::Config(e.to_string()))?;
-    let p = out.join("config.toml");
-    std::fs::write(&p, cfg_text).map_err(io_err(&p))?;
-    let p = out.join("task.toml");
-    std::fs::write(&p, trainer.task.to_toml()).map_err(io_err(&p))?;
+    for (name, kind, text) in [
+        ("config.toml", "config", cfg_text),
+        ("task.toml", "task", trainer.task.to_toml()),
+    ] {
+        let p = out.join(name);
+        crate::fsio::write_atomic(&p, crate::fsio::seal(kind, &text).as_bytes())
+            .map_err(|e| io_err(&p)(e.source))?;
+    }
     let csv_path = out.join("metrics.csv");
     let jsonl_path = out.join("metrics.jsonl");
-    let resumed = trainer.state.updates > 0;
+    let updates = trainer.state.updates;
+    // A resumed run first cuts both metrics files back to the checkpoint's update (rows written
+    // after it, by a run killed before its next checkpoint, and a half last row are dropped), so
+    // that the files hold each update once, as an uninterrupted run writes them.
+    let csv_keep = if updates > 0 {
+        kept_rows(&csv_path, updates, |l| {
+            if l == Metrics::CSV_HEADER {
+                return Some(0);
+            }
+            l.split(',').next().and_then(|f| f.parse::<u64>().ok())
+        })?
+    } else {
+        String::new()
+    };
+    let jsonl_keep = if updates > 0 {
+        kept_rows(&jsonl_path, updates, |l| {
+            serde_json::from_str::<Metrics>(l).ok().map(|m| m.update)
+        })?
+    } else {
+        String::new()
+    };
+    let header = format!("{}\n", Metrics::CSV_HEADER);
+    let csv_keep = match csv_keep.strip_prefix(&header) {
+        Some(_) => csv_keep,
+        None => header + csv_keep.as_str(),
+    };
+    for (p, text) in [(&csv_path, &csv_keep), (&jsonl_path, &jsonl_keep)] {
+        crate::fsio::write_atomic(p, text.as_bytes()).map_err(|e| io_err(p)(e.source))?;
+    }
     let open = |p: &Path| {
         std::fs::OpenOptions::new()
-            .create(true)
-            .append(resumed)
-            .write(true)
-            .truncate(!resumed)
+            .append(true)
             .open(p)
             .map_err(io_err(p))
     };
     let mut csv = open(&csv_path)?;
     let mut jsonl = open(&jsonl_path)?;
-    if !resumed {
-        writeln!(csv, "{}", Metrics::CSV_HEADER).map_err(io_err(&csv_path))?;
-    }
     let latest = out.join("latest.json");
     let best = out.join("best.json");
-    let mut best_rate = -1.0;
     let mut last = Metrics::default();
     let mut stopped = false;
     while !trainer.done() {
         last = trainer.iterate()?;
-        writeln!(csv, "{}", last.csv()).map_err(io_err(&csv_path))?;
+        // One write per row (a SIGKILL leaves at most one half row, which a resume cuts).
+        let row = format!("{}\n", last.csv());
+        csv.write_all(row.as_bytes()).map_err(io_err(&csv_path))?;
         let line = serde_json::to_string(&last).map_err(|e| LearnError::Config(e.to_string()))?;
-        writeln!(jsonl, "{line}").map_err(io_err(&jsonl_path))?;
-        if trainer.window_len() >= 50 && last.success_rate > best_rate {
-            best_rate = last.success_rate;
-            trainer.checkpoint().save(&best)?;
+        jsonl
+            .write_all(format!("{line}\n").as_bytes())
+            .map_err(io_err(&jsonl_path))?;
+        if trainer.window_len() >= 50 && last.success_rate > trainer.best_rate {
+            trainer.best_rate = last.success_rate;
+            trainer.checkpoint()?.save(&best)?;
         }
         let keep_going = progress(&last);
         if trainer
@@ -868,14 +932,14 @@ pub fn train(
             .is_multiple_of(trainer.cfg.checkpoint_every.max(1))
             || !keep_going
         {
-            trainer.checkpoint().save(&latest)?;
+            trainer.checkpoint()?.save(&latest)?;
         }
         if !keep_going {
             stopped = true;
             break;
         }
     }
-    let ck = trainer.checkpoint();
+    let ck = trainer.checkpoint()?;
     ck.save(&latest)?;
     Ok(TrainSummary {
         out: out.to_path_buf(),
