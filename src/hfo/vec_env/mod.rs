@@ -265,7 +265,8 @@ impl VecEnv {
     /// cleared and infos are fresh, as after `reset`. The next `step` gives bit for bit what the
     /// snapshotted `VecEnv`'s next step gave, for any thread count (the worker threads step the
     /// restored envs in place). On an error (wrong count, or an env's own error) every env needs
-    /// a `reset(Some(seed))`.
+    /// a `reset(Some(seed))`. Pending `NextStep` resets are cleared (a snapshot does not hold
+    /// them), so in that mode the bit-for-bit claim holds when none was pending.
     pub fn restore(&mut self, snaps: &[EnvSnapshot]) -> Result<&[f32], EnvError> {
         if snaps.len() != self.envs.len() {
             return Err(EnvError::Snapshot(format!(
@@ -282,6 +283,7 @@ impl VecEnv {
         self.rewards.iter_mut().for_each(|r| *r = 0.0);
         self.terminated.iter_mut().for_each(|f| *f = false);
         self.truncated.iter_mut().for_each(|f| *f = false);
+        self.pending.fill(false);
         for (info, env) in self.infos.iter_mut().zip(&self.envs) {
             info.clone_from(env.info());
         }
