@@ -440,21 +440,17 @@ impl Policy for OffPolicy {
     }
 }
 
-/// The task with `cfg.off.obs` applied (its feature set), or an error for a set this build
-/// does not provide.
+/// The task with `cfg.off.obs` applied (its feature set; the thesis' sets are in metres,
+/// `hfo::features` `thesis.rs`).
 pub fn task_for(cfg: &Config, task: &TaskConfig) -> Result<TaskConfig> {
     let mut t = task.clone();
     match cfg.off.obs {
         ObsSet::Task => {}
         ObsSet::Low => t.features = FeatureSet::Low,
         ObsSet::High => t.features = FeatureSet::High,
-        other => {
-            return Err(LearnError::Config(format!(
-                "observation set `{}` is not available to `{}` in this build (use task, low or high)",
-                other.name(),
-                cfg.algo.name()
-            )));
-        }
+        ObsSet::Gtb => t.features = FeatureSet::Gtb,
+        ObsSet::Btg => t.features = FeatureSet::Btg,
+        ObsSet::Bgopp => t.features = FeatureSet::Bgopp,
     }
     Ok(t)
 }
@@ -662,7 +658,7 @@ impl OffTrainer {
                 &mut self.state.rng,
             )
         };
-        let actions: Vec<Action> = chosen.iter().map(|c| c.action.clone()).collect();
+        let actions: Vec<Action> = chosen.iter().map(|c| c.action).collect();
         self.venv.step(&actions)?;
         for (e, c) in chosen.iter().enumerate() {
             let r = self.venv.rewards()[e];
