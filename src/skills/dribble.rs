@@ -306,18 +306,27 @@ fn ball_stays_kickable(state: &MatchState, cfg: &SimConfig, me: usize) -> bool {
         && d1 < cfg.kickable_area(ty) - KICKABLE_BUFFER - 0.05
 }
 
-/// DRIBBLE_TO: `Body_Dribble2008(target, dist_thr 1.0, dash power 100, 2 dashes, dodge)`
-/// (simplified, `hfo.md` §5.3). Returns the command and the behaviour result.
+/// DRIBBLE_TO: librcsc's `Body_Dribble2008(target, dist_thr 1.0, dash power 100, dash_count 2,
+/// dodge on)` (`rcsc/action/body_dribble2008.cpp`, `execute` → `doAction`), as HFO's agent calls
+/// it every cycle (`agent.cpp`, `DRIBBLE_TO`: the intention it registers is never run, because
+/// the agent calls the body behaviour directly each cycle, not `doIntention`). Returns the
+/// command and the behaviour result.
 ///
-/// * Not kickable: INTERCEPT.
-/// * An opponent within 4 m ahead (within 60° of the target direction) and near the line: aim 45°
-///   away from it (dodge).
-/// * Within 1 m of the target: hold the ball.
-/// * Body off the target direction by more than max(15°, asin(1/dist)): turn if the ball stays
-///   kickable next cycle, else hold it first.
-/// * A full dash keeps the ball kickable (and clear of the body): dash.
-/// * Otherwise kick the ball to 0.525 m ahead of where the player will be after this kick and two
-///   full dashes along the body (through Body_SmartKick when one kick cannot do it).
+/// * Not kickable: INTERCEPT (`Body_Intercept`).
+/// * An opponent within 4 m ahead (within 60° of the target direction): aim 45° away from it
+///   (simplified `doDodge`).
+/// * The player's inertia final point within 1 m of the target: hold the ball.
+/// * Body off the target direction (from the inertia final point) by more than
+///   max(15°, atan(1/dist)) (`doTurn`): turn if the ball stays kickable next cycle
+///   (`doTurnOnly`), else hold it first (librcsc tries `doKickTurnsDash`, a kick before the turn,
+///   instead; not modelled).
+/// * `canKickAfterDash`: one dash at the (speed-capped) power keeps the ball kickable → dash.
+///   This is what makes HFO's dribble mostly `(dash 100)`.
+/// * `doKickDashesWithBall` ([`keep_dribble_kick`]): a kick that keeps the ball kickable through
+///   as many of the next (up to 12) full dashes as possible.
+/// * Otherwise (`doKickDashes`, simplified): kick the ball to 0.525 m ahead of where the player
+///   will be after this kick and two full dashes along the body (through Body_SmartKick when one
+///   kick cannot do it).
 pub fn dribble_to(state: &MatchState, cfg: &SimConfig, me: usize, target: Vec2) -> (Command, bool) {
     if !is_kickable(state, cfg, me) {
         return match intercept(state, cfg, me) {
@@ -327,7 +336,10 @@ pub fn dribble_to(state: &MatchState, cfg: &SimConfig, me: usize, target: Vec2) 
     }
     let p = &state.players[me];
     let ty = ptype(cfg, p);
-    let mut rel = target - p.pos;
+    let d = ty.player_decay;
+    // `inertiaFinalPoint`: where the player coasts to.
+    let final_pos = p.pos + p.vel * (1.0 / (1.0 - d));
+    let mut rel = target - final_pos;
     let dist = rel.length();
     if !target.is_finite() || dist < 1.0 {
         return (
@@ -336,7 +348,7 @@ pub fn dribble_to(state: &MatchState, cfg: &SimConfig, me: usize, target: Vec2) 
         );
     }
     // Dodge an opponent in the way.
-    let dir = rel.angle();
+    let dir = (target - p.pos).angle();
     if let Some(o) = opponents(state, me)
         .filter(|o| {
             let v = o.pos - p.pos;
@@ -354,8 +366,8 @@ pub fn dribble_to(state: &MatchState, cfg: &SimConfig, me: usize, target: Vec2) 
     }
     let dir = rel.angle();
     let off = normalize_angle(dir - p.body) / DEG;
-    let thr = (1.0 / dist.max(1.0)).asin().max(15.0 * DEG) / DEG;
-    if off.abs() > thr {
+    let thr = (1.0f64).atan2(dist).max(15.0 * DEG) / DEG;
+    if off.abs() >= thr {
         if ball_stays_kickable(state, cfg, me) {
             return (turn_command(p, ty, off), true);
         }
@@ -364,24 +376,18 @@ pub fn dribble_to(state: &MatchState, cfg: &SimConfig, me: usize, target: Vec2) 
             true,
         );
     }
-    let d = ty.player_decay;
-    let bd = cfg.ball.decay;
-    let clear = ty.player_size + cfg.ball.size + 0.05;
-    let keep = cfg.kickable_area(ty) - KICKABLE_BUFFER - 0.1;
-    let body_u = Vec2::polar(1.0, p.body);
     let power = safety_dash_power(p, cfg, 100.0);
+    if power >= 1.0 {
+        if let Some(used) = can_kick_after_dash(state, cfg, me, power) {
+            return (dash_command(state, cfg, me, used, 0.0), true);
+        }
+        if let Some(kick) = keep_dribble_kick(state, cfg, me, power, 2) {
+            return (kick, true);
+        }
+    }
+    let bd = cfg.ball.decay;
+    let body_u = Vec2::polar(1.0, p.body);
     let accel = (power * p.effort * ty.dash_power_rate).min(cfg.player.player_accel_max);
-    // One dash that keeps the ball?
-    let mut v1 = p.vel + body_u * accel;
-    if v1.length() > ty.player_speed_max {
-        v1 = v1 * (ty.player_speed_max / v1.length());
-    }
-    let p1 = p.pos + v1;
-    let b1 = state.ball.pos + state.ball.vel;
-    let d1 = b1.distance(p1);
-    if power >= 1.0 && d1 > clear && d1 < keep && (b1 - p1).dot(body_u) > 0.0 {
-        return (dash_command(state, cfg, me, power, 0.0), true);
-    }
     // Kick – dash – dash.
     let mut pos = p.pos + p.vel;
     let mut vel = p.vel * d;
@@ -399,4 +405,340 @@ pub fn dribble_to(state: &MatchState, cfg: &SimConfig, me: usize, target: Vec2) 
         Some(r) => r,
         None => (Command::Turn { moment: 0.0 }, false),
     }
+}
+
+/// librcsc's `PlayerType::normalizeAccel`: the dash acceleration magnitude along `angle` cut so
+/// that the next speed does not exceed the type's maximum (with librcsc's 1e-4 tolerance on the
+/// squared speed).
+fn normalize_accel(ty: &PlayerType, vel: Vec2, angle: f64, accel: f64) -> f64 {
+    let next = vel + Vec2::polar(accel, angle);
+    let max2 = ty.player_speed_max * ty.player_speed_max;
+    if next.length_squared() > max2 + 0.0001 {
+        let (s, c) = angle.sin_cos();
+        // `vel` rotated by −angle.
+        let rx = vel.x * c + vel.y * s;
+        let ry = -vel.x * s + vel.y * c;
+        (max2 - ry * ry).max(0.0).sqrt() - rx
+    } else {
+        accel
+    }
+}
+
+/// `Body_Dribble2008::canKickAfterDash`: the power of a forward dash after which the ball (moving
+/// freely) is still kickable, or `None`. The dash power is cut by `normalizeAccel`; the ball must
+/// then lie within 150° of the dash direction, closer than kickable_area − noise − 0.2 and farther
+/// than the player's and ball's radii + noise (noise = half the movement noise of both), the next
+/// ball inside the pitch less 0.2 m, and no opponent (within 8 m) able to tackle it (probability
+/// > 0.6) or to reach it with one full dash. librcsc first asks whether an opponent reaches the
+/// ball within one cycle (`opponentReachCycle() <= 1`); that is approximated here by an opponent
+/// whose next position is within its control area + one full dash of the next ball.
+pub fn can_kick_after_dash(
+    state: &MatchState,
+    cfg: &SimConfig,
+    me: usize,
+    power: f64,
+) -> Option<f64> {
+    let p = &state.players[me];
+    let ty = ptype(cfg, p);
+    let ball_next = state.ball.pos + state.ball.vel;
+    if ball_next.x.abs() > HALF_LENGTH - 0.2
+        || ball_next.y.abs() > crate::sim::field::HALF_WIDTH - 0.2
+    {
+        return None;
+    }
+    let s = side_sign(p.id.side);
+    let in_penalty = |q: Vec2| in_their_penalty_area(q * s);
+    for o in opponents(state, me) {
+        let oty = ptype(cfg, o);
+        let control = if o.goalie && in_penalty(o.pos) && in_penalty(ball_next) {
+            catchable_area(cfg)
+        } else {
+            cfg.kickable_area(oty)
+        };
+        let one_dash = cfg.dash.max_dash_power * oty.dash_power_rate * oty.effort_max;
+        if (o.pos + o.vel).distance(ball_next) < control + one_dash {
+            return None;
+        }
+    }
+    let angle = if power < 0.0 { p.body + PI } else { p.body };
+    let max_accel = power.abs() * ty.dash_power_rate * p.effort;
+    let accel = normalize_accel(ty, p.vel, angle, max_accel);
+    let used = if accel < max_accel && max_accel > 0.0 {
+        power * accel / max_accel
+    } else {
+        power
+    };
+    let my_vel = p.vel + Vec2::polar(accel, angle);
+    let my_pos = p.pos + my_vel;
+    let ball_dist = my_pos.distance(ball_next);
+    let noise = my_vel.length() * cfg.player_rand() * 0.5
+        + state.ball.vel.length() * cfg.ball_rand() * 0.5;
+    let ka = cfg.kickable_area(ty);
+    if !(normalize_angle((ball_next - my_pos).angle() - angle).abs() < 150.0 * DEG
+        && ball_dist < ka - noise - 0.2
+        && ball_dist - noise > ty.player_size + cfg.ball.size)
+    {
+        return None;
+    }
+    for o in opponents(state, me) {
+        if o.pos.distance(p.pos) > 8.0 || o.tackle_cycles > 0 {
+            continue;
+        }
+        let oty = ptype(cfg, o);
+        let control = if o.goalie && in_penalty(o.pos) && in_penalty(ball_next) {
+            catchable_area(cfg)
+        } else {
+            cfg.kickable_area(oty)
+        };
+        let opp_next = o.pos + o.vel;
+        let (sn, cs) = o.body.sin_cos();
+        let v = ball_next - opp_next;
+        let (rx, ry) = (v.x * cs + v.y * sn, -v.x * sn + v.y * cs);
+        let tackle_dist = if rx > 0.0 {
+            cfg.tackle.tackle_dist
+        } else {
+            cfg.tackle.tackle_back_dist
+        };
+        if tackle_dist > 1e-5 {
+            let e = cfg.tackle.tackle_exponent;
+            let fail = (rx.abs() / tackle_dist).powf(e) + (ry.abs() / cfg.tackle.tackle_width).powf(e);
+            if fail < 1.0 && 1.0 - fail > 0.6 {
+                return None;
+            }
+        }
+        let max_accel = cfg.dash.max_dash_power * oty.dash_power_rate * oty.effort_max;
+        let r = Vec2::new(rx, ry);
+        if ry.abs() < control + 0.1
+            && (rx.abs() < max_accel
+                || (r + Vec2::new(max_accel, 0.0)).length() < control + 0.1
+                || (r - Vec2::new(max_accel, 0.0)).length() < control + 0.1)
+        {
+            return None;
+        }
+        if ry.abs() < cfg.tackle.tackle_width
+            && rx > 0.0
+            && rx - max_accel < cfg.tackle.tackle_dist + 0.1
+        {
+            return None;
+        }
+    }
+    Some(used)
+}
+
+/// The keep-dribble search's horizon: `doKickDashesWithBall` simulates max(12, dash_count) dashes.
+const KEEP_DRIBBLE_DASHES: usize = 12;
+
+/// `Body_Dribble2008::doKickDashesWithBall`: the kick after which the ball stays under control
+/// for the most of the next full-power dashes along the body.
+///
+/// The player's path is simulated for the kick cycle and 12 dashes (`createSelfCache`: dash power
+/// limited to the stamina above the recovery threshold + 300, speed-capped by `normalizeAccel`;
+/// stamina recovers by recovery·stamina_inc_max a cycle). The ball's position after the kick is
+/// sampled on 10 rings around the player's position after the kick (0.535 m to
+/// kickable_area + 0.2), every 0.1 m of arc over ±120° of the dash direction (±80° on the
+/// outer rings), and each sample is followed (`simulateKickDashes`) while the ball stays inside
+/// the pitch less 0.2 m, clear of the body, within kickable_area − 0.2 (− 0.25 on the last
+/// requested dash when in front), not too far in front or to the side, and out of every
+/// opponent's reach (`existKickableOpponent`: default kickable area + 0.2, the catchable area for
+/// a goalie in its penalty area). The kick must be possible (speed ≤ ball_speed_max, accel ≤
+/// ball_accel_max and ≤ kick rate·max power). The best sample has the most dashes, then (both
+/// opponents more than 5 m away) the farthest ball travel along the dash, else the largest
+/// opponent distance; the first such sample wins ties. `None` without a sample.
+pub fn keep_dribble_kick(
+    state: &MatchState,
+    cfg: &SimConfig,
+    me: usize,
+    dash_power: f64,
+    dash_count: usize,
+) -> Option<Command> {
+    let p = &state.players[me];
+    let ty = ptype(cfg, p);
+    let d = ty.player_decay;
+    let n = KEEP_DRIBBLE_DASHES.max(dash_count);
+    let accel_angle = if dash_power > 0.0 { p.body } else { p.body + PI };
+    // createSelfCache.
+    let mut path = [Vec2::ZERO; KEEP_DRIBBLE_DASHES + 1];
+    let n = n.min(KEEP_DRIBBLE_DASHES);
+    let mut pos = p.pos + p.vel;
+    let mut vel = p.vel * d;
+    path[0] = pos;
+    let thr = recover_thr_value(cfg);
+    let inc = p.recovery * ty.stamina_inc_max;
+    let mut stamina = (p.stamina + inc).min(cfg.stamina.stamina_max);
+    for slot in path.iter_mut().take(n + 1).skip(1) {
+        let available = (stamina - thr - 300.0).max(0.0);
+        let consumed = if dash_power > 0.0 {
+            dash_power
+        } else {
+            -2.0 * dash_power
+        }
+        .min(available);
+        let mut used = if dash_power > 0.0 {
+            consumed
+        } else {
+            -0.5 * consumed
+        };
+        let max_accel = used.abs() * ty.dash_power_rate * p.effort;
+        let accel = normalize_accel(ty, vel, accel_angle, max_accel);
+        if accel < max_accel && max_accel > 0.0 {
+            used *= accel / max_accel;
+        }
+        vel += Vec2::polar(used.abs() * p.effort * ty.dash_power_rate, accel_angle);
+        pos += vel;
+        *slot = pos;
+        vel *= d;
+        stamina = (stamina - if used > 0.0 { used } else { -2.0 * used } + inc)
+            .min(cfg.stamina.stamina_max);
+    }
+    let path = &path[..n + 1];
+    let ka = cfg.kickable_area(ty);
+    let rate = kick_rate(cfg, ty, p.pos, p.body, state.ball.pos);
+    if rate <= 0.0 {
+        return None;
+    }
+    const DIST_DIVS: usize = 10;
+    let max_dist = ka + 0.2;
+    let first_dist = ty.player_size + cfg.ball.size + 0.15;
+    let dist_step = (max_dist - first_dist) / (DIST_DIVS - 1) as f64;
+    // (dash count, forward travel, min opponent distance, first ball velocity)
+    let mut best: Option<(usize, f64, f64, Vec2)> = None;
+    let mut ring = first_dist;
+    for _ in 0..DIST_DIVS {
+        let step_deg = (0.1 * 360.0) / (2.0 * ring * PI);
+        let range = if ring < ka - 0.1 { 240.0 } else { 160.0 };
+        let divs = (range / step_deg).ceil() as usize + 1;
+        let mut a = accel_angle / DEG - step_deg * (divs / 2) as f64;
+        for _ in 0..divs {
+            let first_pos = path[0] + Vec2::polar(ring, a * DEG);
+            let first_vel = first_pos - state.ball.pos;
+            if let Some(info) =
+                simulate_kick_dashes(state, cfg, me, path, dash_count, accel_angle, first_pos, first_vel, rate)
+            {
+                let better = match best {
+                    None => true,
+                    Some(b) => {
+                        info.0 > b.0
+                            || (info.0 == b.0
+                                && if info.2 > 5.0 && b.2 > 5.0 {
+                                    info.1 > b.1
+                                } else {
+                                    info.2 > b.2
+                                })
+                    }
+                };
+                if better {
+                    best = Some(info);
+                }
+            }
+            a += step_deg;
+        }
+        ring += dist_step;
+    }
+    let (_, _, _, first_vel) = best?;
+    Some(kick_command(p, first_vel - state.ball.vel, rate))
+}
+
+/// `Body_Dribble2008::existKickableOpponent`: some opponent within 30 m of the player could
+/// control a ball at `ball`; also lowers `min_dist` to the nearest such opponent's margin.
+fn keep_opponent_kickable(state: &MatchState, cfg: &SimConfig, me: usize, ball: Vec2, min_dist: &mut f64) -> bool {
+    let p = &state.players[me];
+    let s = side_sign(p.id.side);
+    let area = cfg.kickable_area(&cfg.player_types[0]) + 0.2;
+    let own = ball * s;
+    for o in opponents(state, me) {
+        if o.pos.distance(p.pos) > 30.0 {
+            continue;
+        }
+        let dd = o.pos.distance(ball);
+        if o.goalie && own.x > HALF_LENGTH - PENALTY_AREA_LENGTH && own.y.abs() < PENALTY_AREA_WIDTH * 0.5 {
+            if dd < catchable_area(cfg) {
+                return true;
+            }
+            *min_dist = min_dist.min(dd - catchable_area(cfg));
+        }
+        if dd < area {
+            return true;
+        }
+        *min_dist = min_dist.min(dd);
+    }
+    false
+}
+
+/// `Body_Dribble2008::simulateKickDashes` for one kicked-ball sample: (dashes under control,
+/// ball travel along the dash, nearest opponent margin, first ball velocity), or `None`.
+#[expect(clippy::too_many_arguments, reason = "librcsc's simulateKickDashes signature, one sample")]
+fn simulate_kick_dashes(
+    state: &MatchState,
+    cfg: &SimConfig,
+    me: usize,
+    path: &[Vec2],
+    dash_count: usize,
+    accel_angle: f64,
+    first_pos: Vec2,
+    first_vel: Vec2,
+    rate: f64,
+) -> Option<(usize, f64, f64, Vec2)> {
+    let hl = HALF_LENGTH - 0.2;
+    let hw = crate::sim::field::HALF_WIDTH - 0.2;
+    let inside = |q: Vec2| q.x.abs() <= hl && q.y.abs() <= hw;
+    if !inside(first_pos) {
+        return None;
+    }
+    let p = &state.players[me];
+    let ty = ptype(cfg, p);
+    let collide = ty.player_size + cfg.ball.size;
+    let ka = cfg.kickable_area(ty);
+    let accel = (first_vel - state.ball.vel).length();
+    if first_vel.length() > cfg.ball.speed_max
+        || accel > cfg.ball.accel_max
+        || accel > rate * cfg.kick.max_power
+    {
+        return None;
+    }
+    let mut min_opp = 1000.0;
+    if keep_opponent_kickable(state, cfg, me, first_pos, &mut min_opp) {
+        return None;
+    }
+    let (sn, cs) = accel_angle.sin_cos();
+    let mut ball = first_pos;
+    let mut bvel = first_vel * cfg.ball.decay;
+    let mut count = 0usize;
+    let mut moved = Vec2::ZERO;
+    for my in &path[1..] {
+        ball += bvel;
+        if !inside(ball) {
+            break;
+        }
+        let v = ball - *my;
+        let (rx, ry) = (v.x * cs + v.y * sn, -v.x * sn + v.y * cs);
+        let dist = v.length();
+        let ball_travel = ball.distance(state.ball.pos);
+        let my_travel = my.distance(p.pos);
+        let buf = (0.02 * ball_travel + 0.03 * my_travel).min(0.1);
+        if dist < collide - buf + 0.2 {
+            break;
+        }
+        if count + 1 == dash_count && rx > 0.0 && dist > ka - 0.25 {
+            break;
+        }
+        if dist > ka - 0.2 {
+            break;
+        }
+        let buf = (0.02 * ball_travel + 0.04 * my_travel).min(0.2);
+        if rx > ka - buf - 0.2 {
+            break;
+        }
+        // librcsc adds the player's travel itself here (`0.055 + my_travel`), kept as written.
+        let buf = (0.02 * ball_travel + 0.055 + my_travel).min(0.35);
+        if ry.abs() > ka - buf - 0.15 {
+            break;
+        }
+        if keep_opponent_kickable(state, cfg, me, ball, &mut min_opp) {
+            break;
+        }
+        moved = ball - state.ball.pos;
+        count += 1;
+        bvel *= cfg.ball.decay;
+    }
+    (count > 0).then(|| (count, moved.x * cs + moved.y * sn, min_opp, first_vel))
 }
