@@ -588,6 +588,83 @@ fn dribble_to_keeps_the_ball_within_reach_toward_the_target() {
     assert!(kickable >= 8, "kickable on {kickable} cycles");
 }
 
+/// HFO's DRIBBLE_TO is mostly `(dash 100)` with a kick every few cycles (`Body_Dribble2008`:
+/// `canKickAfterDash`, then the keep-dribble kick of `doKickDashesWithBall`). 30 cycles toward
+/// (40, 10) from (10, 0) facing the target with the ball at the feet. Closed form: a full dash
+/// from speed v gives v' = 0.4·v + 0.6 (speed → 1.0 m/cycle), so 30 dashes from rest cover
+/// 30 − 0.4·(1 − 0.4³⁰)/0.6 = 29.333 m, and each cycle without a dash (a kick) costs about
+/// 0.6 + 0.24 + 0.096 + … = 1.0 m of it. The sequence must have no two kicks in a row, at least
+/// 22 full dashes, and cover 29.333 − (non-dash cycles) m within 0.6 m.
+#[test]
+fn dribble_to_is_full_dashes_with_a_kick_every_few_cycles() {
+    let c = cfg();
+    let target = Vec2::new(40.0, 10.0);
+    let body = (target - Vec2::new(10.0, 0.0)).angle();
+    let mut st = state(
+        vec![attacker(Vec2::new(10.0, 0.0), body)],
+        Vec2::new(10.0, 0.0) + Vec2::polar(0.6, body),
+        Vec2::ZERO,
+    );
+    st.referee.holder = Holder::Player(st.players[0].id);
+    let mut m = Match::from_state(c.clone(), st, Seed(7)).unwrap();
+    let start = m.state().players[0].pos;
+    let (mut dashes, mut others, mut last_kick) = (0, 0, false);
+    for cycle in 0..30 {
+        let (cmd, ok) = dribble_to(Body::new(m.state(), &c, 0), target);
+        assert!(ok, "cycle {cycle}: {cmd:?}");
+        match cmd {
+            Command::Dash { power, dir } if power == 100.0 && dir == 0.0 => {
+                dashes += 1;
+                last_kick = false;
+            }
+            Command::Kick { .. } => {
+                assert!(!last_kick, "two kicks in a row at {cycle}");
+                last_kick = true;
+                others += 1;
+            }
+            other => panic!("cycle {cycle}: {other:?}"),
+        }
+        m.step(&[cmd]).unwrap();
+    }
+    let covered = m.state().players[0].pos.distance(start);
+    let closed = 30.0 - 0.4 * (1.0 - 0.4f64.powi(30)) / 0.6 - others as f64;
+    assert!(dashes >= 22, "{dashes} full dashes, {others} kicks");
+    assert!((covered - closed).abs() < 0.6, "covered {covered}, closed form {closed}");
+    // The earlier kick–dash–dash pattern (a kick every third cycle, 10 kicks) covers about
+    // 19.3 m by the same closed form.
+    assert!(covered > 21.5, "covered {covered}");
+    let end = m.state().players[0].pos;
+    let off_line = ((end - start).angle() - body).abs();
+    assert!(off_line < 2.0 * DEG, "{end:?}");
+}
+
+/// The keep-dribble kick (`doKickDashesWithBall`) leaves the ball under control (within
+/// kickable_area − 0.2 and clear of the body) through at least the two requested dashes, checked
+/// by running the kick and two full dashes through the simulator.
+#[test]
+fn keep_dribble_kick_keeps_the_ball_through_the_dashes() {
+    let c = cfg();
+    for (vx, bx, by) in [(0.0, 0.6, 0.0), (0.6, 0.7, 0.3), (1.0, 0.5, -0.4), (0.4, -0.3, 0.6)] {
+        let mut st = state(
+            vec![attacker(Vec2::new(20.0, 0.0), 0.0)],
+            Vec2::new(20.0 + bx, by),
+            Vec2::ZERO,
+        );
+        st.players[0].vel = Vec2::new(vx * 0.4, 0.0);
+        let kick = keep_dribble_kick(Body::new(&st, &c, 0), 100.0, 2)
+            .unwrap_or_else(|| panic!("no keep kick for {vx} {bx} {by}"));
+        assert!(matches!(kick, Command::Kick { .. }));
+        let mut m = Match::from_state(c.clone(), st, Seed(7)).unwrap();
+        m.step(&[kick]).unwrap();
+        for k in 0..2 {
+            m.step(&[Command::Dash { power: 100.0, dir: 0.0 }]).unwrap();
+            let s = m.state();
+            let d = s.players[0].pos.distance(s.ball.pos);
+            assert!(d < 1.085 - 0.2 + 1e-9 && d > 0.385, "{vx} {bx} {by}: dash {k}: {d}");
+        }
+    }
+}
+
 #[test]
 fn dribble_keeps_the_ball_within_reach_upfield() {
     let (worst, end, kickable) = run_dribble(|s, c| dribble(Body::new(s, c, 0)).0);
