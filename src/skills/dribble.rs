@@ -462,8 +462,8 @@ pub fn can_kick_after_dash(b: Body<'_>, power: f64) -> Option<f64> {
     let my_vel = p.vel + Vec2::polar(accel, angle);
     let my_pos = p.pos + my_vel;
     let ball_dist = my_pos.distance(ball_next);
-    let noise = my_vel.length() * cfg.player_rand() * 0.5
-        + state.ball.vel.length() * cfg.ball_rand() * 0.5;
+    let noise =
+        my_vel.length() * cfg.player_rand() * 0.5 + state.ball.vel.length() * cfg.ball_rand() * 0.5;
     let ka = cfg.kickable_area(ty);
     if !(normalize_angle((ball_next - my_pos).angle() - angle).abs() < 150.0 * DEG
         && ball_dist < ka - noise - 0.2
@@ -492,7 +492,8 @@ pub fn can_kick_after_dash(b: Body<'_>, power: f64) -> Option<f64> {
         };
         if tackle_dist > 1e-5 {
             let e = cfg.tackle.tackle_exponent;
-            let fail = (rx.abs() / tackle_dist).powf(e) + (ry.abs() / cfg.tackle.tackle_width).powf(e);
+            let fail =
+                (rx.abs() / tackle_dist).powf(e) + (ry.abs() / cfg.tackle.tackle_width).powf(e);
             if fail < 1.0 && 1.0 - fail > 0.6 {
                 return None;
             }
@@ -541,7 +542,11 @@ pub fn keep_dribble_kick(b: Body<'_>, dash_power: f64, dash_count: usize) -> Opt
     let ty = ptype(cfg, p);
     let d = ty.player_decay;
     let n = KEEP_DRIBBLE_DASHES.max(dash_count);
-    let accel_angle = if dash_power > 0.0 { p.body } else { p.body + PI };
+    let accel_angle = if dash_power > 0.0 {
+        p.body
+    } else {
+        p.body + PI
+    };
     // createSelfCache.
     let mut path = [Vec2::ZERO; KEEP_DRIBBLE_DASHES + 1];
     let n = n.min(KEEP_DRIBBLE_DASHES);
@@ -597,9 +602,17 @@ pub fn keep_dribble_kick(b: Body<'_>, dash_power: f64, dash_count: usize) -> Opt
         for _ in 0..divs {
             let first_pos = path[0] + Vec2::polar(ring, a * DEG);
             let first_vel = first_pos - state.ball.pos;
-            if let Some(info) =
-                simulate_kick_dashes(state, cfg, me, path, dash_count, accel_angle, first_pos, first_vel, rate)
-            {
+            if let Some(info) = simulate_kick_dashes(
+                state,
+                cfg,
+                me,
+                path,
+                dash_count,
+                accel_angle,
+                first_pos,
+                first_vel,
+                rate,
+            ) {
                 let better = match best {
                     None => true,
                     Some(b) => {
@@ -626,7 +639,13 @@ pub fn keep_dribble_kick(b: Body<'_>, dash_power: f64, dash_count: usize) -> Opt
 
 /// `Body_Dribble2008::existKickableOpponent`: some opponent within 30 m of the player could
 /// control a ball at `ball`; also lowers `min_dist` to the nearest such opponent's margin.
-fn keep_opponent_kickable(state: &MatchState, cfg: &SimConfig, me: usize, ball: Vec2, min_dist: &mut f64) -> bool {
+fn keep_opponent_kickable(
+    state: &MatchState,
+    cfg: &SimConfig,
+    me: usize,
+    ball: Vec2,
+    min_dist: &mut f64,
+) -> bool {
     let p = &state.players[me];
     let s = side_sign(p.id.side);
     let area = cfg.kickable_area(&cfg.player_types[0]) + 0.2;
@@ -636,7 +655,10 @@ fn keep_opponent_kickable(state: &MatchState, cfg: &SimConfig, me: usize, ball: 
             continue;
         }
         let dd = o.pos.distance(ball);
-        if o.goalie && own.x > HALF_LENGTH - PENALTY_AREA_LENGTH && own.y.abs() < PENALTY_AREA_WIDTH * 0.5 {
+        if o.goalie
+            && own.x > HALF_LENGTH - PENALTY_AREA_LENGTH
+            && own.y.abs() < PENALTY_AREA_WIDTH * 0.5
+        {
             if dd < catchable_area(cfg) {
                 return true;
             }
@@ -652,7 +674,10 @@ fn keep_opponent_kickable(state: &MatchState, cfg: &SimConfig, me: usize, ball: 
 
 /// `Body_Dribble2008::simulateKickDashes` for one kicked-ball sample: (dashes under control,
 /// ball travel along the dash, nearest opponent margin, first ball velocity), or `None`.
-#[expect(clippy::too_many_arguments, reason = "librcsc's simulateKickDashes signature, one sample")]
+#[expect(
+    clippy::too_many_arguments,
+    reason = "librcsc's simulateKickDashes signature, one sample"
+)]
 fn simulate_kick_dashes(
     state: &MatchState,
     cfg: &SimConfig,

@@ -499,6 +499,125 @@ impl Mode<'_> {
     }
 }
 
+/// The `goalie_best` rule of librcsc's `Body_Intercept2009::getBestIntercept`
+/// (`rcsc/action/body_intercept2009.cpp`, `USE_GOALIE_MODE`): a goalie whose ball was last
+/// touched by an opponent takes, among its intercept candidates that need **no turn** and bring
+/// the ball within half the catchable area (0.65 m) of it, at a ball point inside its penalty
+/// area shrunk by 1 m (and more than 1 m inside the pitch's lines) and before `opp_min − 1`, the
+/// one whose ball point is farthest from its own goal. librcsc's self cache holds several candidates per cycle (forward, backward and, for the
+/// first cycles, side dashes at several powers); here each cycle offers the full-power forward
+/// dash, the full-power backward dash and (for n ≤ 3) the 45°/90° side dashes, each without a
+/// turn, reaching within 0.65 m. Returns the dash to send now, or `None` when no candidate
+/// qualifies (then `Body_Intercept`'s other rules apply: [`intercept`]).
+///
+/// This is why Agent2D's goalie shuffles along its line with forward and back dashes instead of
+/// turning toward the ball's path: it keeps its body across the goal (basic move), and the
+/// no-turn candidates win as soon as one exists.
+pub fn goalie_best_intercept(b: Body<'_>, opp_min: u32) -> Option<Command> {
+    let Body { state, cfg, me } = b;
+    let p = &state.players[me];
+    if !p.goalie {
+        return None;
+    }
+    // librcsc `lastKickerSide() != ourSide()`: nobody's kick counts too.
+    let opp_touch = match state.referee.holder {
+        Holder::Player(id) => id.side != p.id.side,
+        Holder::Nobody => true,
+    };
+    if !opp_touch {
+        return None;
+    }
+    let ty = ptype(cfg, p);
+    let d = ty.player_decay;
+    let bd = cfg.ball.decay;
+    let own = -side_sign(p.id.side);
+    let goal = Vec2::new(own * HALF_LENGTH, 0.0);
+    let r = catchable_area(cfg) * 0.5;
+    let per_power = p.effort * ty.dash_power_rate;
+    let a_full = (safety_dash_power(p, cfg, cfg.dash.max_dash_power) * per_power)
+        .min(cfg.player.player_accel_max);
+    let a_back = (safety_dash_power(p, cfg, cfg.dash.min_dash_power).abs() * per_power)
+        .min(cfg.player.player_accel_max);
+    let cum_turn = [0.0; 9];
+    let mut g = [0.0; INTERCEPT_MAX_CYCLE + 1];
+    let mut dk = 1.0;
+    let (mut bp, mut bv) = (state.ball.pos, state.ball.vel);
+    let (mut cp, mut cv) = (p.pos, p.vel);
+    let last = (opp_min.saturating_sub(1) as usize).min(INTERCEPT_MAX_CYCLE);
+    let mut best: Option<(f64, Command)> = None;
+    for n in 1..last {
+        bp += bv;
+        bv *= bd;
+        cp += cv;
+        cv *= d;
+        dk *= d;
+        g[n] = g[n - 1] + (1.0 - dk) / (1.0 - d);
+        // The ball point in the goalie's own frame (own goal at x = −52.5).
+        let q = bp * side_sign(p.id.side);
+        // `getBestIntercept` skips ball points within 1 m of the pitch's lines or outside.
+        if bp.x.abs() > HALF_LENGTH - 1.0 || bp.y.abs() > crate::sim::field::HALF_WIDTH - 1.0 {
+            continue;
+        }
+        if !(q.x < -(HALF_LENGTH - PENALTY_AREA_LENGTH) - 1.0
+            && q.y.abs() < PENALTY_AREA_WIDTH * 0.5 - 1.0)
+        {
+            continue;
+        }
+        let w = bp - cp;
+        let dist = w.length();
+        let score = bp.distance_squared(goal);
+        if best.is_some_and(|(s, _)| score <= s) {
+            continue;
+        }
+        let cmd = if dist <= r {
+            Some(Command::Turn { moment: 0.0 })
+        } else {
+            let mode = Mode {
+                n,
+                w,
+                dist,
+                r,
+                g: &g,
+                cum_turn: &cum_turn,
+            };
+            let fwd = mode
+                .plan(p.body, a_full, per_power, 0.0, false, false, bp)
+                .map(|e| (e, false));
+            let back = || {
+                mode.plan(p.body + PI, a_back, per_power, 0.0, false, true, bp)
+                    .map(|e| (e, true))
+            };
+            let side = || {
+                (n <= 3)
+                    .then(|| {
+                        [45.0, -45.0, 90.0, -90.0].into_iter().find_map(|dir| {
+                            let rate = dash_dir_rate(cfg, dir);
+                            mode.plan(
+                                p.body + dir * DEG,
+                                a_full * rate,
+                                per_power * rate,
+                                dir,
+                                false,
+                                false,
+                                bp,
+                            )
+                            .map(|e| (e, false))
+                        })
+                    })
+                    .flatten()
+            };
+            fwd.or_else(back).or_else(side).map(|(e, is_back)| {
+                let power = if is_back { -e.power } else { e.power };
+                dash_command(b, safety_dash_power(p, cfg, power), e.dash_dir)
+            })
+        };
+        if let Some(c) = cmd {
+            best = Some((score, c));
+        }
+    }
+    best.map(|(_, c)| c)
+}
+
 /// Body_Intercept2009 (simplified, see the module doc). `None` when the ball is already kickable.
 ///
 /// * No cycle reachable within 100: go to the ball's resting point (`go_to_point`, thr 2 m,

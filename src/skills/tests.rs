@@ -629,7 +629,10 @@ fn dribble_to_is_full_dashes_with_a_kick_every_few_cycles() {
     let covered = m.state().players[0].pos.distance(start);
     let closed = 30.0 - 0.4 * (1.0 - 0.4f64.powi(30)) / 0.6 - others as f64;
     assert!(dashes >= 22, "{dashes} full dashes, {others} kicks");
-    assert!((covered - closed).abs() < 0.6, "covered {covered}, closed form {closed}");
+    assert!(
+        (covered - closed).abs() < 0.6,
+        "covered {covered}, closed form {closed}"
+    );
     // The earlier kick–dash–dash pattern (a kick every third cycle, 10 kicks) covers about
     // 19.3 m by the same closed form.
     assert!(covered > 21.5, "covered {covered}");
@@ -644,7 +647,12 @@ fn dribble_to_is_full_dashes_with_a_kick_every_few_cycles() {
 #[test]
 fn keep_dribble_kick_keeps_the_ball_through_the_dashes() {
     let c = cfg();
-    for (vx, bx, by) in [(0.0, 0.6, 0.0), (0.6, 0.7, 0.3), (1.0, 0.5, -0.4), (0.4, -0.3, 0.6)] {
+    for (vx, bx, by) in [
+        (0.0, 0.6, 0.0),
+        (0.6, 0.7, 0.3),
+        (1.0, 0.5, -0.4),
+        (0.4, -0.3, 0.6),
+    ] {
         let mut st = state(
             vec![attacker(Vec2::new(20.0, 0.0), 0.0)],
             Vec2::new(20.0 + bx, by),
@@ -657,10 +665,17 @@ fn keep_dribble_kick_keeps_the_ball_through_the_dashes() {
         let mut m = Match::from_state(c.clone(), st, Seed(7)).unwrap();
         m.step(&[kick]).unwrap();
         for k in 0..2 {
-            m.step(&[Command::Dash { power: 100.0, dir: 0.0 }]).unwrap();
+            m.step(&[Command::Dash {
+                power: 100.0,
+                dir: 0.0,
+            }])
+            .unwrap();
             let s = m.state();
             let d = s.players[0].pos.distance(s.ball.pos);
-            assert!(d < 1.085 - 0.2 + 1e-9 && d > 0.385, "{vx} {bx} {by}: dash {k}: {d}");
+            assert!(
+                d < 1.085 - 0.2 + 1e-9 && d > 0.385,
+                "{vx} {bx} {by}: dash {k}: {d}"
+            );
         }
     }
 }

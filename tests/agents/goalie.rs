@@ -369,3 +369,31 @@ fn perceiving_npcs_are_deterministic_by_bit_pattern() {
     assert_eq!(a, run(3));
     assert_ne!(a.3, run(4).3);
 }
+
+/// librcsc's `goalie_best` intercept rule (`Body_Intercept2009::getBestIntercept`): against a
+/// shot across the goal mouth, the goalie with its body across the goal (basic move) chases with a
+/// dash along its body (here backward, toward +y) instead of turning toward the ball's path first.
+/// A shot from (41.17, −6.78) at (1.97, 1.19) m/cycle crosses the goalie's x at y ≈ −1.4; the
+/// goalie at (50.04, −3.21) faces −87.9° (the state of a seeded `against-keeper-easy` episode in
+/// which the earlier turn-first chase, interrupted by no-op cycles, conceded). This is why a
+/// no-op cycle costs Agent2D's goalie one dash, not a turn-and-dash plan.
+#[test]
+fn a_shot_across_the_goal_is_chased_without_turning() {
+    let (mut st, cfg, g) = state(
+        Vec2::new(36.0, -9.0),
+        Vec2::new(50.04, -3.21),
+        Vec2::new(41.17, -6.78),
+        Vec2::new(1.97, 1.19),
+    );
+    st.players[g].body = (-87.9f64).to_radians();
+    let mut k = Goalie::new(GoalieConfig::default());
+    let mut r = Seed(1).stream(Stream::Npc, 0);
+    let (d, c) = k.decide(&st, &cfg, g, &mut r);
+    assert_eq!(d, GoalieDecision::ChaseIntercept);
+    match c {
+        halffield::sim::Command::Dash { power, dir } => {
+            assert!(power < 0.0 && dir == 0.0, "{c:?}")
+        }
+        other => panic!("expected a dash, got {other:?}"),
+    }
+}

@@ -382,8 +382,12 @@ impl Goalie {
         }
         let p = ball_at(v.ball, v.ball_vel, v.self_min.min(30));
         let thr = 1.0 + 0.1 * v.ball_dist;
+        // `Body_Intercept2009`: the goalie's no-turn candidate (`goalie_best`) first.
         let intercept = || {
-            skills::intercept(Body::new(state, cfg, me)).unwrap_or(Command::Turn { moment: 0.0 })
+            let b = Body::new(state, cfg, me);
+            skills::goalie_best_intercept(b, v.opp_min)
+                .or_else(|| skills::intercept(b))
+                .unwrap_or(Command::Turn { moment: 0.0 })
         };
         if p.x > -53.5 && p.x < PENALTY_X - thr && p.y.abs() < PENALTY_Y - thr {
             return (GoalieDecision::ChaseIntercept, intercept());
