@@ -167,6 +167,8 @@ pub struct Env {
     obs: Vec<f32>,
     rewards: Vec<f32>,
     info: StepInfo,
+    /// The buffer `info.final_obs` reuses (no allocation when an episode ends).
+    final_obs_spare: Vec<f32>,
     prev_pot: Vec<Option<Potentials>>,
     now_pot: Vec<Potentials>,
     memory: Vec<RewardMemory>,
@@ -286,6 +288,7 @@ impl Env {
             obs: vec![0.0; obs_dim * n_agents],
             rewards: vec![0.0; n_agents],
             info: StepInfo::default(),
+            final_obs_spare: Vec::new(),
             prev_pot: vec![None; n_agents],
             now_pot: Vec::with_capacity(n_agents),
             memory: vec![RewardMemory::default(); n_agents],
@@ -614,14 +617,19 @@ impl Env {
         self.info.episode_steps = self.episode_steps;
         self.info.referee = msg;
         self.info.hidden_steps = 0;
-        self.info.final_obs = None;
+        if let Some(v) = self.info.final_obs.take() {
+            self.final_obs_spare = v;
+        }
         self.info.last_action_ok.clone_from(&self.last_ok);
         if terminal {
             match self.task.step_mode {
                 StepMode::Clean => self.needs_reset = true,
                 StepMode::Hfo if status == Status::ServerDown => self.needs_reset = true,
                 StepMode::Hfo => {
-                    self.info.final_obs = Some(self.obs.clone());
+                    let mut v = std::mem::take(&mut self.final_obs_spare);
+                    v.clear();
+                    v.extend_from_slice(&self.obs);
+                    self.info.final_obs = Some(v);
                     if task_end {
                         // The env ends the episode itself: the trainer places the next trial now.
                         if let Some(m) = self.m.as_mut() {

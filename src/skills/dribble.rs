@@ -423,8 +423,8 @@ fn normalize_accel(ty: &PlayerType, vel: Vec2, angle: f64, accel: f64) -> f64 {
 /// freely) is still kickable, or `None`. The dash power is cut by `normalizeAccel`; the ball must
 /// then lie within 150° of the dash direction, closer than kickable_area − noise − 0.2 and farther
 /// than the player's and ball's radii + noise (noise = half the movement noise of both), the next
-/// ball inside the pitch less 0.2 m, and no opponent (within 8 m) able to tackle it (probability
-/// > 0.6) or to reach it with one full dash. librcsc first asks whether an opponent reaches the
+/// ball inside the pitch less 0.2 m, and no opponent (within 8 m) able to tackle it (success
+/// probability above 0.6) or to reach it with one full dash. librcsc first asks whether an opponent reaches the
 /// ball within one cycle (`opponentReachCycle() <= 1`); that is approximated here by an opponent
 /// whose next position is within its control area + one full dash of the next ball.
 pub fn can_kick_after_dash(b: Body<'_>, power: f64) -> Option<f64> {
@@ -588,6 +588,7 @@ pub fn keep_dribble_kick(b: Body<'_>, dash_power: f64, dash_count: usize) -> Opt
         return None;
     }
     const DIST_DIVS: usize = 10;
+    let opps = KeepOpponents::new(state, me);
     let max_dist = ka + 0.2;
     let first_dist = ty.player_size + cfg.ball.size + 0.15;
     let dist_step = (max_dist - first_dist) / (DIST_DIVS - 1) as f64;
@@ -606,6 +607,7 @@ pub fn keep_dribble_kick(b: Body<'_>, dash_power: f64, dash_count: usize) -> Opt
                 state,
                 cfg,
                 me,
+                &opps,
                 path,
                 dash_count,
                 accel_angle,
@@ -637,28 +639,49 @@ pub fn keep_dribble_kick(b: Body<'_>, dash_power: f64, dash_count: usize) -> Opt
     Some(kick_command(p, first_vel - state.ball.vel, rate))
 }
 
+/// The opponents `existKickableOpponent` looks at: those within 30 m of the player (position,
+/// goalie), gathered once per keep-dribble search.
+struct KeepOpponents {
+    opp: [(Vec2, bool); 11],
+    n: usize,
+}
+
+impl KeepOpponents {
+    fn new(state: &MatchState, me: usize) -> KeepOpponents {
+        let p = &state.players[me];
+        let mut k = KeepOpponents {
+            opp: [(Vec2::ZERO, false); 11],
+            n: 0,
+        };
+        for o in opponents(state, me) {
+            if o.pos.distance(p.pos) > 30.0 || k.n == k.opp.len() {
+                continue;
+            }
+            k.opp[k.n] = (o.pos, o.goalie);
+            k.n += 1;
+        }
+        k
+    }
+}
+
 /// `Body_Dribble2008::existKickableOpponent`: some opponent within 30 m of the player could
-/// control a ball at `ball`; also lowers `min_dist` to the nearest such opponent's margin.
+/// control a ball at `ball` (default kickable area + 0.2; a goalie the catchable area when the
+/// ball is in its penalty area); also lowers `min_dist` to the nearest such opponent's margin.
 fn keep_opponent_kickable(
-    state: &MatchState,
     cfg: &SimConfig,
-    me: usize,
+    side: Side,
+    opps: &KeepOpponents,
     ball: Vec2,
     min_dist: &mut f64,
 ) -> bool {
-    let p = &state.players[me];
-    let s = side_sign(p.id.side);
+    let s = side_sign(side);
     let area = cfg.kickable_area(&cfg.player_types[0]) + 0.2;
     let own = ball * s;
-    for o in opponents(state, me) {
-        if o.pos.distance(p.pos) > 30.0 {
-            continue;
-        }
-        let dd = o.pos.distance(ball);
-        if o.goalie
-            && own.x > HALF_LENGTH - PENALTY_AREA_LENGTH
-            && own.y.abs() < PENALTY_AREA_WIDTH * 0.5
-        {
+    let in_box =
+        own.x > HALF_LENGTH - PENALTY_AREA_LENGTH && own.y.abs() < PENALTY_AREA_WIDTH * 0.5;
+    for &(pos, goalie) in &opps.opp[..opps.n] {
+        let dd = pos.distance(ball);
+        if goalie && in_box {
             if dd < catchable_area(cfg) {
                 return true;
             }
@@ -682,6 +705,7 @@ fn simulate_kick_dashes(
     state: &MatchState,
     cfg: &SimConfig,
     me: usize,
+    opps: &KeepOpponents,
     path: &[Vec2],
     dash_count: usize,
     accel_angle: f64,
@@ -707,7 +731,7 @@ fn simulate_kick_dashes(
         return None;
     }
     let mut min_opp = 1000.0;
-    if keep_opponent_kickable(state, cfg, me, first_pos, &mut min_opp) {
+    if keep_opponent_kickable(cfg, p.id.side, opps, first_pos, &mut min_opp) {
         return None;
     }
     let (sn, cs) = accel_angle.sin_cos();
@@ -744,12 +768,12 @@ fn simulate_kick_dashes(
         if ry.abs() > ka - buf - 0.15 {
             break;
         }
-        if keep_opponent_kickable(state, cfg, me, ball, &mut min_opp) {
+        if keep_opponent_kickable(cfg, p.id.side, opps, ball, &mut min_opp) {
             break;
         }
         moved = ball - state.ball.pos;
         count += 1;
         bvel *= cfg.ball.decay;
     }
-    (count > 0).then(|| (count, moved.x * cs + moved.y * sn, min_opp, first_vel))
+    (count > 0).then_some((count, moved.x * cs + moved.y * sn, min_opp, first_vel))
 }

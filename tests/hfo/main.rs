@@ -6,6 +6,7 @@
 mod common;
 
 mod actions;
+mod alloc;
 mod docs_features;
 mod env_conformance;
 mod features_oracle;

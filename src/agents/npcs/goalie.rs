@@ -822,6 +822,8 @@ pub fn reach_ball(
     let (mut b, mut bv) = (ball, ball_vel);
     let (mut me, mut mv) = (pos, vel);
     let speed0 = vel.length();
+    let ball_at_rest = ball_vel == Vec2::ZERO;
+    let mut need_at_rest: Option<f64> = None;
     for n in 0..=30u32 {
         if n > 0 {
             b += bv;
@@ -839,7 +841,18 @@ pub fn reach_ball(
         if covered[n as usize] < d - r {
             continue;
         }
-        let need = normalize_angle((b - pos).angle() - body).abs().to_degrees();
+        // At most 3 turns are counted below, so if n − 3 dashes cover the gap the answer is n
+        // whatever the angle (the same result, without the trigonometry).
+        if n >= 3 && covered[(n - 3) as usize] >= d - r {
+            return n;
+        }
+        // A ball at rest stays where it is, so its bearing from `pos` is computed once.
+        let need = if ball_at_rest {
+            *need_at_rest
+                .get_or_insert_with(|| normalize_angle((b - pos).angle() - body).abs().to_degrees())
+        } else {
+            normalize_angle((b - pos).angle() - body).abs().to_degrees()
+        };
         let thr = 15f64.max((r / d).min(1.0).asin().to_degrees());
         let mut turns = 0;
         let mut left = need;

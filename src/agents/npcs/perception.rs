@@ -170,7 +170,8 @@ impl Perception {
             || state.time < self.time
         {
             self.reset();
-            self.players = vec![None; n];
+            // Reuses the estimate buffer (no allocation at a trial reset).
+            self.players.resize(n, None);
             self.trial = state.referee.trial_start;
         }
         let fresh = self.ball.is_none();
