@@ -512,10 +512,13 @@ impl Config {
         }
     }
 
-    /// The off-policy learners' default: one env, the DQN family's settings of [`OffConfig`]
-    /// (Adam 1e-4, grad-norm clip 10, γ 0.99, no observation normalisation: HFO's features are
-    /// already in [−1, 1]); P-DQN / MP-DQN with [256, 128, 64] networks on the low-level
-    /// parameterized actions, the DQN family with [256, 256] on the high-level actions.
+    /// The off-policy learners' default: 300 k env steps of one env, the DQN family's settings
+    /// of [`OffConfig`] (Adam 1e-4, grad-norm clip 10, γ 0.99, no observation normalisation:
+    /// HFO's features are already in [−1, 1]); a greedy and an ε-greedy evaluation of 50
+    /// episodes every 25 k steps (the Q-value tracking columns), greedy and ε-greedy final
+    /// evaluations; P-DQN / MP-DQN with [256, 128, 64] networks on the low-level parameterized
+    /// actions (Q learning rate 1e-3, parameter network 1e-4, Polyak τ = 0.005 on both targets),
+    /// the DQN family with [256, 256] on the high-level actions.
     pub fn off_policy(algo: Algo) -> Config {
         let mut c = Config {
             algo,
@@ -527,7 +530,9 @@ impl Config {
             l2: 0.0,
             norm_obs: false,
             hidden: vec![256, 256],
-            eval_every: 0,
+            eval_every: 25_000,
+            periodic_eval_episodes: 50,
+            eval_greedy: true,
             ..Config::default()
         };
         match algo {
@@ -537,6 +542,9 @@ impl Config {
             Algo::PDqn | Algo::MpDqn => {
                 c.hidden = vec![256, 128, 64];
                 c.off.action_space = ActionSpace::Low;
+                c.lr = 1e-3;
+                c.off.actor_lr = 1e-4;
+                c.off.tau = 0.005;
             }
             _ => {}
         }

@@ -11,6 +11,7 @@ mod corrupt;
 mod crash;
 mod learn_cli;
 mod learn_grad;
+mod learn_offpolicy;
 mod learn_offpolicy_parts;
 mod learn_smoke;
 mod learn_units;
