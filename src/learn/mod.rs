@@ -348,7 +348,7 @@ impl OffConfig {
         if !(0.0..=1.0).contains(&self.eps_start) || !(0.0..=1.0).contains(&self.eps_end) {
             return Err("off.eps_start and off.eps_end must be in [0, 1]".into());
         }
-        if !(self.huber_kappa >= 0.0) || !(self.actor_lr > 0.0 && self.actor_lr.is_finite()) {
+        if !(self.huber_kappa >= 0.0 && self.actor_lr > 0.0 && self.actor_lr.is_finite()) {
             return Err("off.huber_kappa must be ≥ 0 and off.actor_lr positive".into());
         }
         if !(self.param_noise >= 0.0) {

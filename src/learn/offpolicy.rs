@@ -1,18 +1,18 @@
-//! The off-policy trainer: the replay-buffer loop shared by the DQN family ([`dqn`]) and
-//! P-DQN / MP-DQN ([`pdqn`]), its checkpoints, and the trained agent as a policy.
+//! The off-policy trainer: the replay-buffer loop shared by the DQN family ([`dqn`](crate::learn::dqn)) and
+//! P-DQN / MP-DQN ([`pdqn`](crate::learn::pdqn)), its checkpoints, and the trained agent as a policy.
 //!
 //! # How it works
 //! A run ([`train_off`]) steps a [`VecEnv`] of `num_envs` envs one vector step at a time until
 //! `total_steps` env steps are spent:
 //! 1. **Act.** For the first `off.learning_starts` env steps every action is uniformly random
 //!    (the warm-up); afterwards the learner acts ε-greedily with ε from the linear schedule
-//!    `off.eps_start → off.eps_end` over `off.eps_steps` env steps ([`explore`]).
+//!    `off.eps_start → off.eps_end` over `off.eps_steps` env steps ([`explore`](crate::learn::explore)).
 //! 2. **Store.** Each env's step goes through its own n-step accumulator into the replay buffer
-//!    ([`replay`]): a terminal step stores discount 0, a time-limit cut bootstraps from the final
+//!    ([`replay`](crate::learn::replay)): a terminal step stores discount 0, a time-limit cut bootstraps from the final
 //!    observation (`info.final_obs`).
 //! 3. **Learn.** After the warm-up, one gradient update per `off.train_freq` env steps on a
-//!    uniform minibatch of `off.batch_size` ([`dqn::DqnAgent::update`],
-//!    [`pdqn::PdqnAgent::update`]); target networks by hard sync or Polyak ([`target`]).
+//!    uniform minibatch of `off.batch_size` ([`DqnAgent::update`],
+//!    [`PdqnAgent::update`]); target networks by hard sync or Polyak ([`target`](crate::learn::target)).
 //! 4. **Log.** Every `off.log_every` env steps one [`Metrics`] row (the PPO family's columns:
 //!    the TD loss is `value_loss`, the parameter network's loss `policy_loss`; plus ε, the mean
 //!    Q(s, a) and TD target of the minibatches); every `eval_every` env steps a greedy and an
@@ -52,9 +52,6 @@ use crate::learn::td::UpdateStats;
 use crate::learn::train::{LearnError, Metrics, Result};
 use crate::learn::{ActionSpace, Algo, Config, ObsSet};
 use crate::seed::{Rng, Seed, Stream};
-
-#[allow(unused_imports, reason = "doc links")]
-use crate::learn::{dqn, explore, pdqn, replay, target};
 
 /// Format version of [`OffCheckpoint`].
 pub const OFF_VERSION: u32 = 1;
@@ -662,7 +659,7 @@ impl OffTrainer {
                 &mut self.state.rng,
             )
         };
-        let actions: Vec<Action> = chosen.iter().map(|c| c.action.clone()).collect();
+        let actions: Vec<Action> = chosen.iter().map(|c| c.action).collect();
         self.venv.step(&actions)?;
         for (e, c) in chosen.iter().enumerate() {
             let r = self.venv.rewards()[e];

@@ -96,9 +96,9 @@ fn main() {
         let x = Tensor::cat(vec![s.clone(), act.clone()], 1);
         let l1 = (q1.forward(x.clone()) - y.clone()).powf_scalar(2.0).mean();
         let l2 = (q2.forward(x) - y).powf_scalar(2.0).mean();
-        let g = (l1 + l2).backward();
-        let g1 = GradientsParams::from_grads(g.clone(), &q1);
-        let g2 = GradientsParams::from_grads(g, &q2);
+        let mut g = (l1 + l2).backward();
+        let g1 = GradientsParams::from_module(&mut g, &q1);
+        let g2 = GradientsParams::from_module(&mut g, &q2);
         q1 = o1.step(3e-4, q1, g1);
         q2 = o2.step(3e-4, q2, g2);
         // Actor through the critics (their gradients are computed and dropped).
