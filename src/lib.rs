@@ -36,7 +36,7 @@
 //! | [`agents`] | policies and their registry, the Agent2D-like NPCs, the one episode loop ([`agents::rollout`]), the papers' evaluation | `hfo`, `skills` |
 //! | [`logs`] | HFO trace CSVs and their replay, recordings, `.rcg` game logs | `agents`, `hfo`, `sim` |
 //! | `render` (feature `render`, default) | headless wgpu frames, video sinks, heatmaps, CPU plots; reads state, never writes it | `sim` |
-//! | `learn` (feature `learn`, default) | PPO, H-PPO, PAPPO, HA-PPO on hand-written MLPs; the trainer; a consumer of the public env API | `hfo`, `agents` |
+//! | `learn` (feature `learn`, default) | PPO, H-PPO, PAPPO, HA-PPO, the DQN family, P-DQN / MP-DQN on hand-written MLPs; the trainers; a consumer of the public env API | `hfo`, `agents` |
 //! | `viewer` (feature `viewer`) | the winit + egui window of `halffield view` | everything; nothing imports it |
 //!
 //! The `halffield` binary (`src/bin/halffield/`) holds the command line, one file per subcommand,

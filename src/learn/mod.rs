@@ -1,5 +1,5 @@
-//! Learning: PPO, H-PPO, PAPPO and HA-PPO (seed 000) on HFO's parameterized action space, as a
-//! consumer of the public `hfo` API (VecEnv, ActionSpec, TaskConfig).
+//! Learning: PPO, H-PPO, PAPPO and HA-PPO (seed 000), and the off-policy DQN family, P-DQN and
+//! MP-DQN, on HFO's actions, as a consumer of the public `hfo` API (VecEnv, ActionSpec, TaskConfig).
 //!
 //! # How it works
 //! A run ([`train::train`]) repeats one *update* until `total_steps` env steps are spent:
@@ -41,6 +41,13 @@
 //! - [`ppo`], [`hppo`], [`pappo`], [`happo`]: the per-sample objectives.
 //! - [`agent`]: networks + normaliser; acting; the `agents::Policy` adapter for evaluation.
 //! - [`train`]: the trainer loop, metrics, checkpoints.
+//!
+//! The off-policy learners (issue 14) train through their own loop, [`offpolicy`], on the shared
+//! parts [`replay`] (uniform replay, n-step returns), [`target`] (hard sync, Polyak), [`explore`]
+//! (ε schedules, noise), [`td`] (Huber), [`invert`] (inverting gradients) and [`nn`]'s input
+//! gradients; the algorithms are [`dqn`] (DQN, Double, Dueling, D3QN) and [`pdqn`] (P-DQN,
+//! MP-DQN). The measurement behind keeping the hand-written networks for them (against burn) is in
+//! `docs/learn_bench.md`.
 
 pub mod agent;
 pub mod buffer;

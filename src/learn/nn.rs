@@ -6,6 +6,15 @@
 //! layer's activations in a [`Cache`]; `backward` takes dLoss/dOutput and accumulates into a
 //! [`Grads`] of the same shapes as the parameters. Matrix products go through
 //! `matrixmultiply::sgemm` (single-threaded, so results are bit-identical run to run).
+//! [`Mlp::input_grad`] (and [`Mlp::backward_full`]) carry the chain one layer further, to
+//! dLoss/dInput: ∂Q/∂a for the off-policy actor updates and ∂ max_a Q / ∂s for saliency.
+//!
+//! # Why hand-written, for the off-policy learners too
+//! Measured on this machine (process CPU time, back to back at load 6–7; `docs/learn_bench.md` has
+//! the commands):
+//! one SAC-sized update (batch 256, [256, 256] actor and twin critics) takes 10.3 ms of CPU here against
+//! 13.9 ms on burn 0.22.1 (flex + autodiff), one MP-DQN update (batch 128, [256, 128, 64], 3 passes)
+//! 3.8 ms against 7.7 ms; burn would add 141 crates (≈ 70 min to build under that load).
 
 use serde::{Deserialize, Serialize};
 
