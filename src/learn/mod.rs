@@ -41,6 +41,8 @@
 //! - [`ppo`], [`hppo`], [`pappo`], [`happo`]: the per-sample objectives.
 //! - [`agent`]: networks + normaliser; acting; the `agents::Policy` adapter for evaluation.
 //! - [`train`]: the trainer loop, metrics, checkpoints.
+//! - [`ac`]: the off-policy actor–critic learners (DDPG, TD3, SAC with the thesis' ψ; PA-DDPG),
+//!   one file each, on their replay buffer, Polyak targets and input gradients.
 //!
 //! The off-policy learners (issue 14) train through their own loop, [`offpolicy`], on the shared
 //! parts [`replay`] (uniform replay, n-step returns), [`target`] (hard sync, Polyak), [`explore`]
@@ -49,6 +51,7 @@
 //! MP-DQN). The measurement behind keeping the hand-written networks for them (against burn) is in
 //! `docs/learn_bench.md`.
 
+pub mod ac;
 pub mod agent;
 pub mod buffer;
 pub mod checkpoint;

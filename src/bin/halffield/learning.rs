@@ -3,7 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Result, bail};
 use indicatif::{ProgressBar, ProgressStyle};
 
 use halffield::hfo::TaskConfig;
@@ -24,7 +24,9 @@ extern "C" fn on_sigint(_: libc::c_int) {
     }
 }
 
-/// First Ctrl-C: finish the current update, write `latest.json`, exit.
+/// First Ctrl-C (SIGINT): finish the current update, write `latest.json` (a checkpoint at that
+/// update boundary, envs included), print the resume command and exit with status 130 (128 +
+/// SIGINT, the shell's convention). A second Ctrl-C kills at once, as SIGKILL would.
 fn catch_ctrl_c() {
     #[cfg(unix)]
     // SAFETY: installs a handler that only stores an atomic and resets the disposition.
@@ -54,8 +56,7 @@ pub fn config(a: &TrainArgs) -> Result<Config> {
     let mut cfg = Config::preset(&a.preset, flag_algo.unwrap_or(Algo::HaPpo))
         .ok_or_else(|| anyhow::anyhow!("unknown preset `{}`: use fast or paper", a.preset))?;
     if let Some(p) = &a.config {
-        let text =
-            std::fs::read_to_string(p).with_context(|| format!("cannot read {}", p.display()))?;
+        let text = crate::util::read_checked_text(p)?;
         // Keys in the file override the preset (a table such as `[off]` key by key); unknown
         // keys are an error.
         let mut base = toml::Table::try_from(&cfg)?;
@@ -111,7 +112,25 @@ pub fn config(a: &TrainArgs) -> Result<Config> {
     Ok(cfg)
 }
 
-pub fn train(a: TrainArgs) -> Result<()> {
+/// Runs `halffield train`; `Ok(true)` when Ctrl-C stopped it (after writing `latest.json`).
+pub fn train(a: TrainArgs) -> Result<bool> {
+    if let Some(algo) = a
+        .algo
+        .as_deref()
+        .and_then(halffield::learn::ac::AcAlgo::parse)
+    {
+        // DDPG, TD3, SAC, PA-DDPG: `learn::ac` (the thesis' ψ and observation sets).
+        let mut task = crate::util::load_task(&a.task)?;
+        if let Some(o) = a.obs.as_ref().filter(|o| *o != "task") {
+            task.features = halffield::hfo::FeatureSet::parse(o).ok_or_else(|| {
+                anyhow::anyhow!(
+                    "unknown --obs `{o}`: use task or one of {}",
+                    halffield::hfo::FeatureSet::NAMES.join(", ")
+                )
+            })?;
+        }
+        return crate::ac::train(&a, algo, task).map(|()| false);
+    }
     let off = match &a.resume {
         Some(p) => matches!(Saved::load(p)?, Saved::OffPolicy(_)),
         None => config(&a)?.algo.is_off_policy(),
@@ -137,12 +156,12 @@ pub fn train(a: TrainArgs) -> Result<()> {
     };
     let s = train_with_progress(trainer, &a.out)?;
     print_summary(&Ended::of(&s.0), s.1.as_ref());
-    Ok(())
+    Ok(s.0.stopped)
 }
 
 /// `train` for the off-policy learners: [`OffTrainer`] with a progress bar and Ctrl-C
 /// handling, then the same run report as the PPO family.
-fn train_off_policy(a: TrainArgs) -> Result<()> {
+fn train_off_policy(a: TrainArgs) -> Result<bool> {
     let trainer = match &a.resume {
         Some(p) => {
             let Saved::OffPolicy(mut ck) = Saved::load(p)? else {
@@ -208,7 +227,7 @@ fn train_off_policy(a: TrainArgs) -> Result<()> {
     };
     pb.finish_and_clear();
     print_summary(&Ended::of_off(&s), report.as_ref());
-    Ok(())
+    Ok(s.stopped)
 }
 
 /// Trains with a progress bar and Ctrl-C handling, then writes the run report (when the run
@@ -361,6 +380,12 @@ pub fn main_job() -> Result<()> {
     let trainer = Trainer::new(cfg, task)?;
     let s = train_with_progress(trainer, &out)?;
     print_summary(&Ended::of(&s.0), s.1.as_ref());
+    if s.0.stopped {
+        // As `train`: Ctrl-C after the checkpoint exits with 130.
+        use std::io::Write;
+        std::io::stdout().flush().ok();
+        std::process::exit(crate::train::EXIT_INTERRUPTED);
+    }
     Ok(())
 }
 
@@ -389,6 +414,9 @@ pub fn eval(
 ) -> Result<()> {
     if episodes == 0 {
         bail!("--episodes must be at least 1");
+    }
+    if halffield::learn::ac::AcCheckpoint::is_ac(path) {
+        return crate::ac::eval(path, task, episodes, seed, greedy, json);
     }
     let ck = Saved::load(path)?;
     let task = task.unwrap_or_else(|| ck.task().clone());
@@ -435,8 +463,10 @@ pub fn curves(runs: &[PathBuf], out: &Path, title: &str, metric: &str) -> Result
     let mut groups: Vec<(String, Vec<Curve>)> = Vec::new();
     for r in runs {
         let cfg_path = r.join("config.toml");
-        let text = std::fs::read_to_string(&cfg_path)
-            .with_context(|| format!("{} is not a run directory", r.display()))?;
+        if !cfg_path.exists() {
+            bail!("{} is not a run directory (no config.toml)", r.display());
+        }
+        let text = crate::util::read_checked_text(&cfg_path)?;
         let cfg: Config = toml::from_str(&text)
             .map_err(|e| anyhow::anyhow!("invalid {}: {e}", cfg_path.display()))?;
         let mut label = cfg.algo.name().to_string();

@@ -8,16 +8,20 @@ use anyhow::Result;
 /// The arguments of `halffield train`.
 #[derive(clap::Args)]
 pub struct TrainArgs {
-    /// Algorithm: ppo, h-ppo, pappo, ha-ppo, or an off-policy learner (dqn, double-dqn,
-    /// dueling-dqn, d3qn, p-dqn, mp-dqn) [default: the `--config` file's `algo`, else ha-ppo];
-    /// an explicit `--algo` wins over the file.
+    /// Algorithm: ppo, h-ppo, pappo, ha-ppo, an off-policy learner (dqn, double-dqn,
+    /// dueling-dqn, d3qn, p-dqn, mp-dqn), or an off-policy actor–critic (ddpg, td3, sac,
+    /// pa-ddpg: `learn::ac`) [default: the `--config` file's `algo`, else ha-ppo]; an explicit
+    /// `--algo` wins over the file.
     #[arg(long)]
     pub algo: Option<String>,
     /// Off-policy learners: action space, `high` (HFO's high-level discrete actions; the DQN
-    /// family's default) or `low` (DASH/TURN/KICK with parameters; P-DQN's default).
+    /// family's default) or `low` (DASH/TURN/KICK with parameters; P-DQN's default). ddpg / td3 /
+    /// sac: the thesis' ψ, `directional-dash`, `complete-dash`, `low`, `mid`, `mid-high` (their
+    /// default); pa-ddpg always uses HFO's low-level DASH/TURN/KICK (`low`).
     #[arg(long)]
     pub action_space: Option<String>,
-    /// Off-policy learners: observation set, `task` (the task's features), `low` or `high`.
+    /// Off-policy learners: observation set, `task` (the task's features), `low` or `high`;
+    /// ddpg / td3 / sac / pa-ddpg also the thesis' `gtb`, `btg`, `bgopp` (seed 004 §3.3.1).
     #[arg(long)]
     pub obs: Option<String>,
     /// Task preset or TOML file.
@@ -33,7 +37,8 @@ pub struct TrainArgs {
     /// Root seed (overrides the config).
     #[arg(long)]
     pub seed: Option<u64>,
-    /// Hyper-parameter preset: `fast` (default, minutes-scale) or `paper` (seed 000 Table V).
+    /// Hyper-parameter preset: `fast` (default, minutes-scale) or `paper` (seed 000 Table V);
+    /// the actor–critic learners always start from the thesis' Table 3.1.
     #[arg(long, default_value = "fast")]
     pub preset: String,
     /// A TOML file of hyper-parameters over the preset (keys as in the run's config.toml).
@@ -65,11 +70,23 @@ pub struct CurvesArgs {
     pub metric: String,
 }
 
-/// Runs `halffield train`, holding `OUT/train.lock` for the run (see [`OutLock`]).
+/// Exit status of a `train` stopped by Ctrl-C after writing its resumable checkpoint (128 + SIGINT).
+#[cfg(feature = "learn")]
+pub const EXIT_INTERRUPTED: i32 = 130;
+
+/// Runs `halffield train`, holding `OUT/train.lock` for the run (see [`OutLock`]). A run stopped
+/// by Ctrl-C exits with [`EXIT_INTERRUPTED`] once the lock is released.
 #[cfg(feature = "learn")]
 pub fn run(a: TrainArgs) -> Result<()> {
-    let _lock = OutLock::take(&a.out)?;
-    crate::learning::train(a)
+    let lock = OutLock::take(&a.out)?;
+    let stopped = crate::learning::train(a)?;
+    drop(lock);
+    if stopped {
+        use std::io::Write;
+        std::io::stdout().flush().ok();
+        std::process::exit(EXIT_INTERRUPTED);
+    }
+    Ok(())
 }
 
 /// The lock of a `train` output directory: `OUT/train.lock`, created exclusively (`O_EXCL`) and

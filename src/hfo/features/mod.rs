@@ -1,6 +1,7 @@
 //! HFO's state features: the low-level vector (58 + 9T + 9O + 1 values) and the high-level vector
 //! (10 + 6T + 3O + 2 values) that `HFOEnvironment::getState()` returns, as pure functions of a
-//! [`MatchState`] (spec: `shared/spec/hfo.md` §3–4, checked against the real HFO in §3.4).
+//! [`MatchState`] (spec: `shared/spec/hfo.md` §3–4, checked against the real HFO in §3.4); and
+//! the thesis' (seed 004) small sets S^gtb, S^btg, S^bgopp in metres (`thesis.rs`).
 //!
 //! # How it works
 //! 1. **Own frame.** librcsc reports the world in the observer's *team* frame. The offense (left
@@ -59,12 +60,15 @@ mod encode;
 mod high;
 mod low;
 mod step0;
+mod thesis;
 mod view;
 
 use encode::*;
 use high::*;
 use low::*;
 pub use step0::*;
+use thesis::*;
+pub use thesis::{THESIS_BOUND, thesis_count};
 use view::*;
 
 /// Which HFO feature vector.
@@ -76,6 +80,29 @@ pub enum FeatureSet {
     Low,
     /// HFO's `HIGH_LEVEL_FEATURE_SET`: 10 + 6T + 3O + 2 values, −2 marks an invalid value.
     High,
+    /// The thesis' go-to-ball set S^gtb (seed 004 §3.3.1): agent − ball, 2 values in metres.
+    Gtb,
+    /// The thesis' ball-to-goal set S^btg: agent and ball positions (m) and kickable (0/1), 5 values.
+    Btg,
+    /// The thesis' ball-to-goal-with-opponent set S^bgopp: S^btg and the opponent's position, 7 values.
+    Bgopp,
+}
+
+impl FeatureSet {
+    /// Every feature set's CLI name (`--obs`).
+    pub const NAMES: [&'static str; 5] = ["low", "high", "gtb", "btg", "bgopp"];
+
+    /// Parses a CLI name (`low`, `high`, `gtb`, `btg`, `bgopp`).
+    pub fn parse(s: &str) -> Option<FeatureSet> {
+        Some(match s {
+            "low" => FeatureSet::Low,
+            "high" => FeatureSet::High,
+            "gtb" => FeatureSet::Gtb,
+            "btg" => FeatureSet::Btg,
+            "bgopp" => FeatureSet::Bgopp,
+            _ => return None,
+        })
+    }
 }
 
 /// One feature's index, name and value range (for docs, the CLI and observation specs).
@@ -159,6 +186,9 @@ const PLAYER_BLOCK: [&str; LOW_FEATURES_PER_PLAYER] = [
 
 /// Number of values of a feature set for `teammates` (T) and `opponents` (O) slots.
 pub fn feature_count(set: FeatureSet, teammates: usize, opponents: usize) -> usize {
+    if let Some(n) = thesis_count(set) {
+        return n;
+    }
     match set {
         FeatureSet::Low => {
             LOW_BASIC_FEATURES + (LOW_FEATURES_PER_PLAYER + 1) * (teammates + opponents) + 1
@@ -169,6 +199,7 @@ pub fn feature_count(set: FeatureSet, teammates: usize, opponents: usize) -> usi
                 + HIGH_FEATURES_PER_OPPONENT * opponents
                 + 2
         }
+        FeatureSet::Gtb | FeatureSet::Btg | FeatureSet::Bgopp => 0,
     }
 }
 
@@ -209,6 +240,7 @@ pub fn extract(
     match set {
         FeatureSet::Low => fill_low(&view, t, o, last_action_ok, out),
         FeatureSet::High => fill_high(&view, t, o, last_action_ok, out),
+        FeatureSet::Gtb | FeatureSet::Btg | FeatureSet::Bgopp => fill_thesis(&view, set, out),
     }
 }
 
@@ -320,6 +352,16 @@ pub fn feature_names(set: FeatureSet, teammates: usize, opponents: usize) -> Vec
             }
             add("last_action_ok".into(), -1.0, 1.0);
             add("self_stamina".into(), -1.0, 1.0);
+        }
+        FeatureSet::Gtb | FeatureSet::Btg | FeatureSet::Bgopp => {
+            for name in thesis_names(set) {
+                let (lo, hi) = if *name == "self_kickable" {
+                    (0.0, 1.0)
+                } else {
+                    (-THESIS_BOUND, THESIS_BOUND)
+                };
+                add((*name).into(), lo, hi);
+            }
         }
     }
     v
@@ -785,16 +827,16 @@ mod tests {
         close(f[49], 1.0);
 
         let mut base = Vec::new();
-        step0_low_level(&cfg, 0, 0, &mut base);
-        step0_low_level(&cfg, 1, 1, &mut f);
+        step0_first_offense(FeatureSet::Low, &cfg, 0, 0, &mut base);
+        step0_first_offense(FeatureSet::Low, &cfg, 1, 1, &mut f);
         assert_eq!(f.len(), 77);
         assert_eq!(&f[..58], &base[..58]);
         assert!(f[58..74].iter().all(|&v| v == 0.0));
         assert_eq!(&f[74..], &[-1.0, -1.0, -1.0]);
 
-        step0_high_level(&cfg, 0, 0, &mut base);
+        step0_first_offense(FeatureSet::High, &cfg, 0, 0, &mut base);
         close(base[9], -2.0);
-        step0_high_level(&cfg, 1, 1, &mut f);
+        step0_first_offense(FeatureSet::High, &cfg, 1, 1, &mut f);
         assert_eq!(f.len(), 21);
         assert_eq!(&f[..9], &base[..9]);
         close(f[9], 1.0);
