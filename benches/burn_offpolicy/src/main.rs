@@ -124,10 +124,14 @@ fn main() {
     let nobs: Tensor<2> = Tensor::random([b, d], Distribution::Default, &device);
     let params: Tensor<2> = Tensor::random([b, p], Distribution::Uniform(-1.0, 1.0), &device);
     let reward: Tensor<2> = Tensor::random([b, 1], Distribution::Default, &device);
-    let masks: Vec<Tensor<2>> = [[1., 1., 0., 0., 0.], [0., 0., 1., 0., 0.], [0., 0., 0., 1., 1.]]
-        .iter()
-        .map(|m| Tensor::<1>::from_floats(*m, &device).reshape([1, p]))
-        .collect();
+    let masks: Vec<Tensor<2>> = [
+        [1., 1., 0., 0., 0.],
+        [0., 0., 1., 0., 0.],
+        [0., 0., 0., 1., 1.],
+    ]
+    .iter()
+    .map(|m| Tensor::<1>::from_floats(*m, &device).reshape([1, p]))
+    .collect();
     let onehot: Tensor<2> = Tensor::<1>::from_floats(
         (0..b * k)
             .map(|i| if i % k == (i / k) % k { 1.0 } else { 0.0 })
