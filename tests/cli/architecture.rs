@@ -202,7 +202,7 @@ const ALLOWED: &[(&str, &[&str])] = &[
     ("agents", &["hfo", "skills", "sim", "seed", "stats"]),
     ("logs", &["agents", "hfo", "sim", "seed", "fsio"]),
     ("render", &["sim", "stats", "fsio"]),
-    ("learn", &["hfo", "agents", "sim", "seed", "fsio"]),
+    ("learn", &["hfo", "agents", "sim", "seed", "stats", "fsio"]),
     ("prelude", &["agents", "hfo", "seed", "sim"]),
 ];
 
