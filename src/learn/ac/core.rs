@@ -299,7 +299,14 @@ mod tests {
             assert!((2.0..=4.0).contains(&v), "row {v} was overwritten");
             assert_eq!(b.act[i], -v);
             assert_eq!(b.next[i], v + 0.5);
-            assert_eq!(b.done[i], if v as usize % 2 == 0 { 1.0 } else { 0.0 });
+            assert_eq!(
+                b.done[i],
+                if (v as usize).is_multiple_of(2) {
+                    1.0
+                } else {
+                    0.0
+                }
+            );
             seen[v as usize] += 1;
         }
         // Uniform: each of the 3 rows ~100 of 300 (binomial sd ≈ 8.2; 40 is > 7 sd away).

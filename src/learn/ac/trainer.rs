@@ -84,7 +84,7 @@ pub fn train(
     writeln!(csv, "{}", Metrics::CSV_HEADER).map_err(io_err(&csv_path))?;
     let (latest, best) = (out.join("latest.json"), out.join("best.json"));
 
-    let mut act_rng = Rng::from_key(cfg.seed ^ 0x5eed_ac);
+    let mut act_rng = Rng::from_key(cfg.seed ^ 0x005e_edac);
     let mut replay = Replay::new(obs_dim, act_dim, cfg.buffer);
     let (o, _) = env.reset(Some(cfg.seed))?;
     let mut obs = l.agent.scale(o);
