@@ -1,5 +1,5 @@
-//! Learning: PPO, H-PPO, PAPPO and HA-PPO (seed 000) on HFO's parameterized action space, as a
-//! consumer of the public `hfo` API (VecEnv, ActionSpec, TaskConfig).
+//! Learning: PPO, H-PPO, PAPPO and HA-PPO (seed 000), and the off-policy DQN family, P-DQN and
+//! MP-DQN, on HFO's actions, as a consumer of the public `hfo` API (VecEnv, ActionSpec, TaskConfig).
 //!
 //! # How it works
 //! A run ([`train::train`]) repeats one *update* until `total_steps` env steps are spent:
@@ -43,6 +43,13 @@
 //! - [`train`]: the trainer loop, metrics, checkpoints.
 //! - [`ac`]: the off-policy actor–critic learners (DDPG, TD3, SAC with the thesis' ψ; PA-DDPG),
 //!   one file each, on their replay buffer, Polyak targets and input gradients.
+//!
+//! The off-policy learners (issue 14) train through their own loop, [`offpolicy`], on the shared
+//! parts [`replay`] (uniform replay, n-step returns), [`target`] (hard sync, Polyak), [`explore`]
+//! (ε schedules, noise), [`td`] (Huber), [`invert`] (inverting gradients) and [`nn`]'s input
+//! gradients; the algorithms are [`dqn`] (DQN, Double, Dueling, D3QN) and [`pdqn`] (P-DQN,
+//! MP-DQN). The measurement behind keeping the hand-written networks for them (against burn) is in
+//! `docs/learn_bench.md`.
 
 pub mod ac;
 pub mod agent;
@@ -515,10 +522,13 @@ impl Config {
         }
     }
 
-    /// The off-policy learners' default: one env, the DQN family's settings of [`OffConfig`]
-    /// (Adam 1e-4, grad-norm clip 10, γ 0.99, no observation normalisation: HFO's features are
-    /// already in [−1, 1]); P-DQN / MP-DQN with [256, 128, 64] networks on the low-level
-    /// parameterized actions, the DQN family with [256, 256] on the high-level actions.
+    /// The off-policy learners' default: 300 k env steps of one env, the DQN family's settings
+    /// of [`OffConfig`] (Adam 1e-4, grad-norm clip 10, γ 0.99, no observation normalisation:
+    /// HFO's features are already in [−1, 1]); a greedy and an ε-greedy evaluation of 50
+    /// episodes every 25 k steps (the Q-value tracking columns), greedy and ε-greedy final
+    /// evaluations; P-DQN / MP-DQN with [256, 128, 64] networks on the low-level parameterized
+    /// actions (Q learning rate 1e-3, parameter network 1e-4, Polyak τ = 0.005 on both targets),
+    /// the DQN family with [256, 256] on the high-level actions.
     pub fn off_policy(algo: Algo) -> Config {
         let mut c = Config {
             algo,
@@ -530,7 +540,9 @@ impl Config {
             l2: 0.0,
             norm_obs: false,
             hidden: vec![256, 256],
-            eval_every: 0,
+            eval_every: 25_000,
+            periodic_eval_episodes: 50,
+            eval_greedy: true,
             ..Config::default()
         };
         match algo {
@@ -540,6 +552,9 @@ impl Config {
             Algo::PDqn | Algo::MpDqn => {
                 c.hidden = vec![256, 128, 64];
                 c.off.action_space = ActionSpace::Low;
+                c.lr = 1e-3;
+                c.off.actor_lr = 1e-4;
+                c.off.tau = 0.005;
             }
             _ => {}
         }

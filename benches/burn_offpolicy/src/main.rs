@@ -96,9 +96,9 @@ fn main() {
         let x = Tensor::cat(vec![s.clone(), act.clone()], 1);
         let l1 = (q1.forward(x.clone()) - y.clone()).powf_scalar(2.0).mean();
         let l2 = (q2.forward(x) - y).powf_scalar(2.0).mean();
-        let g = (l1 + l2).backward();
-        let g1 = GradientsParams::from_grads(g.clone(), &q1);
-        let g2 = GradientsParams::from_grads(g, &q2);
+        let mut g = (l1 + l2).backward();
+        let g1 = GradientsParams::from_module(&mut g, &q1);
+        let g2 = GradientsParams::from_module(&mut g, &q2);
         q1 = o1.step(3e-4, q1, g1);
         q2 = o2.step(3e-4, q2, g2);
         // Actor through the critics (their gradients are computed and dropped).
@@ -124,10 +124,14 @@ fn main() {
     let nobs: Tensor<2> = Tensor::random([b, d], Distribution::Default, &device);
     let params: Tensor<2> = Tensor::random([b, p], Distribution::Uniform(-1.0, 1.0), &device);
     let reward: Tensor<2> = Tensor::random([b, 1], Distribution::Default, &device);
-    let masks: Vec<Tensor<2>> = [[1., 1., 0., 0., 0.], [0., 0., 1., 0., 0.], [0., 0., 0., 1., 1.]]
-        .iter()
-        .map(|m| Tensor::<1>::from_floats(*m, &device).reshape([1, p]))
-        .collect();
+    let masks: Vec<Tensor<2>> = [
+        [1., 1., 0., 0., 0.],
+        [0., 0., 1., 0., 0.],
+        [0., 0., 0., 1., 1.],
+    ]
+    .iter()
+    .map(|m| Tensor::<1>::from_floats(*m, &device).reshape([1, p]))
+    .collect();
     let onehot: Tensor<2> = Tensor::<1>::from_floats(
         (0..b * k)
             .map(|i| if i % k == (i / k) % k { 1.0 } else { 0.0 })
