@@ -1,126 +1,53 @@
-//! An Agent2D-like field defender for the NvM tasks.
+//! HFO's field defender: agent2d's `RoleCenterBack` / `RoleSideBack` as HFO's base team plays
+//! them (HFO `src/role_center_back.cpp`, `src/role_side_back.cpp`).
 //!
 //! # How it works
-//! Each cycle, in this order (the defense's own frame is not needed: targets are built from the
-//! goal the defender guards):
-//! 1. **Tackle** when the success probability is ≥ 0.8 and an attacker can kick the ball; the ball is
-//!    pushed away from the own goal toward the nearer touchline.
-//! 2. **Intercept** when this defender is the first defender to the ball and reaches it no later
-//!    than the fastest attacker (+1 cycle), or within 3 cycles.
-//! 3. **Mark**: the defenders (field players, by increasing unum) are assigned to the attackers in
-//!    order of danger (distance to the own goal). The defender assigned to the ball holder blocks
-//!    the shot line 2 m in front of it; the others mark their attacker goal-side (1.5 m toward the
-//!    goal, 10 % toward the ball), with Agent2D's `MARK_PLAYER` spirit, but never farther from the
-//!    goal line than the defensive line [`LINE_DEPTH`] (the formation's line at the penalty area).
+//! HFO fills the defense slots with unums 2, 3, 4, 5, … (`bin/Teams.py`, `defenseOrder`), whose
+//! roles in `formations-dt` are CenterBack, CenterBack, SideBack, SideBack. Both roles run the
+//! same code: with the ball kickable (and no teammate nearer to it) the chain action, otherwise
+//! `Bhv_BasicMove` ([`BasicMove`]: tackle, intercept, or the formation's home position). There is
+//! no man-marking and no shot blocking in HFO's base team: the defenders hold the formation.
 //!
-//! Reach times use the goalie module's estimate. This is the "defense NPC" of HFO's base team in
-//! simplified form: no formation, no offside line, no chain search.
+//! With the ball, HFO's referee counts a defender's second cycle in reach as a capture
+//! (`shared/spec/npc.md` §5), so the defender's chain action matters only for the one kick in
+//! between. We approximate it by holding the ball (`Body_HoldBall`): the next cycle in reach
+//! captures it, as agent2d's pass to a teammate or dribble re-touch does a cycle or a few later.
+//! (Left out: a defender's clearance or long pass that leaves HFO's half first.)
 
-use crate::agents::npcs::goalie::reach_ball;
+use crate::agents::npcs::basic_move::BasicMove;
 use crate::hfo::npc::Npc;
 use crate::seed::Rng;
 use crate::sim::Command;
-use crate::sim::Vec2Ext;
 use crate::sim::config::SimConfig;
-use crate::sim::state::{MatchState, Side, Vec2, normalize_angle};
+use crate::sim::state::MatchState;
 use crate::skills;
 
 /// The field defender.
 #[derive(Clone, Copy, Debug, Default)]
-pub struct Defender;
+pub struct Defender {
+    basic_move: BasicMove,
+}
 
 impl Npc for Defender {
     fn act(&mut self, state: &MatchState, cfg: &SimConfig, me: usize, _rng: &mut Rng) -> Command {
         let p = &state.players[me];
-        let side = p.id.side;
-        let goal = Vec2::new(if side == Side::Right { 52.5 } else { -52.5 }, 0.0);
         let ball = state.ball.pos;
-        let ka = cfg.kickable_area(&cfg.player_types[p.player_type]);
-        let attacker_kickable = state
-            .players
-            .iter()
-            .any(|o| o.id.side != side && o.pos.distance(ball) <= ka);
-        // 1. Tackle.
-        let r = (ball - p.pos).rotate(Vec2::from_angle(-p.body));
-        if attacker_kickable && r.x > 0.0 {
-            let t = &cfg.tackle;
-            let fail = (r.x / t.tackle_dist).powf(t.tackle_exponent)
-                + (r.y.abs() / t.tackle_width).powf(t.tackle_exponent);
-            if 1.0 - fail >= 0.8 {
-                let away = Vec2::new(-goal.x.signum(), if ball.y >= 0.0 { 1.0 } else { -1.0 });
-                return Command::Tackle {
-                    dir: normalize_angle(away.angle() - p.body).to_degrees(),
-                };
-            }
-        }
-        // 2. Intercept.
-        let reach = |i: usize| {
-            let o = &state.players[i];
-            reach_ball(o.pos, o.vel, o.body, ball, state.ball.vel, ka - 0.1, cfg)
-        };
-        let my = reach(me);
-        let opp = (0..state.players.len())
-            .filter(|&i| state.players[i].id.side != side)
-            .map(reach)
-            .min()
-            .unwrap_or(1000);
-        let first_defender = (0..state.players.len())
-            .filter(|&i| state.players[i].id.side == side && !state.players[i].goalie)
-            .min_by_key(|&i| reach(i))
-            == Some(me);
-        if ((first_defender && my <= opp + 1) || my <= 3)
-            && let Some(c) = skills::intercept(state, cfg, me)
-        {
-            return c;
-        }
-        // 3. Mark by danger order.
-        let mut defenders: Vec<usize> = (0..state.players.len())
-            .filter(|&i| state.players[i].id.side == side && !state.players[i].goalie)
-            .collect();
-        defenders.sort_by_key(|&i| state.players[i].id.unum);
-        let mut attackers: Vec<usize> = (0..state.players.len())
-            .filter(|&i| state.players[i].id.side != side)
-            .collect();
-        attackers.sort_by(|&a, &b| {
-            state.players[a]
-                .pos
-                .distance(goal)
-                .total_cmp(&state.players[b].pos.distance(goal))
+        // `RoleCenterBack::execute`: kickable, unless a kickable teammate is nearer the ball.
+        let my_d = p.pos.distance(ball);
+        let mate_nearer = state.players.iter().enumerate().any(|(i, o)| {
+            i != me
+                && o.id.side == p.id.side
+                && o.pos.distance(ball) <= cfg.kickable_area(&cfg.player_types[o.player_type])
+                && o.pos.distance(ball) < my_d
         });
-        let k = defenders.iter().position(|&i| i == me).unwrap_or(0);
-        let target = match attackers.get(k % attackers.len().max(1)) {
-            Some(&a) => {
-                let ap = state.players[a].pos;
-                if ap.distance(ball) <= ka + 0.5 {
-                    ap + (goal - ap) * (2.0 / (goal - ap).length().max(2.0))
-                } else {
-                    ap + (goal - ap) * (1.5 / (goal - ap).length().max(1.5)) + (ball - ap) * 0.1
-                }
+        if skills::is_kickable(state, cfg, me) && !mate_nearer {
+            if let Some(d) = skills::best_short_dribble(state, cfg, me) {
+                return d.kick;
             }
-            None => ball + (goal - ball) * 0.5,
-        };
-        // Agent2D's defenders keep to their formation's defensive line instead of following an
-        // attacker upfield: the mark never lies farther than `LINE_DEPTH` from the goal line.
-        let depth = LINE_DEPTH;
-        let target = Vec2::new(
-            if goal.x > 0.0 {
-                target.x.max(goal.x - depth)
-            } else {
-                target.x.min(goal.x + depth)
-            },
-            target.y,
-        );
-        skills::go_to_point(state, cfg, me, target, 0.5, 100.0).unwrap_or_else(|| {
-            let face = normalize_angle((ball - p.pos).angle() - p.body).to_degrees();
-            Command::Turn {
-                moment: skills::turn_moment_for(p, &cfg.player_types[p.player_type], face),
+            if let Some(c) = skills::hold_ball(state, cfg, me) {
+                return c;
             }
-        })
+        }
+        self.basic_move.command(state, cfg, me)
     }
 }
-
-/// How far from its goal line a defender marks at most, m: the penalty-area line (16.5 m), where
-/// Agent2D's defensive formation holds its line in HFO's half. Without this line the defenders
-/// followed the attackers to midfield and their tackles sent the ball over the halfway line: 18 %
-/// of all-scripted 2v2 trials ended out of bounds (HFO: under 10 % with time-outs); with it, 6 %.
-pub const LINE_DEPTH: f64 = 16.5;

@@ -12,7 +12,9 @@
 //!    players passes a factory to [`Env::with_npcs`] / [`VecEnv::with_npcs`].
 
 pub mod attacker;
+pub mod basic_move;
 pub mod defender;
+pub mod formation;
 pub mod goalie;
 pub mod perception;
 
@@ -47,8 +49,8 @@ impl NpcFactory for Agent2dNpcs {
         match (role, task.fullstate) {
             (NpcRole::Goalie, true) => Box::new(goalie()),
             (NpcRole::Goalie, false) => Box::new(Perceiving::new(goalie())),
-            (NpcRole::Defender, true) => Box::new(Defender),
-            (NpcRole::Defender, false) => Box::new(Perceiving::new(Defender)),
+            (NpcRole::Defender, true) => Box::new(Defender::default()),
+            (NpcRole::Defender, false) => Box::new(Perceiving::new(Defender::default())),
             (NpcRole::Attacker, true) => Box::new(Attacker::default()),
             (NpcRole::Attacker, false) => Box::new(Perceiving::new(Attacker::default())),
         }

@@ -1,0 +1,388 @@
+//! agent2d's `Bhv_BasicMove`: what every field player of HFO's base team does without the ball.
+//!
+//! # How it works
+//! HFO's field roles (`RoleCenterBack`, `RoleSideBack`, `RoleCenterForward`, …; HFO `src/role_*.cpp`)
+//! all play `Bhv_BasicMove` when the ball is not theirs to kick (`src/bhv_basic_move.cpp`):
+//! 1. **Tackle** (`Bhv_BasicTackle(0.8, 80)`, `src/bhv_basic_tackle.cpp`): when the tackle
+//!    succeeds with probability ≥ 0.8 and it is needed — an opponent can kick the ball, the ball
+//!    is heading into our goal, or the opponents reach the ball more than 3 cycles before us and
+//!    our teammates. The direction is the v14 tackle generator's aim in simplified form: away from
+//!    our goal, toward the nearer touchline (`npc.md` §2.8).
+//! 2. **Intercept** (`Body_Intercept2009`) when no teammate can kick the ball and this player
+//!    reaches it within 3 cycles, or no later than every teammate and less than 3 cycles after the
+//!    fastest opponent. librcsc's `doKickableOpponentCheck` comes first: with an opponent on the
+//!    ball within 2 m, and this player's next position nearer our goal than the opponent's, charge
+//!    the opponent's next position.
+//! 3. **Home position** otherwise: `Strategy::getPosition`, the [`formation`] at the focus point
+//!    (the ball after min(self, teammate, opponent reach) cycles), clipped by the offside line
+//!    (`Strategy::updatePosition`: `max(offside line, the teammates' trap point) − 1`); go there with
+//!    `Body_GoToPoint` at `Strategy::get_normal_dash_power` with threshold max(1, 0.1 · ball
+//!    distance), else `Body_TurnToBall`.
+//!
+//! Reach cycles are the intercept-table stand-ins of `npc.md` §2.11 ([`reach_ball`]; the own one
+//! with the self-intercept table's 0.1 m buffer). librcsc's line estimates keep memory between
+//! cycles (the offside line moves at most 1 m a cycle back): ours are recomputed each cycle from
+//! the positions (approximated); the defense line keeps the formula of
+//! `WorldModel::updateOurDefenseLine` without the velocity adjustments.
+
+use crate::agents::npcs::formation;
+use crate::agents::npcs::goalie::reach_ball;
+use crate::sim::Command;
+use crate::sim::Vec2Ext;
+use crate::sim::config::SimConfig;
+use crate::sim::state::{MatchState, Side, Vec2, normalize_angle};
+use crate::skills;
+
+/// The intercept-table summary a field player decides on (librcsc `InterceptTable`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Reach {
+    /// This player's reach cycles.
+    pub self_min: u32,
+    /// The fastest teammate's (goalie included).
+    pub mate_min: u32,
+    /// The fastest opponent's.
+    pub opp_min: u32,
+    /// A teammate can kick the ball now.
+    pub mate_kickable: bool,
+    /// An opponent can kick the ball now.
+    pub opp_kickable: bool,
+}
+
+impl Reach {
+    /// The table for player `me`.
+    pub fn of(state: &MatchState, cfg: &SimConfig, me: usize) -> Reach {
+        let side = state.players[me].id.side;
+        let ball = state.ball.pos;
+        let bv = state.ball.vel;
+        let mut r = Reach {
+            self_min: 1000,
+            mate_min: 1000,
+            opp_min: 1000,
+            mate_kickable: false,
+            opp_kickable: false,
+        };
+        for (i, o) in state.players.iter().enumerate() {
+            let ka = cfg.kickable_area(&cfg.player_types[o.player_type]);
+            if i == me {
+                r.self_min = reach_ball(o.pos, o.vel, o.body, ball, bv, ka - 0.1, cfg);
+                continue;
+            }
+            let kickable = o.pos.distance(ball) <= ka;
+            let n = reach_ball(o.pos, o.vel, o.body, ball, bv, ka, cfg);
+            if o.id.side == side {
+                r.mate_min = r.mate_min.min(n);
+                r.mate_kickable |= kickable;
+            } else {
+                r.opp_min = r.opp_min.min(n);
+                r.opp_kickable |= kickable;
+            }
+        }
+        r
+    }
+}
+
+/// +1 for the left team, −1 for the right: multiplying a global point by it gives the team's own
+/// frame (librcsc's world model, own goal at x = −52.5), and back.
+fn frame(side: Side) -> f64 {
+    if side == Side::Left { 1.0 } else { -1.0 }
+}
+
+/// `Bhv_BasicMove`, with the hysteresis of `Strategy::get_normal_dash_power` (recover mode).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct BasicMove {
+    recover_mode: bool,
+}
+
+impl BasicMove {
+    /// The command for this cycle (the player does not have the ball).
+    pub fn command(&mut self, state: &MatchState, cfg: &SimConfig, me: usize) -> Command {
+        let r = Reach::of(state, cfg, me);
+        if let Some(c) = basic_tackle(state, cfg, me, &r) {
+            return c;
+        }
+        if !r.mate_kickable
+            && (r.self_min <= 3 || (r.self_min <= r.mate_min && r.self_min < r.opp_min + 3))
+        {
+            if let Some(c) = charge_kickable_opponent(state, cfg, me, &r) {
+                return c;
+            }
+            if let Some(c) = skills::intercept(state, cfg, me) {
+                return c;
+            }
+        }
+        let target = home_position(state, cfg, me, &r);
+        let power = self.normal_dash_power(state, cfg, me, &r);
+        let p = &state.players[me];
+        let ball = state.ball.pos;
+        let thr = (0.1 * p.pos.distance(ball)).max(1.0);
+        skills::go_to_point(state, cfg, me, target, thr, power)
+            .unwrap_or_else(|| turn_to_ball(state, cfg, me))
+    }
+
+    /// `Strategy::get_normal_dash_power`: full power when behind our defense line with the ball
+    /// near it, `stamina_inc·recovery − 25` in recover mode (entered below half stamina, left
+    /// above 70 %), 1.1·inc near a teammate on the ball, full power in the offside area, else
+    /// 1.7·inc (76.5 for a fresh default player). (The "opponent ball far upfield" branch needs
+    /// the ball beyond x = 25 in the own frame and more than 10 m ahead; it is kept.)
+    fn normal_dash_power(&mut self, state: &MatchState, cfg: &SimConfig, me: usize, r: &Reach) -> f64 {
+        let p = &state.players[me];
+        let ty = &cfg.player_types[p.player_type];
+        let max = cfg.dash.max_dash_power;
+        let st = &cfg.stamina;
+        if p.stamina < st.stamina_max * 0.5 {
+            self.recover_mode = true;
+        } else if p.stamina > st.stamina_max * 0.7 {
+            self.recover_mode = false;
+        }
+        let s = frame(p.id.side);
+        let me_x = p.pos.x * s;
+        let ball = state.ball.pos * s;
+        let inc = ty.stamina_inc_max * p.recovery;
+        let line = our_defense_line(state, me);
+        if line > me_x && ball.x < line + 20.0 {
+            max
+        } else if self.recover_mode {
+            (inc - 25.0).max(0.0)
+        } else if r.mate_kickable && state.ball.pos.distance(p.pos) < 20.0 {
+            (inc * 1.1).min(max)
+        } else if me_x > offside_line(state, me) {
+            max
+        } else if ball.x > 25.0
+            && ball.x > me_x + 10.0
+            && r.self_min + 6 < r.opp_min
+            && r.mate_min + 6 < r.opp_min
+        {
+            (inc * 0.5).clamp(max * 0.1, max)
+        } else {
+            (inc * 1.7).min(max)
+        }
+    }
+}
+
+/// `Body_TurnToBall`: face the ball's next position.
+pub fn turn_to_ball(state: &MatchState, cfg: &SimConfig, me: usize) -> Command {
+    let p = &state.players[me];
+    let next = state.ball.pos + state.ball.vel;
+    let face = normalize_angle((next - p.pos).angle() - p.body).to_degrees();
+    Command::Turn {
+        moment: skills::turn_moment_for(p, &cfg.player_types[p.player_type], face),
+    }
+}
+
+/// `WorldModel::updateOurDefenseLine` (own frame): the second-smallest x of our players (from 0),
+/// or the ball's x if the ball is behind it.
+fn our_defense_line(state: &MatchState, me: usize) -> f64 {
+    let side = state.players[me].id.side;
+    let s = frame(side);
+    let (mut first, mut second) = (0.0f64, 0.0f64);
+    for o in state.players.iter().filter(|o| o.id.side == side) {
+        let x = o.pos.x * s;
+        if x < second {
+            second = x;
+            if second < first {
+                std::mem::swap(&mut first, &mut second);
+            }
+        }
+    }
+    second.min(state.ball.pos.x * s)
+}
+
+/// `WorldModel::updateTheirDefenseLine` / `updateOffsideLine` (own frame): the second-largest x of
+/// the opponents (from 0), at least 0, and at least the ball's next x.
+fn offside_line(state: &MatchState, me: usize) -> f64 {
+    let side = state.players[me].id.side;
+    let s = frame(side);
+    let (mut first, mut second) = (0.0f64, 0.0f64);
+    for o in state.players.iter().filter(|o| o.id.side != side) {
+        let x = o.pos.x * s;
+        if x > second {
+            second = x;
+            if second > first {
+                std::mem::swap(&mut first, &mut second);
+            }
+        }
+    }
+    second
+        .max(0.0)
+        .max((state.ball.pos.x + state.ball.vel.x) * s)
+}
+
+/// `Strategy::getPosition` for player `me` (global frame): the formation's home position at the
+/// focus point, clipped to `max(offside line, teammates' trap x) − 1`.
+pub fn home_position(state: &MatchState, cfg: &SimConfig, me: usize, r: &Reach) -> Vec2 {
+    let p = &state.players[me];
+    let s = frame(p.id.side);
+    let step = r.self_min.min(r.mate_min).min(r.opp_min);
+    let decay = cfg.ball.decay;
+    let focus = formation::focus_point(state.ball.pos, state.ball.vel, decay, step) * s;
+    let mut home = formation::home_position(p.id.unum, focus).unwrap_or(p.pos * s);
+    let mut max_x = offside_line(state, me);
+    if r.mate_min < 50 {
+        let trap = formation::focus_point(state.ball.pos, state.ball.vel, decay, r.mate_min) * s;
+        max_x = max_x.max(trap.x);
+    }
+    home.x = home.x.min(max_x - 1.0);
+    home * s
+}
+
+/// `Bhv_BasicTackle(0.8, 80)` (see the module doc). `None` when it does not tackle.
+pub fn basic_tackle(state: &MatchState, cfg: &SimConfig, me: usize, r: &Reach) -> Option<Command> {
+    let p = &state.players[me];
+    let s = frame(p.id.side);
+    let ball = state.ball.pos;
+    let rel = (ball - p.pos).rotate(Vec2::from_angle(-p.body));
+    let t = &cfg.tackle;
+    let back = t.tackle_back_dist;
+    let fail_x = if rel.x > 0.0 {
+        rel.x / t.tackle_dist
+    } else if back > 0.0 {
+        -rel.x / back
+    } else {
+        return None;
+    };
+    let fail = fail_x.powf(t.tackle_exponent) + (rel.y.abs() / t.tackle_width).powf(t.tackle_exponent);
+    if 1.0 - fail < 0.8 {
+        return None;
+    }
+    // Where the ball goes without a tackle: into our goal?
+    let reach_pt = formation::focus_point(ball, state.ball.vel, cfg.ball.decay, r.self_min) * s;
+    let into_goal = reach_pt.x < -52.5 && {
+        let (b, v) = (ball * s, state.ball.vel * s);
+        v.x < 0.0 && (b.y + v.y * (-52.5 - b.x) / v.x).abs() < 7.01 + 1.0
+    };
+    let needed = r.opp_kickable
+        || into_goal
+        || (r.opp_min + 3 < r.self_min && r.opp_min + 3 < r.mate_min);
+    if !needed {
+        return None;
+    }
+    Some(Command::Tackle {
+        dir: best_tackle_dir(state, cfg, me, r),
+    })
+}
+
+/// The v14 `TackleGenerator` (HFO `src/chain_action/tackle_generator.cpp`), without fouls: of 40
+/// directions relative to the body (−180° + 9°·k), the server's tackle acceleration
+/// (`(max_back + (max − max_back)·(1 − |dir|/180))·tackle_power_rate·(1 − 0.5·|ball angle|/180)`)
+/// added to the ball's velocity (plus a 2.0 push toward our goal for an opponent's kick when an
+/// opponent can kick within 18 m of our goal), capped at the ball's speed maximum, each scored
+/// as `TackleGenerator::evaluate`: a ball ending in their goal 10⁶·speed·y rates; one ending in
+/// ours −10⁴·(closeness to the posts) + 10⁴·slowness; otherwise
+/// 10⁴·(angle away from our goal, σ 40°)·(nearness of the final point to a touchline,
+/// σ 0.7·34 m)·(opponents' reach, σ 30 cycles), the final point being where the ball is when an
+/// opponent reaches it, cut at the pitch edge. Returns the best direction, degrees.
+fn best_tackle_dir(state: &MatchState, cfg: &SimConfig, me: usize, r: &Reach) -> f64 {
+    let p = &state.players[me];
+    let side = p.id.side;
+    let s = frame(side);
+    let t = &cfg.tackle;
+    let ball = state.ball.pos;
+    let decay = cfg.ball.decay;
+    let rel = normalize_angle((ball - p.pos).angle() - p.body).abs().to_degrees();
+    let our_goal = Vec2::new(-52.5 * s, 0.0);
+    let their_goal = Vec2::new(52.5 * s, 0.0);
+    let push = if r.opp_kickable && ball.distance(our_goal) < 18.0 {
+        (our_goal - ball).normalize_or_zero() * 2.0
+    } else {
+        Vec2::ZERO
+    };
+    let gauss = |x: f64, sigma: f64| (-(x * x) / (2.0 * sigma * sigma)).exp();
+    let mut best = (f64::NEG_INFINITY, 0.0);
+    for k in 0..40 {
+        let dir = -180.0 + 9.0 * k as f64;
+        let eff = (t.max_back_tackle_power
+            + (t.max_tackle_power - t.max_back_tackle_power) * (1.0 - dir.abs() / 180.0))
+            * t.tackle_power_rate
+            * (1.0 - 0.5 * rel / 180.0);
+        let mut v = state.ball.vel + Vec2::from_angle(p.body + dir.to_radians()) * eff + push;
+        let speed = v.length();
+        if speed > cfg.ball.speed_max {
+            v *= cfg.ball.speed_max / speed;
+        }
+        let speed = v.length();
+        let end = ball + v * (1.0 / (1.0 - decay));
+        let cross_y = |gx: f64| {
+            (v.x.abs() > 1e-9).then(|| ball.y + v.y * (gx - ball.x) / v.x)
+        };
+        let score = if end.x * s > 52.5 && ball.distance(their_goal) < 20.0
+            && let Some(y) = cross_y(52.5 * s).filter(|y| y.abs() < 7.01)
+        {
+            1.0e6 * (1.0 - gauss(speed, 1.5)) * gauss(y.abs(), 14.02)
+        } else if end.x * s < -52.5
+            && let Some(y) = cross_y(-52.5 * s).filter(|y| y.abs() < 7.01 + 1.0)
+        {
+            -1.0e4 * gauss(y.abs() - 7.01, 7.01) + 1.0e4 * gauss(speed, 1.5)
+        } else {
+            let opp_step = state
+                .players
+                .iter()
+                .filter(|o| o.id.side != side)
+                .map(|o| {
+                    let ka = cfg.kickable_area(&cfg.player_types[o.player_type]);
+                    reach_ball(o.pos, o.vel, o.body, ball, v, ka, cfg)
+                })
+                .min()
+                .unwrap_or(1000);
+            let mut fin = formation::focus_point(ball, v, decay, opp_step);
+            // Cut at the pitch edge.
+            let mut k = 1.0f64;
+            let d = fin - ball;
+            if fin.x.abs() > 52.5 && d.x.abs() > 1e-9 {
+                k = k.min(((52.5 * fin.x.signum()) - ball.x) / d.x);
+            }
+            if fin.y.abs() > 34.0 && d.y.abs() > 1e-9 {
+                k = k.min(((34.0 * fin.y.signum()) - ball.y) / d.y);
+            }
+            fin = ball + d * k.clamp(0.0, 1.0);
+            let goal_diff = normalize_angle((our_goal - ball).angle() - v.angle())
+                .abs()
+                .to_degrees();
+            let y_rate = if fin.y.abs() > 34.0 - 0.1 {
+                1.0
+            } else {
+                gauss(fin.y.abs() - 34.0, 34.0 * 0.7)
+            };
+            let opp_rate = 1.0 - gauss(opp_step as f64, 30.0);
+            1.0e4 * (1.0 - gauss(goal_diff, 40.0)) * y_rate * opp_rate
+        };
+        if score > best.0 {
+            best = (score, dir);
+        }
+    }
+    best.1
+}
+
+/// `Body_Intercept2009::doKickableOpponentCheck`: with the ball within 2 m and an opponent on it
+/// within 2 m of the ball, whose next position is farther from our goal than this player's next
+/// position, go to the opponent's next position (`Body_GoToPoint`, threshold 0.1, power 100).
+fn charge_kickable_opponent(
+    state: &MatchState,
+    cfg: &SimConfig,
+    me: usize,
+    r: &Reach,
+) -> Option<Command> {
+    let p = &state.players[me];
+    let ball = state.ball.pos;
+    if !r.opp_kickable || p.pos.distance(ball) >= 2.0 {
+        return None;
+    }
+    let side = p.id.side;
+    let opp = state
+        .players
+        .iter()
+        .filter(|o| o.id.side != side)
+        .min_by(|a, b| a.pos.distance(ball).total_cmp(&b.pos.distance(ball)))?;
+    if opp.pos.distance(ball) >= 2.0 {
+        return None;
+    }
+    let goal = Vec2::new(-52.5 * frame(side), 0.0);
+    let attack = opp.pos + opp.vel;
+    let my_next = p.pos + p.vel;
+    if attack.distance(goal) <= my_next.distance(goal) {
+        return None;
+    }
+    let mut g = skills::GoToPoint::new(attack, 0.1, 100.0);
+    g.cycles = 1;
+    // librcsc reports the charge as done even when the go-to sends its dummy `turn 0`.
+    Some(g.command(state, cfg, me).unwrap_or(Command::Turn { moment: 0.0 }))
+}
