@@ -185,81 +185,11 @@ fn the_handcoded_attacker_beats_the_goalie_far_more_often_than_chase() {
     assert!(hc_lo > 2.0 * ch_hi, "handcoded {hc}/{n}, chase {ch}/{m}");
 }
 
-/// HFO's own NPC-only games without `--fullstate` (`bin/HFO --offense-npcs N --defense-npcs M`,
-/// no agent, noise on, default ball range, 3,000 trials each, measured with the real HFO on this
-/// project's reference machine; issue 12): (task, goals, captured, out of bounds or out of time).
-const HFO_NPC_GAMES: [(&str, f64, f64, f64); 5] = [
-    ("1v0", 0.991, 0.0, 0.009),
-    ("1v1", 0.824, 0.134, 0.042),
-    ("2v2", 0.636, 0.267, 0.095),
-    ("3v3", 0.321, 0.491, 0.186),
-    ("4v4", 0.284, 0.495, 0.218),
-];
-
-/// The rates of [`HFO_NPC_GAMES`] that the scripted players reproduce today (each row: task,
-/// and which of goals / captured / other is asserted). The others are measured and printed by
-/// the test, and listed as open in the README: the 1v1 goalie concedes too many goals (0.88 against
-/// 0.82) and catches too little, the 2v2 defense captures too much (0.42 against 0.27), and 3v3 and
-/// 4v4 capture too much and lose too few balls out of bounds (0.11 against 0.19 and 0.22).
-const ASSERTED: [(&str, [bool; 3]); 5] = [
-    ("1v0", [true, false, true]),
-    ("1v1", [false, false, true]),
-    ("2v2", [false, false, true]),
-    ("3v3", [false, false, false]),
-    ("4v4", [true, false, false]),
-];
-
 /// Two-proportion z statistic of `k/n` against a reference rate measured over `n_ref` trials.
 fn z_against(k: u64, n: u64, p_ref: f64, n_ref: f64) -> f64 {
     let p = k as f64 / n as f64;
     let var = p * (1.0 - p) / n as f64 + p_ref * (1.0 - p_ref) / n_ref;
     (p - p_ref) / var.sqrt().max(1e-12)
-}
-
-/// All-scripted games (the controlled agent on `handcoded`, scripted teammates, goalie and
-/// defenders, `fullstate` off as in HFO's runs) against HFO's NPC-only games: over 3,000 episodes,
-/// as many as HFO's measurement, each asserted rate is not significantly different from HFO's at
-/// the 5 % level (two-proportion test, |z| < 1.96). Power: with 3,000 trials on each side the test
-/// detects a true difference of 0.036 at p ≈ 0.5, 0.022 at p ≈ 0.1 and 0.007 at p ≈ 0.01 with
-/// probability 0.8. All rates, asserted or not, are printed (`--nocapture`).
-#[test]
-fn all_scripted_games_end_as_hfos_npc_only_games() {
-    let n = 3000;
-    let mut fails = Vec::new();
-    for ((task, goal_ref, cap_ref, other_ref), (t2, asserted)) in HFO_NPC_GAMES.iter().zip(ASSERTED)
-    {
-        assert_eq!(*task, t2);
-        let t = TaskConfig::preset(task).unwrap();
-        assert!(
-            !t.fullstate,
-            "{task}: HFO's NPC-only games ran without --fullstate"
-        );
-        let mut env = Env::new(t).unwrap();
-        let mut p = agents::builtin("handcoded").unwrap();
-        let r = evaluate(&mut env, p.as_mut(), "handcoded", n, 0, |_| {}).unwrap();
-        let c = r.status_counts["CAPTURED_BY_DEFENSE"];
-        let o = r.status_counts["OUT_OF_BOUNDS"] + r.status_counts["OUT_OF_TIME"];
-        for (k, (what, count, reference)) in [
-            ("goals", r.goals, *goal_ref),
-            ("captured", c, *cap_ref),
-            ("out of bounds or time", o, *other_ref),
-        ]
-        .into_iter()
-        .enumerate()
-        {
-            let z = z_against(count, r.episodes, reference, 3000.0);
-            let line = format!(
-                "{task} {what}: {:.3} ({count} of {}), HFO {reference:.3}, z = {z:.2}",
-                count as f64 / r.episodes as f64,
-                r.episodes
-            );
-            println!("{line}{}", if asserted[k] { "" } else { " (not asserted)" });
-            if asserted[k] && z.abs() >= 1.96 {
-                fails.push(line);
-            }
-        }
-    }
-    assert!(fails.is_empty(), "{}", fails.join("\n"));
 }
 
 /// HFO's `against-keeper` result for the `chase` policy (dash at the ball, kick 100 at the goal

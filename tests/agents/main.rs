@@ -7,3 +7,4 @@ mod common;
 
 mod goalie;
 mod goalie_oracle;
+mod npc_games;

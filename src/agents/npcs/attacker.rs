@@ -2,20 +2,21 @@
 //! simplified form that `shared/spec/npc.md` §4.5 recommends.
 //!
 //! # How it works
-//! Each cycle:
-//! 1. **Not kickable**: intercept if this player reaches the ball within 3 cycles or before the
-//!    fastest opponent (+3) and before every teammate; otherwise move to where the ball will be (or,
-//!    with a teammate on the ball, to a support point ahead of it).
-//! 2. **Kickable, within `shoot_range` (25 m) of the goal centre**: search shot courses: 25 targets
-//!    between the inset posts (inset min(1.5, 0.6 + 0.042·d)), at ShootGenerator's speeds (from
-//!    `max(0.06·(d + 5), one-kick speed, 1.5)` up by 0.3 to 3.0, the first open one); a course is open when
-//!    no defender can reach any point of the ball's path in time (goalie: catch radius 1.30 inside
-//!    the box, turn + full-dash reach, no noise allowance). Among open courses, take the one with the
-//!    largest angle from the goalie, preferring |y| ≤ 4 m from far out. Shoot it.
-//! 3. **Pass** when a teammate is at least 5 m closer to the goal, has an open lane (no opponent
-//!    within 2 m of the pass segment) and no shot exists.
-//! 4. **Dribble**: short dribbles (kick ahead, chase) toward the goal while far; near the goal
-//!    without an open course, diagonally toward the far-post side, away from the goalie.
+//! HFO's offense NPCs are agent2d field roles (unums 11, 7, 8, 9, …: CenterForward, OffensiveHalf,
+//! OffensiveHalf, SideForward; `bin/Teams.py`), which all play this way (HFO `src/role_*.cpp`):
+//! 1. **Without the ball** (or with a kickable teammate nearer to it): `Bhv_BasicMove`
+//!    ([`BasicMove`]: tackle, intercept, or the formation's home position clipped by the offside
+//!    line).
+//! 2. **With the ball, `doPreprocess`'s strict shot**, within `shoot_range` (25 m) of the goal
+//!    centre: search shot courses: 25 targets between the inset posts (inset
+//!    min(1.5, 0.6 + 0.042·d)), at ShootGenerator's speeds (from `max(0.06·(d + 5), one-kick speed,
+//!    1.5)` up by 0.3 to 3.0, the first open one); a course is open when no defender can reach any
+//!    point of the ball's path in time (goalie: catch radius 1.30 inside the box, turn + full-dash
+//!    reach, no noise allowance). Among open courses, take the one with the largest angle from the
+//!    goalie, preferring |y| ≤ 4 m from far out. Shoot it.
+//! 3. **Otherwise `Bhv_ChainAction`**, one action deep (`chain_action`): turn forward if facing
+//!    backward, then the best strict-check pass or short dribble by `SampleFieldEvaluator` if it
+//!    beats keeping the ball where it is, else hold the ball.
 //!
 //! The same logic is both an [`Npc`] (the teammates of NvM tasks) and a [`crate::agents::Policy`]
 //! (`halffield eval --policy handcoded`), the latter through [`command_to_action`].
@@ -199,8 +200,7 @@ impl Attacker {
             return self.basic_move.command(state, cfg, me);
         }
         // `doPreprocess`'s strict shot.
-        let range = std::env::var("HF_RANGE").ok().and_then(|v| v.parse().ok()).unwrap_or(self.config.shoot_range);
-        if ball.distance(goal) <= range
+        if ball.distance(goal) <= self.config.shoot_range
             && let Some((t, v)) = best_open_shot(state, cfg, side, me, self.config.shot_speed)
             && let Some((c, _)) = skills::smart_kick(state, cfg, me, t, v)
         {
@@ -222,7 +222,11 @@ fn evaluate_state(
     holder_pos: Vec2,
     is_self: bool,
 ) -> f64 {
-    let s = if state.players[me].id.side == Side::Left { 1.0 } else { -1.0 };
+    let s = if state.players[me].id.side == Side::Left {
+        1.0
+    } else {
+        -1.0
+    };
     if ball.x.abs() > 52.5 || ball.y.abs() > 34.0 {
         return f64::NEG_INFINITY;
     }
@@ -425,13 +429,126 @@ fn ball_stays_kickable(state: &MatchState, cfg: &SimConfig, me: usize) -> bool {
     d1 > ty.player_size + cfg.ball.size + 0.05 && d1 < cfg.kickable_area(ty) - 0.15
 }
 
+/// A self pass: kick now toward `target` with the ball velocity `vel`, then run after it.
+#[derive(Clone, Copy, Debug)]
+struct SelfPassPlan {
+    kick: Command,
+    value: f64,
+}
+
+/// `SelfPassGenerator` (HFO `src/chain_action/self_pass_generator.cpp`), the long dribble: 60
+/// directions (6° steps) reachable with at most one turn (only within 85° of straight ahead
+/// while the ball is short of their penalty line + 5 m), then from `max_dash` (20 beyond x = 20,
+/// 15 / 13 / 7 / 6 nearer our goal) down to 5 full dashes (by 2 above 10), at most 10 per
+/// direction: the receive point is the player's own position after the kick cycle, the turn and
+/// the dashes (not within 18 m of our goal, inside the pitch less 1 m); one kick must give the ball
+/// the speed that brings it there in the same cycles (≤ 3.0 m/cycle, within the kick's
+/// acceleration), and no opponent may reach the ball's path by then
+/// ([`opponents_reach_step`], a simplified `checkOpponent`). Scored by `SampleFieldEvaluator`.
+fn best_self_pass(state: &MatchState, cfg: &SimConfig, me: usize) -> Option<SelfPassPlan> {
+    let p = &state.players[me];
+    let ty = &cfg.player_types[p.player_type];
+    let s = if p.id.side == Side::Left { 1.0 } else { -1.0 };
+    let b0 = state.ball.pos;
+    let own_ball = b0 * s;
+    let max_dash: u32 = if own_ball.x < -20.0 {
+        6
+    } else if own_ball.x < 0.0 {
+        7
+    } else if own_ball.x < 10.0 {
+        13
+    } else if own_ball.x < 20.0 {
+        15
+    } else {
+        20
+    };
+    let decay = ty.player_decay;
+    let bd = cfg.ball.decay;
+    let rate = skills::kick_rate(cfg, ty, p.pos, p.body, b0);
+    let max_accel = (cfg.kick.max_power * rate).clamp(0.0, cfg.ball.accel_max);
+    if max_accel <= 0.0 {
+        return None;
+    }
+    let max_turn = 180.0 / (1.0 + ty.inertia_moment * p.vel.length() * decay);
+    let accel =
+        (cfg.dash.max_dash_power * p.effort * ty.dash_power_rate).min(cfg.player.player_accel_max);
+    let own_goal = Vec2::new(-52.5 * s, 0.0);
+    let mut best: Option<SelfPassPlan> = None;
+    for a in 0..60 {
+        let add = a as f64 * 6.0;
+        let add = if add > 180.0 { add - 360.0 } else { add };
+        let n_turn = u32::from(a != 0);
+        if add.abs() > max_turn {
+            continue;
+        }
+        let dir = p.body + add.to_radians();
+        let own_dir = normalize_angle(dir + if s < 0.0 { std::f64::consts::PI } else { 0.0 });
+        if own_ball.x < 36.0 + 5.0 && own_dir.abs().to_degrees() > 85.0 {
+            continue;
+        }
+        let u = Vec2::from_angle(dir);
+        // The player's path: the kick cycle, the turn, then the dashes.
+        let mut path = [Vec2::ZERO; 23];
+        let (mut pos, mut vel) = (p.pos, p.vel);
+        let mut len = 0usize;
+        for c in 0..(1 + n_turn + max_dash) {
+            if c >= 1 + n_turn {
+                vel += u * accel;
+                let n = vel.length();
+                if n > ty.player_speed_max {
+                    vel *= ty.player_speed_max / n;
+                }
+            }
+            pos += vel;
+            vel *= decay;
+            path[c as usize] = pos;
+            len = c as usize + 1;
+        }
+        let mut count = 0;
+        let mut n_dash = max_dash;
+        while n_dash >= 5 && count < 10 {
+            let total = 1 + n_turn + n_dash;
+            let recv = path[(total as usize - 1).min(len - 1)];
+            let step_down = if n_dash > 10 { 2 } else { 1 };
+            let ok_area = recv.x.abs() <= 52.5 - 1.0
+                && recv.y.abs() <= 34.0 - 1.0
+                && recv.distance(own_goal) >= 18.0;
+            if ok_area {
+                let dist = recv.distance(b0);
+                let first = dist * (1.0 - bd) / (1.0 - bd.powi(total as i32));
+                let v0 = (recv - b0) * (first / dist.max(1e-9));
+                let kick = v0 - state.ball.vel;
+                if first <= cfg.ball.speed_max && kick.length() <= max_accel {
+                    let o = opponents_reach_step(state, cfg, me, b0, v0, recv, total);
+                    if o > total {
+                        count += 1;
+                        let value = evaluate_state(state, cfg, me, recv, recv, true);
+                        if best.is_none_or(|b| value > b.value) {
+                            let power = (kick.length() / rate).min(cfg.kick.max_power);
+                            best = Some(SelfPassPlan {
+                                kick: Command::Kick {
+                                    power: (power * 1000.0).round() / 1000.0,
+                                    dir: normalize_angle(kick.angle() - p.body).to_degrees(),
+                                },
+                                value,
+                            });
+                        }
+                    }
+                }
+            }
+            n_dash -= step_down;
+        }
+    }
+    best
+}
+
 /// agent2d's `Bhv_ChainAction` for an offense NPC with the ball (HFO `src/chain_action/`), one
 /// action deep: `doTurnToForward` first (body more than 110° off (42, 0.5·y), no opponent within
 /// 4 m, the ball kickable next cycle: turn toward it); then the best of the strict-check pass
 /// ([`best_pass`]) and the short dribble (`ActGen_ShortDribble`, `skills::best_short_dribble`) by
-/// `SampleFieldEvaluator`, if it beats the current state's value (the best-first search starts
+/// `SampleFieldEvaluator`, and the self pass ([`best_self_pass`]), if it beats the current state's value (the best-first search starts
 /// from it), else `defaultHold` (`Body_HoldBall`). The chain's second action, the shot, enters as
-/// the evaluator's `can_shoot_from` bonus; the self pass and the cross are left out.
+/// the evaluator's `can_shoot_from` bonus; the cross and the through pass are left out.
 fn chain_action(state: &MatchState, cfg: &SimConfig, me: usize) -> Command {
     let p = &state.players[me];
     let ty = &cfg.player_types[p.player_type];
@@ -452,10 +569,20 @@ fn chain_action(state: &MatchState, cfg: &SimConfig, me: usize) -> Command {
     }
     let current = evaluate_state(state, cfg, me, state.ball.pos, p.pos, true);
     let dribble = skills::best_short_dribble(state, cfg, me);
-    let pass = if std::env::var_os("HF_NOPASS").is_some() { None } else { best_pass(state, cfg, me) };
+    let pass = best_pass(state, cfg, me);
     let dv = dribble.map_or(f64::NEG_INFINITY, |d| d.value);
     let pv = pass.map_or(f64::NEG_INFINITY, |q| q.value);
-    if pv > current && pv > dv
+    let self_pass = best_self_pass(state, cfg, me);
+    let sv = self_pass.map_or(f64::NEG_INFINITY, |q| q.value);
+    if sv > current
+        && sv > pv
+        && sv > dv
+        && let Some(q) = self_pass
+    {
+        return q.kick;
+    }
+    if pv > current
+        && pv > dv
         && let Some(q) = pass
         && let Some((c, _)) = skills::smart_kick(state, cfg, me, q.target, q.speed)
     {

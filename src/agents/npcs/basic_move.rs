@@ -124,7 +124,13 @@ impl BasicMove {
     /// above 70 %), 1.1·inc near a teammate on the ball, full power in the offside area, else
     /// 1.7·inc (76.5 for a fresh default player). (The "opponent ball far upfield" branch needs
     /// the ball beyond x = 25 in the own frame and more than 10 m ahead; it is kept.)
-    fn normal_dash_power(&mut self, state: &MatchState, cfg: &SimConfig, me: usize, r: &Reach) -> f64 {
+    fn normal_dash_power(
+        &mut self,
+        state: &MatchState,
+        cfg: &SimConfig,
+        me: usize,
+        r: &Reach,
+    ) -> f64 {
         let p = &state.players[me];
         let ty = &cfg.player_types[p.player_type];
         let max = cfg.dash.max_dash_power;
@@ -240,7 +246,8 @@ pub fn basic_tackle(state: &MatchState, cfg: &SimConfig, me: usize, r: &Reach) -
     } else {
         return None;
     };
-    let fail = fail_x.powf(t.tackle_exponent) + (rel.y.abs() / t.tackle_width).powf(t.tackle_exponent);
+    let fail =
+        fail_x.powf(t.tackle_exponent) + (rel.y.abs() / t.tackle_width).powf(t.tackle_exponent);
     if 1.0 - fail < 0.8 {
         return None;
     }
@@ -250,9 +257,8 @@ pub fn basic_tackle(state: &MatchState, cfg: &SimConfig, me: usize, r: &Reach) -
         let (b, v) = (ball * s, state.ball.vel * s);
         v.x < 0.0 && (b.y + v.y * (-52.5 - b.x) / v.x).abs() < 7.01 + 1.0
     };
-    let needed = r.opp_kickable
-        || into_goal
-        || (r.opp_min + 3 < r.self_min && r.opp_min + 3 < r.mate_min);
+    let needed =
+        r.opp_kickable || into_goal || (r.opp_min + 3 < r.self_min && r.opp_min + 3 < r.mate_min);
     if !needed {
         return None;
     }
@@ -278,7 +284,9 @@ fn best_tackle_dir(state: &MatchState, cfg: &SimConfig, me: usize, r: &Reach) ->
     let t = &cfg.tackle;
     let ball = state.ball.pos;
     let decay = cfg.ball.decay;
-    let rel = normalize_angle((ball - p.pos).angle() - p.body).abs().to_degrees();
+    let rel = normalize_angle((ball - p.pos).angle() - p.body)
+        .abs()
+        .to_degrees();
     let our_goal = Vec2::new(-52.5 * s, 0.0);
     let their_goal = Vec2::new(52.5 * s, 0.0);
     let push = if r.opp_kickable && ball.distance(our_goal) < 18.0 {
@@ -301,10 +309,9 @@ fn best_tackle_dir(state: &MatchState, cfg: &SimConfig, me: usize, r: &Reach) ->
         }
         let speed = v.length();
         let end = ball + v * (1.0 / (1.0 - decay));
-        let cross_y = |gx: f64| {
-            (v.x.abs() > 1e-9).then(|| ball.y + v.y * (gx - ball.x) / v.x)
-        };
-        let score = if end.x * s > 52.5 && ball.distance(their_goal) < 20.0
+        let cross_y = |gx: f64| (v.x.abs() > 1e-9).then(|| ball.y + v.y * (gx - ball.x) / v.x);
+        let score = if end.x * s > 52.5
+            && ball.distance(their_goal) < 20.0
             && let Some(y) = cross_y(52.5 * s).filter(|y| y.abs() < 7.01)
         {
             1.0e6 * (1.0 - gauss(speed, 1.5)) * gauss(y.abs(), 14.02)
@@ -384,5 +391,8 @@ fn charge_kickable_opponent(
     let mut g = skills::GoToPoint::new(attack, 0.1, 100.0);
     g.cycles = 1;
     // librcsc reports the charge as done even when the go-to sends its dummy `turn 0`.
-    Some(g.command(state, cfg, me).unwrap_or(Command::Turn { moment: 0.0 }))
+    Some(
+        g.command(state, cfg, me)
+            .unwrap_or(Command::Turn { moment: 0.0 }),
+    )
 }

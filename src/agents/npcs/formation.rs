@@ -142,7 +142,8 @@ pub fn home_position(unum: u8, ball: Vec2) -> Option<Vec2> {
     }
     // Outside the samples' hull: the nearest sample (librcsc's `findNearestVertex`).
     let nearest = (0..SAMPLES.len()).min_by(|&a, &b| {
-        let d = |s: usize| (SAMPLES[s][0][0] - ball.x).powi(2) + (SAMPLES[s][0][1] - ball.y).powi(2);
+        let d =
+            |s: usize| (SAMPLES[s][0][0] - ball.x).powi(2) + (SAMPLES[s][0][1] - ball.y).powi(2);
         d(a).total_cmp(&d(b))
     })?;
     Some(pos(nearest))
@@ -167,7 +168,8 @@ mod tests {
         let tris = triangles();
         let mut sum = 0.0;
         for &t in tris {
-            let v = |k: usize| Vec2::new(SAMPLES[t[k] as usize][0][0], SAMPLES[t[k] as usize][0][1]);
+            let v =
+                |k: usize| Vec2::new(SAMPLES[t[k] as usize][0][0], SAMPLES[t[k] as usize][0][1]);
             let (a, b, c) = (v(0), v(1), v(2));
             let area = 0.5 * ((b.x - a.x) * (c.y - a.y) - (c.x - a.x) * (b.y - a.y)).abs();
             assert!(area > 1e-9, "degenerate triangle {t:?}");
@@ -184,7 +186,11 @@ mod tests {
             for u in 1..=11u8 {
                 let p = home_position(u, Vec2::new(s[0][0], s[0][1])).unwrap();
                 let e = Vec2::new(s[u as usize][0], s[u as usize][1]);
-                assert!((p - e).length() < 1e-6, "unum {u} at {:?}: {p:?} vs {e:?}", s[0]);
+                assert!(
+                    (p - e).length() < 1e-6,
+                    "unum {u} at {:?}: {p:?} vs {e:?}",
+                    s[0]
+                );
             }
         }
         let t = triangles()[0];

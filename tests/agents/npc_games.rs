@@ -1,0 +1,121 @@
+//! All-scripted NvM games against HFO's NPC-only games: goals, captured and out-of-bounds rates.
+//!
+//! HFO's measurement: `bin/HFO --offense-npcs N --defense-npcs M` without `--fullstate`, no agent,
+//! noise on, default ball range, 3,000 trials per setting, on this project's reference machine
+//! (issue 12). Ours: the controlled agent on `handcoded` (the same [`Attacker`] as the scripted
+//! teammates, so every player is scripted), `fullstate` off as in HFO's runs, 1,000 episodes per
+//! setting, seed 0, the five settings spread over two threads.
+//!
+//! **Test and power.** Each of the 15 rates is compared with HFO's by a two-proportion z test at
+//! the 5 % level (|z| < 1.96). With 1,000 episodes against HFO's 3,000, the test detects a true
+//! difference of 0.051 at p ≈ 0.5, 0.031 at p ≈ 0.1 and 0.010 at p ≈ 0.01 with probability 0.8.
+//!
+//! **Every row is asserted**, either to match HFO or to be one of the [`KNOWN_GAPS`], each with its
+//! reason. The test fails if a rate not listed there differs significantly from HFO's, and also if a
+//! listed gap closes (so the list is kept true). The games are seeded, so the outcome is
+//! deterministic.
+//!
+//! [`Attacker`]: halffield::agents::npcs::Attacker
+
+use halffield::agents;
+use halffield::agents::evaluate;
+use halffield::hfo::{Env, TaskConfig};
+
+/// (task, goals, captured, out of bounds or out of time) of HFO's NPC-only games.
+const HFO_NPC_GAMES: [(&str, f64, f64, f64); 5] = [
+    ("1v0", 0.991, 0.0, 0.009),
+    ("1v1", 0.824, 0.134, 0.042),
+    ("2v2", 0.636, 0.267, 0.095),
+    ("3v3", 0.321, 0.491, 0.186),
+    ("4v4", 0.284, 0.495, 0.218),
+];
+
+/// Episodes per setting.
+const EPISODES: u64 = 1000;
+
+/// The rates that differ significantly from HFO's today: (task, rate). Why, as far as we know: our
+/// offense plays agent2d's chain action only one action deep, without the cross, the through pass
+/// and `Body_HoldBall2008`'s full keep-away, and its pass and dribble opponent checks are
+/// simplified, so it loses the ball to the defenders more often than HFO's (captured too high and
+/// goals too low from 2v2 on) and sends fewer balls out in 3v3 and 4v4; in 1v1 the goalie still
+/// catches too little (issue 12: its intercept-candidate choice and tackle are simplified) and our
+/// attacker's shots from 10–20 m at |y| > 7 miss wide more often than HFO's (out 0.08 against
+/// 0.04).
+const KNOWN_GAPS: [(&str, &str); 11] = [
+    ("1v1", "goals"),
+    ("1v1", "captured"),
+    ("1v1", "out"),
+    ("2v2", "goals"),
+    ("2v2", "captured"),
+    ("3v3", "goals"),
+    ("3v3", "captured"),
+    ("3v3", "out"),
+    ("4v4", "goals"),
+    ("4v4", "captured"),
+    ("4v4", "out"),
+];
+
+/// Two-proportion z statistic of `k/n` against a reference rate measured over `n_ref` trials.
+fn z_against(k: u64, n: u64, p_ref: f64, n_ref: f64) -> f64 {
+    let p = k as f64 / n as f64;
+    let var = p * (1.0 - p) / n as f64 + p_ref * (1.0 - p_ref) / n_ref;
+    (p - p_ref) / var.sqrt().max(1e-12)
+}
+
+/// (goals, captured, out of bounds + out of time, episodes) of `task`, all scripted.
+fn play(task: &str) -> [u64; 4] {
+    let t = TaskConfig::preset(task).unwrap();
+    assert!(
+        !t.fullstate,
+        "{task}: HFO's NPC-only games ran without --fullstate"
+    );
+    let mut env = Env::new(t).unwrap();
+    let mut p = agents::builtin("handcoded").unwrap();
+    let r = evaluate(&mut env, p.as_mut(), "handcoded", EPISODES, 0, |_| {}).unwrap();
+    let c = r.status_counts["CAPTURED_BY_DEFENSE"];
+    let o = r.status_counts["OUT_OF_BOUNDS"] + r.status_counts["OUT_OF_TIME"];
+    [r.goals, c, o, r.episodes]
+}
+
+#[test]
+fn all_scripted_games_end_as_hfos_npc_only_games() {
+    // Two threads: the slow settings (4v4, 3v3) on different ones.
+    let groups: [&[&str]; 2] = [&["4v4", "1v1", "1v0"], &["3v3", "2v2"]];
+    let results: Vec<(&str, [u64; 4])> = std::thread::scope(|s| {
+        let handles: Vec<_> = groups
+            .iter()
+            .map(|g| s.spawn(move || g.iter().map(|t| (*t, play(t))).collect::<Vec<_>>()))
+            .collect();
+        handles
+            .into_iter()
+            .flat_map(|h| h.join().unwrap())
+            .collect()
+    });
+    let mut problems = Vec::new();
+    for (task, goal_ref, cap_ref, out_ref) in HFO_NPC_GAMES {
+        let [g, c, o, n] = results.iter().find(|(t, _)| *t == task).unwrap().1;
+        for (what, count, reference) in [
+            ("goals", g, goal_ref),
+            ("captured", c, cap_ref),
+            ("out", o, out_ref),
+        ] {
+            let z = z_against(count, n, reference, 3000.0);
+            let differs = z.abs() >= 1.96;
+            let known = KNOWN_GAPS.contains(&(task, what));
+            let line = format!(
+                "{task} {what}: {:.3} ({count} of {n}), HFO {reference:.3}, z = {z:.2}{}",
+                count as f64 / n as f64,
+                if known { " (known gap)" } else { "" }
+            );
+            println!("{line}");
+            if differs != known {
+                problems.push(if differs {
+                    format!("{line}: differs from HFO")
+                } else {
+                    format!("{line}: matches HFO now; remove it from KNOWN_GAPS")
+                });
+            }
+        }
+    }
+    assert!(problems.is_empty(), "{}", problems.join("\n"));
+}
