@@ -210,10 +210,11 @@ impl Attacker {
     }
 }
 
-/// `SampleFieldEvaluator::evaluate_state` for the ball at `ball` held by player `holder` of
-/// `me`'s team: −∞ out of the pitch, else ball x (own frame) + max(0, 40 − distance to their goal)
-/// + 10⁶ if `FieldAnalyzer::can_shoot_from` holds at the holder's position (+5·10⁵ more if the
-/// holder is `me`; this is what the chain's second action, a shot, is worth).
+/// `SampleFieldEvaluator::evaluate_state` for the ball at `ball` held by the player at
+/// `holder_pos` of `me`'s team: −∞ out of the pitch, else ball x (own frame) plus
+/// max(0, 40 − distance to their goal), plus 10⁶ if `FieldAnalyzer::can_shoot_from` holds at the
+/// holder's position (5·10⁵ more if the holder is `me`; this is what the chain's second action, a
+/// shot, is worth).
 fn evaluate_state(
     state: &MatchState,
     cfg: &SimConfig,
@@ -375,7 +376,7 @@ fn best_pass(state: &MatchState, cfg: &SimConfig, me: usize) -> Option<PassPlan>
                 let vel = (point - from) * (first / dist);
                 let o_step =
                     opponents_reach_step(state, cfg, me, from, vel, point, step + kicks + 4);
-                if o_step <= step + kicks - 1 {
+                if o_step < step + kicks {
                     break;
                 }
                 let value = evaluate_state(state, cfg, me, point, point, false);
@@ -492,7 +493,7 @@ fn best_self_pass(state: &MatchState, cfg: &SimConfig, me: usize) -> Option<Self
         let (mut pos, mut vel) = (p.pos, p.vel);
         let mut len = 0usize;
         for c in 0..(1 + n_turn + max_dash) {
-            if c >= 1 + n_turn {
+            if c > n_turn {
                 vel += u * accel;
                 let n = vel.length();
                 if n > ty.player_speed_max {

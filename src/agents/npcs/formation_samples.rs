@@ -2,7 +2,7 @@
 // formation HFO's base team loads for the normal, offense and defense situations alike: the three
 // files are identical). Each row: the ball sample, then the home positions of unums 1..=11, in the
 // team's own frame (own goal at x = -52.5). Data, not code: 115 samples of a Delaunay formation.
-pub(super) const SAMPLES: [[[f64; 2]; 12]; 115] = [
+pub(super) static SAMPLES: [[[f64; 2]; 12]; 115] = [
     [
         [54.5, -36.0],
         [-50.0, 0.0],
