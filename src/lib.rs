@@ -29,14 +29,14 @@
 //! | module | what it holds | imports of ours |
 //! |---|---|---|
 //! | [`seed`] | one root seed split into named random streams; no global RNG | — |
-//! | [`stats`], [`fsio`] | the Wilson interval; the one atomic file write | — |
+//! | [`stats`], [`fsio`] | the Wilson interval; the one atomic file write and the checksum seal of text files | — |
 //! | [`sim`] | rcssserver's cycle as a numbered list of stages, the HFO referee; rapier stays in `sim::physics` | `seed` |
-//! | [`skills`] | librcsc's body skills (go to point, intercept, smart kick, hold, dribble, shoot) and the one kickable test | `sim` |
+//! | [`skills`] | librcsc's body skills (go to point, intercept, smart kick, hold, dribble, shoot) on a [`skills::Body`] view, and the one kickable test | `sim` |
 //! | [`hfo`] | HFO's client side: trials, statuses, features, actions, rewards, tasks, `Env`/`VecEnv`, the NPC trait | `sim`, `skills` |
 //! | [`agents`] | policies and their registry, the Agent2D-like NPCs, the one episode loop ([`agents::rollout`]), the papers' evaluation | `hfo`, `skills` |
 //! | [`logs`] | HFO trace CSVs and their replay, recordings, `.rcg` game logs | `agents`, `hfo`, `sim` |
 //! | `render` (feature `render`, default) | headless wgpu frames, video sinks, heatmaps, CPU plots; reads state, never writes it | `sim` |
-//! | `learn` (feature `learn`, default) | PPO, H-PPO, PAPPO, HA-PPO on hand-written MLPs; the trainer; a consumer of the public env API | `hfo`, `agents` |
+//! | `learn` (feature `learn`, default) | PPO, H-PPO, PAPPO, HA-PPO, and the off-policy DDPG, TD3, SAC, PA-DDPG (`learn::ac`), on hand-written MLPs; the trainers; a consumer of the public env API | `hfo`, `agents` |
 //! | `viewer` (feature `viewer`) | the winit + egui window of `halffield view` | everything; nothing imports it |
 //!
 //! The `halffield` binary (`src/bin/halffield/`) holds the command line, one file per subcommand,

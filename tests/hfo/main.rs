@@ -6,8 +6,10 @@
 mod common;
 
 mod actions;
+mod alloc;
 mod docs_features;
 mod env_conformance;
 mod features_oracle;
 mod fuzz;
+mod snapshot;
 mod vec_env;

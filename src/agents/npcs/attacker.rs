@@ -34,7 +34,7 @@ use crate::sim::state::{MatchState, Side, Vec2, normalize_angle};
 use crate::skills;
 
 /// Attacker settings.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct AttackerConfig {
     /// Largest distance to the goal centre from which it shoots, m. Agent2D's shoot generator
     /// allows 30; 25 is what reproduces HFO's NPC-only 1v0 (99.2 % goals, 74 cycles per goal): from
@@ -54,7 +54,7 @@ impl Default for AttackerConfig {
 }
 
 /// The hand-coded attacker.
-#[derive(Clone, Copy, Debug, Default)]
+#[derive(Clone, Copy, Debug, Default, serde::Serialize, serde::Deserialize)]
 pub struct Attacker {
     /// Settings.
     pub config: AttackerConfig,
@@ -196,13 +196,13 @@ impl Attacker {
                 && o.pos.distance(ball) <= cfg.kickable_area(&cfg.player_types[o.player_type])
                 && o.pos.distance(ball) < my_d
         });
-        if !skills::is_kickable(state, cfg, me) || mate_nearer {
+        if !skills::is_kickable(skills::Body::new(state, cfg, me)) || mate_nearer {
             return self.basic_move.command(state, cfg, me);
         }
         // `doPreprocess`'s strict shot.
         if ball.distance(goal) <= self.config.shoot_range
             && let Some((t, v)) = best_open_shot(state, cfg, side, me, self.config.shot_speed)
-            && let Some((c, _)) = skills::smart_kick(state, cfg, me, t, v)
+            && let Some((c, _)) = skills::smart_kick(skills::Body::new(state, cfg, me), t, v)
         {
             return c;
         }
@@ -233,7 +233,7 @@ fn evaluate_state(
     }
     let goal = Vec2::new(52.5 * s, 0.0);
     let mut v = ball.x * s + (40.0 - ball.distance(goal)).max(0.0);
-    if skills::can_shoot_from(state, cfg, me, holder_pos, is_self) {
+    if skills::can_shoot_from(skills::Body::new(state, cfg, me), holder_pos, is_self) {
         v += if is_self { 1.5e6 } else { 1.0e6 };
     }
     v
@@ -569,7 +569,7 @@ fn chain_action(state: &MatchState, cfg: &SimConfig, me: usize) -> Command {
         };
     }
     let current = evaluate_state(state, cfg, me, state.ball.pos, p.pos, true);
-    let dribble = skills::best_short_dribble(state, cfg, me);
+    let dribble = skills::best_short_dribble(skills::Body::new(state, cfg, me));
     let pass = best_pass(state, cfg, me);
     let dv = dribble.map_or(f64::NEG_INFINITY, |d| d.value);
     let pv = pass.map_or(f64::NEG_INFINITY, |q| q.value);
@@ -585,7 +585,8 @@ fn chain_action(state: &MatchState, cfg: &SimConfig, me: usize) -> Command {
     if pv > current
         && pv > dv
         && let Some(q) = pass
-        && let Some((c, _)) = skills::smart_kick(state, cfg, me, q.target, q.speed)
+        && let Some((c, _)) =
+            skills::smart_kick(skills::Body::new(state, cfg, me), q.target, q.speed)
     {
         return c;
     }
@@ -594,12 +595,20 @@ fn chain_action(state: &MatchState, cfg: &SimConfig, me: usize) -> Command {
     {
         return d.kick;
     }
-    skills::hold_ball(state, cfg, me).unwrap_or(Command::Turn { moment: 0.0 })
+    skills::hold_ball(skills::Body::new(state, cfg, me)).unwrap_or(Command::Turn { moment: 0.0 })
 }
 
 impl Npc for Attacker {
     fn act(&mut self, state: &MatchState, cfg: &SimConfig, me: usize, _rng: &mut Rng) -> Command {
         self.command(state, cfg, me)
+    }
+
+    fn save(&self) -> Option<serde_json::Value> {
+        crate::hfo::npc::save_serde(self)
+    }
+
+    fn load(&mut self, state: &serde_json::Value) -> Result<(), String> {
+        crate::hfo::npc::load_serde(self, state)
     }
 }
 

@@ -88,7 +88,7 @@ fn frame(side: Side) -> f64 {
 }
 
 /// `Bhv_BasicMove`, with the hysteresis of `Strategy::get_normal_dash_power` (recover mode).
-#[derive(Clone, Copy, Debug, Default)]
+#[derive(Clone, Copy, Debug, Default, serde::Serialize, serde::Deserialize)]
 pub struct BasicMove {
     recover_mode: bool,
 }
@@ -106,7 +106,7 @@ impl BasicMove {
             if let Some(c) = charge_kickable_opponent(state, cfg, me, &r) {
                 return c;
             }
-            if let Some(c) = skills::intercept(state, cfg, me) {
+            if let Some(c) = skills::intercept(skills::Body::new(state, cfg, me)) {
                 return c;
             }
         }
@@ -115,7 +115,7 @@ impl BasicMove {
         let p = &state.players[me];
         let ball = state.ball.pos;
         let thr = (0.1 * p.pos.distance(ball)).max(1.0);
-        skills::go_to_point(state, cfg, me, target, thr, power)
+        skills::go_to_point(skills::Body::new(state, cfg, me), target, thr, power)
             .unwrap_or_else(|| turn_to_ball(state, cfg, me))
     }
 
@@ -392,7 +392,7 @@ fn charge_kickable_opponent(
     g.cycles = 1;
     // librcsc reports the charge as done even when the go-to sends its dummy `turn 0`.
     Some(
-        g.command(state, cfg, me)
+        g.command(skills::Body::new(state, cfg, me))
             .unwrap_or(Command::Turn { moment: 0.0 }),
     )
 }

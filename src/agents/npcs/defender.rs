@@ -23,7 +23,7 @@ use crate::sim::state::MatchState;
 use crate::skills;
 
 /// The field defender.
-#[derive(Clone, Copy, Debug, Default)]
+#[derive(Clone, Copy, Debug, Default, serde::Serialize, serde::Deserialize)]
 pub struct Defender {
     basic_move: BasicMove,
 }
@@ -40,14 +40,22 @@ impl Npc for Defender {
                 && o.pos.distance(ball) <= cfg.kickable_area(&cfg.player_types[o.player_type])
                 && o.pos.distance(ball) < my_d
         });
-        if skills::is_kickable(state, cfg, me) && !mate_nearer {
-            if let Some(d) = skills::best_short_dribble(state, cfg, me) {
+        if skills::is_kickable(skills::Body::new(state, cfg, me)) && !mate_nearer {
+            if let Some(d) = skills::best_short_dribble(skills::Body::new(state, cfg, me)) {
                 return d.kick;
             }
-            if let Some(c) = skills::hold_ball(state, cfg, me) {
+            if let Some(c) = skills::hold_ball(skills::Body::new(state, cfg, me)) {
                 return c;
             }
         }
         self.basic_move.command(state, cfg, me)
+    }
+
+    fn save(&self) -> Option<serde_json::Value> {
+        crate::hfo::npc::save_serde(self)
+    }
+
+    fn load(&mut self, state: &serde_json::Value) -> Result<(), String> {
+        crate::hfo::npc::load_serde(self, state)
     }
 }

@@ -55,31 +55,17 @@ pub fn step0_features(
     match set {
         FeatureSet::Low => fill_low(&view, teammates, opponents, false, out),
         FeatureSet::High => fill_high(&view, teammates, opponents, false, out),
+        FeatureSet::Gtb | FeatureSet::Btg | FeatureSet::Bgopp => fill_thesis(&view, set, out),
     }
 }
 
-/// [`step0_features`] of the low-level set for the usual first offense agent (left, unum 11).
-pub fn step0_low_level(cfg: &SimConfig, teammates: usize, opponents: usize, out: &mut Vec<f32>) {
-    step0_features(
-        FeatureSet::Low,
-        cfg,
-        Side::Left,
-        11,
-        teammates,
-        opponents,
-        out,
-    );
-}
-
-/// [`step0_features`] of the high-level set for the usual first offense agent (left, unum 11).
-pub fn step0_high_level(cfg: &SimConfig, teammates: usize, opponents: usize, out: &mut Vec<f32>) {
-    step0_features(
-        FeatureSet::High,
-        cfg,
-        Side::Left,
-        11,
-        teammates,
-        opponents,
-        out,
-    );
+/// [`step0_features`] of `set` for the usual first offense agent (left, unum 11).
+pub fn step0_first_offense(
+    set: FeatureSet,
+    cfg: &SimConfig,
+    teammates: usize,
+    opponents: usize,
+    out: &mut Vec<f32>,
+) {
+    step0_features(set, cfg, Side::Left, 11, teammates, opponents, out);
 }
