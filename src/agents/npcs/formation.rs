@@ -6,7 +6,7 @@
 //! situation in PlayOn; in HFO's copy the three files are identical, so one formation is used in
 //! every situation. It is a librcsc `FormationDT` (`rcsc/formation/formation_dt.cpp`): 115 samples,
 //! each a ball position with the 11 home positions that go with it, all in the team's own frame
-//! (own goal at x = −52.5). [`SAMPLES`] holds them as the conf file gives them (data, not code).
+//! (own goal at x = −52.5). `SAMPLES` holds them as the conf file gives them (data, not code).
 //!
 //! 1. **Triangulation.** librcsc triangulates the samples' ball positions (Delaunay,
 //!    `rcsc/geom/delaunay_triangulation.cpp`). We build the Delaunay triangulation once, on first
