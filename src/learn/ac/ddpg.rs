@@ -51,11 +51,28 @@ pub fn td_target(b: &Batch, q_next: &[f32], gamma: f32) -> Vec<f32> {
 
 /// One DDPG update (see the module doc).
 pub fn update(l: &mut AcLearner, b: &Batch) -> UpdateStats {
+    update_with(l, b, f32::tanh, actor_loss_grad)
+}
+
+/// The actor's loss and its parameter gradient, given the actor, the critic, the observations
+/// and the row count.
+pub(crate) type ActorGrad = fn(&Mlp, &Mlp, &[f32], usize) -> (f64, Grads);
+
+/// The deterministic actor–critic update DDPG and PA-DDPG share: the critic regresses onto
+/// `r + γ(1 − done)·Q'(s', bound(μ'(s')))`, the actor ascends Q by `actor_grad`, both targets follow
+/// by Polyak averaging. `bound` maps the target actor's raw output into the action box (DDPG's
+/// tanh; PA-DDPG's clamp, since its outputs are kept in bounds by inverting gradients).
+pub(crate) fn update_with(
+    l: &mut AcLearner,
+    b: &Batch,
+    bound: fn(f32) -> f32,
+    actor_grad: ActorGrad,
+) -> UpdateStats {
     let n = b.n;
     let cfg = l.cfg.clone();
     let a_next: Vec<f32> = forward(&l.actor_t, &b.next, n)
         .iter()
-        .map(|v| v.tanh())
+        .map(|&v| bound(v))
         .collect();
     let q_next = forward(&l.critics_t[0], &concat(&b.next, &a_next, n), n);
     let y = td_target(b, &q_next, cfg.gamma);
@@ -68,7 +85,7 @@ pub fn update(l: &mut AcLearner, b: &Batch) -> UpdateStats {
         n,
         cfg.lr_critic,
     );
-    let (actor_loss, mut g) = actor_loss_grad(&l.agent.actor, &l.agent.critics[0], &b.obs, n);
+    let (actor_loss, mut g) = actor_grad(&l.agent.actor, &l.agent.critics[0], &b.obs, n);
     clip(&mut g, cfg.max_grad_norm);
     l.adam_actor.step(&mut l.agent.actor, &g, cfg.lr_actor);
     polyak(&mut l.actor_t, &l.agent.actor, cfg.tau);

@@ -16,19 +16,17 @@
 //!   the first 10 k steps, as the paper) in the trainer. Not reproduced: the paper's mixing of
 //!   Monte-Carlo returns into the target (β), which its main results did not use.
 
-use crate::learn::ac::core::{self, Batch, concat, forward, param_grad, polyak};
-use crate::learn::ac::ddpg::{dq_da, td_target};
-use crate::learn::ac::{AcLearner, UpdateStats, clip};
+use crate::learn::ac::core::{Batch, param_grad};
+use crate::learn::ac::ddpg::dq_da;
+use crate::learn::ac::{AcLearner, UpdateStats};
 use crate::learn::nn::{Cache, Grads, Mlp};
 
-/// Inverting gradients on the ascent direction `g` of an output `p` bounded by [lo, hi].
+/// Inverting gradients on the ascent direction `g` of an output `p` bounded by [lo, hi]: one
+/// entry of [`crate::learn::invert::invert_gradients`].
 pub fn invert(g: f32, p: f32, lo: f32, hi: f32) -> f32 {
-    let w = hi - lo;
-    if g > 0.0 {
-        g * (hi - p) / w
-    } else {
-        g * (p - lo) / w
-    }
+    let mut x = [g];
+    crate::learn::invert::invert_gradients(&mut x, &[p], lo, hi);
+    x[0]
 }
 
 /// The actor's loss `−mean Q(s, actor(s))` and its parameter gradient with the ascent direction
@@ -48,36 +46,10 @@ pub fn actor_loss_grad(actor: &Mlp, critic: &Mlp, obs: &[f32], n: usize) -> (f64
     (loss, param_grad(actor, &ca, &du))
 }
 
-/// One PA-DDPG update (see the module doc).
+/// One PA-DDPG update (see the module doc): DDPG's update with the target actor's outputs
+/// clamped to the box and the actor's gradient inverted at the bounds.
 pub fn update(l: &mut AcLearner, b: &Batch) -> UpdateStats {
-    let n = b.n;
-    let cfg = l.cfg.clone();
-    let a_next: Vec<f32> = forward(&l.actor_t, &b.next, n)
-        .iter()
-        .map(|v| v.clamp(-1.0, 1.0))
-        .collect();
-    let q_next = forward(&l.critics_t[0], &concat(&b.next, &a_next, n), n);
-    let y = td_target(b, &q_next, cfg.gamma);
-    let x = concat(&b.obs, &b.act, n);
-    let critic_loss = core::critic_step(
-        &mut l.agent.critics[0],
-        &mut l.adam_critics[0],
-        &x,
-        &y,
-        n,
-        cfg.lr_critic,
-    );
-    let (actor_loss, mut g) = actor_loss_grad(&l.agent.actor, &l.agent.critics[0], &b.obs, n);
-    clip(&mut g, cfg.max_grad_norm);
-    l.adam_actor.step(&mut l.agent.actor, &g, cfg.lr_actor);
-    polyak(&mut l.actor_t, &l.agent.actor, cfg.tau);
-    polyak(&mut l.critics_t[0], &l.agent.critics[0], cfg.tau);
-    UpdateStats {
-        critic_loss,
-        actor_loss,
-        q_mean: -actor_loss,
-        ..UpdateStats::default()
-    }
+    crate::learn::ac::ddpg::update_with(l, b, |v| v.clamp(-1.0, 1.0), actor_loss_grad)
 }
 
 #[cfg(test)]
