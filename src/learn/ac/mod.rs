@@ -428,6 +428,31 @@ pub struct UpdateStats {
 }
 
 impl AcLearner {
+    /// The smaller of the two target critics' `Q'(s', a')` per row, at the rows `next_obs_act`
+    /// (`[s', a']`): the twin-critic target of TD3 and SAC.
+    pub(crate) fn min_target_q(&self, next_obs_act: &[f32], n: usize) -> Vec<f32> {
+        let q1 = core::forward(&self.critics_t[0], next_obs_act, n);
+        let q2 = core::forward(&self.critics_t[1], next_obs_act, n);
+        q1.iter().zip(&q2).map(|(a, b)| a.min(*b)).collect()
+    }
+
+    /// One squared-error step of each of the two online critics towards `y` at the rows `obs_act`
+    /// (`[s, a]`); returns their mean loss.
+    pub(crate) fn twin_critic_steps(&mut self, obs_act: &[f32], y: &[f32], n: usize) -> f64 {
+        let mut loss = 0.0;
+        for k in 0..2 {
+            loss += core::critic_step(
+                &mut self.agent.critics[k],
+                &mut self.adam_critics[k],
+                obs_act,
+                y,
+                n,
+                self.cfg.lr_critic,
+            ) / 2.0;
+        }
+        loss
+    }
+
     /// Fresh networks with their target copies.
     pub fn new(cfg: AcConfig, obs_dim: usize, obs_scale: f32) -> Result<AcLearner, String> {
         cfg.validate()?;

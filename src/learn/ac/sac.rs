@@ -18,7 +18,7 @@
 //!   default: `∂J/∂log α = −mean(log π + H̄)` ([`alpha_grad`]); α rises while the policy's
 //!   entropy is below H̄ and falls above it. One scalar Adam step per update.
 
-use crate::learn::ac::core::{self, Batch, concat, forward, param_grad, polyak};
+use crate::learn::ac::core::{Batch, concat, forward, param_grad, polyak};
 use crate::learn::ac::ddpg::{dq_da, td_target};
 use crate::learn::ac::{AcLearner, LOG_STD_MAX, LOG_STD_MIN, UpdateStats, clip};
 use crate::learn::nn::{Cache, Grads, Mlp, gaussian};
@@ -110,24 +110,15 @@ pub fn update(l: &mut AcLearner, b: &Batch) -> UpdateStats {
     let eps_now = draw(n * ad);
     let (a_next, logp_next) = sample(&forward(&l.agent.actor, &b.next, n), &eps_next, n, ad);
     let xn = concat(&b.next, &a_next, n);
-    let q1 = forward(&l.critics_t[0], &xn, n);
-    let q2 = forward(&l.critics_t[1], &xn, n);
-    let soft: Vec<f32> = (0..n)
-        .map(|i| q1[i].min(q2[i]) - alpha * logp_next[i])
+    let soft: Vec<f32> = l
+        .min_target_q(&xn, n)
+        .iter()
+        .zip(&logp_next)
+        .map(|(q, lp)| q - alpha * lp)
         .collect();
     let y = td_target(b, &soft, cfg.gamma);
     let x = concat(&b.obs, &b.act, n);
-    let mut critic_loss = 0.0;
-    for k in 0..2 {
-        critic_loss += core::critic_step(
-            &mut l.agent.critics[k],
-            &mut l.adam_critics[k],
-            &x,
-            &y,
-            n,
-            cfg.lr_critic,
-        ) / 2.0;
-    }
+    let critic_loss = l.twin_critic_steps(&x, &y, n);
     let (actor_loss, mut g, mean_logp) =
         actor_loss_grad(&l.agent.actor, &l.agent.critics, &b.obs, &eps_now, alpha, n);
     clip(&mut g, cfg.max_grad_norm);
@@ -203,7 +194,7 @@ mod tests {
         };
         let mut l = AcLearner::new(cfg, 3, 1.0).unwrap();
         let mut rng = Rng::from_key(4);
-        let mut r = core::Replay::new(3, 4, 8);
+        let mut r = crate::learn::ac::core::Replay::new(3, 4, 8);
         for _ in 0..8 {
             let o: Vec<f32> = (0..3).map(|_| rng.uniform(-1.0, 1.0) as f32).collect();
             r.push(&o, &[0.0; 4], 0.0, &o, false);

@@ -8,7 +8,7 @@
 //! [`super::ddpg::actor_loss_grad`]) and all three targets move by Polyak. (The paper's
 //! Algorithm 1, written from it.)
 
-use crate::learn::ac::core::{self, Batch, concat, forward, polyak};
+use crate::learn::ac::core::{Batch, concat, forward, polyak};
 use crate::learn::ac::ddpg::{actor_loss_grad, td_target};
 use crate::learn::ac::{AcLearner, UpdateStats, clip};
 use crate::learn::nn::gaussian;
@@ -34,22 +34,10 @@ pub fn update(l: &mut AcLearner, b: &Batch) -> UpdateStats {
         *v = smoothed(v.tanh(), noise, cfg.target_noise_clip);
     }
     let xn = concat(&b.next, &a_next, n);
-    let q1 = forward(&l.critics_t[0], &xn, n);
-    let q2 = forward(&l.critics_t[1], &xn, n);
-    let qmin: Vec<f32> = q1.iter().zip(&q2).map(|(a, b)| a.min(*b)).collect();
+    let qmin = l.min_target_q(&xn, n);
     let y = td_target(b, &qmin, cfg.gamma);
     let x = concat(&b.obs, &b.act, n);
-    let mut critic_loss = 0.0;
-    for k in 0..2 {
-        critic_loss += core::critic_step(
-            &mut l.agent.critics[k],
-            &mut l.adam_critics[k],
-            &x,
-            &y,
-            n,
-            cfg.lr_critic,
-        ) / 2.0;
-    }
+    let critic_loss = l.twin_critic_steps(&x, &y, n);
     let mut s = UpdateStats {
         critic_loss,
         actor_loss: f64::NAN,
@@ -94,7 +82,7 @@ mod tests {
         };
         let mut l = AcLearner::new(cfg, 7, 1.0).unwrap();
         let mut rng = Rng::from_key(2);
-        let mut r = core::Replay::new(7, 4, 16);
+        let mut r = crate::learn::ac::core::Replay::new(7, 4, 16);
         for _ in 0..16 {
             let o: Vec<f32> = (0..7).map(|_| rng.uniform(-1.0, 1.0) as f32).collect();
             let a: Vec<f32> = (0..4).map(|_| rng.uniform(-1.0, 1.0) as f32).collect();
