@@ -54,11 +54,22 @@ pub struct AttackerConfig {
     /// its course scores were modelled, 25 was needed to reproduce HFO's 1v0; with them 30 gives
     /// 0.993 goals in 69 cycles against HFO's 0.991 in 74.)
     pub shoot_range: f64,
+    /// Also generate `StrictCheckPassGenerator`'s through passes (off by default). They are
+    /// modelled from HFO's generator, but HFO's passer also knows the opponents its teammates
+    /// tell it about (agent2d's `SampleCommunication`) and turns its neck to the receiver, which
+    /// our perception leaves out; without fullstate our NPCs then misjudge these long passes into
+    /// space: the all-scripted 2v2 goal rate fell from 0.64 to 0.43 (HFO 0.636), with full state
+    /// it stayed at 0.62.
+    #[serde(default)]
+    pub through_pass: bool,
 }
 
 impl Default for AttackerConfig {
     fn default() -> Self {
-        AttackerConfig { shoot_range: 30.0 }
+        AttackerConfig {
+            shoot_range: 30.0,
+            through_pass: false,
+        }
     }
 }
 
@@ -253,7 +264,7 @@ impl Attacker {
         if !kickable || mate_nearer {
             return self.basic_move.command(state, cfg, me);
         }
-        let (c, q) = chain_action(state, ages, cfg, me);
+        let (c, q) = chain_action(state, ages, cfg, me, self.config.through_pass);
         self.intention = q;
         c
     }
@@ -505,6 +516,7 @@ struct PassPlan {
 /// dashes (skipped beyond `realSpeedMax`·(cycle + min(posCount, 5)) or `cycle + posCount`
 /// dashes), plus the turns (none for a body unseen last cycle) and one cycle of observation delay
 /// when it turns; it reaches the ball when those, +5 if it is tackling, are at most the cycle.
+/// Also says whether that fastest opponent is the goalie (the through pass's exception).
 #[expect(
     clippy::too_many_arguments,
     reason = "the generator's candidate is these values"
@@ -519,13 +531,14 @@ fn opponents_reach_step(
     vel: Vec2,
     receive: Vec2,
     max_cycle: u32,
-) -> u32 {
+) -> (u32, bool) {
     let side = state.players[me].id.side;
     let s = if side == Side::Left { 1.0 } else { -1.0 };
     let margin = if receive.x * s < 25.0 { 0.5 } else { 0.2 };
     let decay = cfg.ball.decay;
     let along = Vec2::from_angle(-vel.angle());
     let mut best: u32 = 1000;
+    let mut goalie = false;
     for (i, o) in state.players.iter().enumerate() {
         let age = ages.get(i).copied().unwrap_or(0);
         if o.id.side == side || age > 10 {
@@ -562,6 +575,7 @@ fn opponents_reach_step(
             let mut dash_dist = target_dist - bonus;
             if dash_dist - control - 0.15 < 0.001 {
                 best = c;
+                goalie = o.goalie;
                 break;
             }
             dash_dist -= control + margin;
@@ -598,11 +612,12 @@ fn opponents_reach_step(
             };
             if n_step <= c {
                 best = c;
+                goalie = o.goalie;
                 break;
             }
         }
     }
-    best
+    (best, goalie)
 }
 
 /// `Bhv_StrictCheckShoot`'s kick of the best course: one kick at the fastest one-kick speed if
@@ -714,18 +729,20 @@ fn self_pass_safe(
     true
 }
 
-/// `StrictCheckPassGenerator::predictReceiverReachStep` for a leading pass: receiver `r` (known
-/// exactly: its teammates say where they are) from its inertia point `inertia` to `point` —
-/// `predict_player_turn_cycle` turns (kickable area), one more when the dash goes backward (own
-/// frame, sign `s`) or more than 30° off its body, then `cyclesToReachDistance` of 1.05× the
-/// distance, plus one cycle of observation delay when it turns.
-fn leading_receiver_step(
+/// `StrictCheckPassGenerator::predictReceiverReachStep` (`use_penalty` with zero penalty: the
+/// receiver is known exactly, its teammates say where they are): receiver `r` from its inertia
+/// point `inertia` to `point` — `predict_player_turn_cycle` turns (kickable area); for a leading
+/// pass one more when the dash goes backward (own frame, sign `s`) or more than 30° off its body
+/// and 5 % more distance; then `cyclesToReachDistance`, plus one cycle of observation delay when
+/// it turns.
+fn receiver_step(
     cfg: &SimConfig,
     cache: &mut skills::ReachCache,
     r: &crate::sim::state::PlayerState,
     inertia: Vec2,
     point: Vec2,
     s: f64,
+    leading: bool,
 ) -> u32 {
     let rty = &cfg.player_types[r.player_type];
     let est = cache.get(cfg, r.player_type);
@@ -740,18 +757,22 @@ fn leading_receiver_step(
         cfg.kickable_area(rty),
         false,
     );
-    let dash_angle = (point - r.pos).angle();
-    let own_angle = if s > 0.0 {
-        dash_angle
-    } else {
-        normalize_angle(dash_angle + std::f64::consts::PI)
-    };
-    if own_angle.abs() > std::f64::consts::FRAC_PI_2
-        || normalize_angle(dash_angle - r.body).abs() > 30f64.to_radians()
-    {
-        n_turn += 1;
+    let mut dash_dist = dist;
+    if leading {
+        dash_dist *= 1.05;
+        let dash_angle = (point - r.pos).angle();
+        let own_angle = if s > 0.0 {
+            dash_angle
+        } else {
+            normalize_angle(dash_angle + std::f64::consts::PI)
+        };
+        if own_angle.abs() > std::f64::consts::FRAC_PI_2
+            || normalize_angle(dash_angle - r.body).abs() > 30f64.to_radians()
+        {
+            n_turn += 1;
+        }
     }
-    let n_dash = est.dash_cycles(dist * 1.05);
+    let n_dash = est.dash_cycles(dash_dist);
     if n_turn == 0 {
         n_dash
     } else {
@@ -759,118 +780,395 @@ fn leading_receiver_step(
     }
 }
 
-/// `StrictCheckPassGenerator` (HFO `src/chain_action/strict_check_pass_generator.cpp`), the
-/// direct and leading passes: to each teammate within 40 m and not beyond the offside line, the
-/// receive point is its inertia point (direct) or one of 24 directions × 1.1, 2.2, 3.3, 4.4 m
-/// around it (leading, not within 16 m of our goal); ball travel 2.2·kickable–40 m (direct) or
-/// 3–40 m (leading); receive steps from max(3 (4), the ball's fastest step, the receiver's reach)
-/// for 3 (4) steps, first ball speed ≤ 3 and ≥ 1 (direct; breaks the loop), arrival speed within
-/// [1.0, min(2.49, ka + 1.08)] (direct) or ≤ min(2.34, ka + 1.08) (leading); the first step whose
-/// ball no opponent reaches before it (`o_step > step + kicks − 1`) is the pass. Through passes are
-/// left out.
-fn best_pass(state: &MatchState, ages: &[u32], cfg: &SimConfig, me: usize) -> Option<PassPlan> {
+/// The pass type of a `StrictCheckPassGenerator` course.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum PassKind {
+    Direct,
+    Leading,
+    Through,
+}
+
+/// What every course of one `StrictCheckPassGenerator` call shares.
+struct PassCtx<'a> {
+    state: &'a MatchState,
+    ages: &'a [u32],
+    cfg: &'a SimConfig,
+    me: usize,
+    /// The ball (the first point), global frame.
+    from: Vec2,
+    /// +1 for the left team, −1 for the right (own frame = global · s).
+    s: f64,
+}
+
+/// One receive point's speed range of `createPassCommon`.
+struct PassRange {
+    min_step: u32,
+    max_step: u32,
+    min_first: f64,
+    min_recv: f64,
+    max_recv: f64,
+}
+
+impl PassCtx<'_> {
+    /// `StrictCheckPassGenerator::createPassCommon` for one receive point (without
+    /// `CREATE_SEVERAL_CANDIDATES_ON_SAME_POINT`, so one course a point): over the receive steps,
+    /// the first ball speed that covers the distance in that step (stop below `min_first`, skip
+    /// above 3.0), its arrival speed (stop below `min_recv`, skip above `max_recv`), the kick
+    /// count (`FieldAnalyzer::predict_kick_count`: one if one kick reaches the speed along the
+    /// pass, else 3 above 2.5, 2 above 1.5, 1), and the opponents' reach over step + kicks + 4
+    /// cycles. A direct or leading pass fails when an opponent gets there by step + kicks − 1; a
+    /// through pass when one gets there by its step, unless the receive point is beyond x = 30,
+    /// the step is 15 or more, that opponent is not the goalie, it gets there no sooner than the
+    /// step and the receiver already faces the point within 15°. A failure ends the point; the
+    /// first success is its course, kept when its value beats `best`.
+    #[expect(
+        clippy::too_many_arguments,
+        reason = "createPassCommon's candidate is these values"
+    )]
+    fn common(
+        &self,
+        cache: &mut skills::ReachCache,
+        best: &mut Option<PassPlan>,
+        r: &crate::sim::state::PlayerState,
+        point: Vec2,
+        range: PassRange,
+        kind: PassKind,
+        value: f64,
+    ) {
+        let decay = self.cfg.ball.decay;
+        let dist = point.distance(self.from);
+        let one_kick =
+            skills::one_kick_speed(skills::Body::new(self.state, self.cfg, self.me), point);
+        for step in range.min_step..=range.max_step {
+            let first = dist * (1.0 - decay) / (1.0 - decay.powi(step as i32));
+            if first < range.min_first {
+                break;
+            }
+            if first > self.cfg.ball.speed_max {
+                continue;
+            }
+            let recv_speed = first * decay.powi(step as i32);
+            if recv_speed < range.min_recv {
+                break;
+            }
+            if recv_speed > range.max_recv {
+                continue;
+            }
+            let kicks = if one_kick >= first {
+                1
+            } else if first > 2.5 {
+                3
+            } else if first > 1.5 {
+                2
+            } else {
+                1
+            };
+            let vel = (point - self.from) * (first / dist);
+            let (o_step, goalie) = opponents_reach_step(
+                self.state,
+                self.ages,
+                cache,
+                self.cfg,
+                self.me,
+                self.from,
+                vel,
+                point,
+                step + kicks + 4,
+            );
+            let failed = if kind == PassKind::Through {
+                let facing =
+                    normalize_angle(r.body - (point - r.pos).angle()).abs() < 15f64.to_radians();
+                o_step <= step
+                    && !(point.x * self.s > 30.0
+                        && step >= 15
+                        && !goalie
+                        && o_step >= step
+                        && facing)
+            } else {
+                o_step < step + kicks
+            };
+            if failed {
+                break;
+            }
+            if best.is_none_or(|b| value > b.value) {
+                *best = Some(PassPlan {
+                    target: point,
+                    speed: first,
+                    value,
+                });
+            }
+            break;
+        }
+    }
+}
+
+/// `StrictCheckPassGenerator` (HFO `src/chain_action/strict_check_pass_generator.cpp`) with this
+/// player as the passer; the best course by `SampleFieldEvaluator`. Receivers: teammates (not
+/// the goalie, not tackling) within 40 m of the ball and not beyond the offside line. For each
+/// receiver (own frame throughout):
+/// - **direct** (`createDirectPass`): unless the receiver stands within 1.5 m of their goal line or
+///   a touchline, within 5 m of ours, or (no further upfield than the ball + 1 m) within 18 m of our
+///   goal: to its inertia point, 2.2·kickable–40 m away, steps from max(3, the ball's fastest step)
+///   for 3 steps, first speed ≥ 1.0 (`defaultRealSpeedMax`), arrival speed in
+///   [`realSpeedMax`, min(3·0.94³, kickable + 1.8·full dash)];
+/// - **leading** (`createLeadingPass`): 1.1–4.4 m from its inertia point in 24 directions counted
+///   from the ball's bearing to it (every second direction while the circle's steps are under
+///   0.6 m), not within 3 m of their goal line or a touchline or 5 m of ours, not behind the ball
+///   within 16 m of our goal, 3–40 m away; the first point nearer another receiver ends that
+///   circle; steps from max(4, the ball's fastest step, the receiver's reach (leading) + ⌊0.3·its
+///   distance from the ball's line⌋) for 4 steps, first speed ≥ 1.0, arrival speed ≤ min(3·0.94⁴,
+///   kickable + 1.5·full dash);
+/// - **through** (`createThroughPass`, only with `through`: [`AttackerConfig::through_pass`]), for a receiver no further back than 30 m short of the
+///   minimum receive x (min(max(10, ball + 10), offside − 10, 31)) and beyond x = 1: 6–30 m (2 m
+///   steps) from its inertia point along 15 directions within ±40° of straight upfield, at or
+///   beyond the minimum x (a point over their goal line − 1.5 m or a touchline − 1.5 m, or nearer
+///   another receiver, ends that direction), 5–45 m away; steps from max(6, the ball's fastest
+///   step, the receiver's reach (+1 unless it already runs within 15° of the direction at more
+///   than 0.2 m/cycle, +1 more toward a corner: beyond 5 m of a line, more than 30° across, 10
+///   steps or more)) for 4 steps, first speed ≥ 1.4, arrival speed ≤ min(3·0.94⁶, kickable +
+///   1.5·full dash).
+///
+/// Each point is checked by [`PassCtx::common`]. Left out: pass requests heard from teammates
+/// (the through pass's angle match; we model no hearing), and agent2d's cap of 500 evaluated
+/// chain candidates.
+fn best_pass(
+    state: &MatchState,
+    ages: &[u32],
+    cfg: &SimConfig,
+    me: usize,
+    through: bool,
+) -> Option<PassPlan> {
     let p = &state.players[me];
     let side = p.id.side;
     let s = if side == Side::Left { 1.0 } else { -1.0 };
-    let ty = &cfg.player_types[p.player_type];
     let from = state.ball.pos;
     let decay = cfg.ball.decay;
     let offside = crate::agents::npcs::basic_move::offside_line(state, me);
-    let rate = skills::kick_rate(cfg, ty, p.pos, p.body, from);
-    let one_kick = (cfg.kick.max_power * rate).clamp(0.0, cfg.ball.accel_max);
-    let ka = cfg.kickable_area(ty);
-    let max_recv = ka + cfg.dash.max_dash_power * ty.dash_power_rate * ty.effort_max * 1.8;
-    let mut cache = skills::ReachCache::new();
-    let mut best: Option<PassPlan> = None;
+    let ctx = PassCtx {
+        state,
+        ages,
+        cfg,
+        me,
+        from,
+        s,
+    };
+    let mut recv = [0usize; 11];
+    let mut n_recv = 0;
     for (j, r) in state.players.iter().enumerate() {
         if j == me || r.id.side != side || r.goalie || r.tackle_cycles > 0 {
             continue;
         }
-        if r.pos.x * s > offside || r.pos.distance(from) > 40.0 {
+        if r.pos.x * s > offside || r.pos.distance(from) > 40.0 || n_recv == recv.len() {
             continue;
         }
+        recv[n_recv] = j;
+        n_recv += 1;
+    }
+    let recv = &recv[..n_recv];
+    // `getNearestReceiverUnum`: the receiver standing nearest the point (the first on a tie).
+    let nearest = |point: Vec2| {
+        recv.iter()
+            .copied()
+            .min_by(|&a, &b| {
+                state.players[a]
+                    .pos
+                    .distance_squared(point)
+                    .total_cmp(&state.players[b].pos.distance_squared(point))
+            })
+            .unwrap_or(usize::MAX)
+    };
+    let from_own = from * s;
+    let our_goal_own = Vec2::new(-52.5, 0.0);
+    let speed_max = cfg.ball.speed_max;
+    let mut cache = skills::ReachCache::new();
+    let default_real_speed = cache.get(cfg, 0).real_speed_max;
+    let mut best: Option<PassPlan> = None;
+    // The value depends on the point only: a point that cannot beat the best so far needs no
+    // reach checks (every check below that ends a loop comes before this one).
+    let beaten = |best: &Option<PassPlan>, point: Vec2| {
+        let value = evaluate_state(state, cfg, me, point, point, false);
+        (best.is_some_and(|b| value <= b.value), value)
+    };
+    // Direct passes.
+    for &j in recv {
+        let r = &state.players[j];
+        let rty = &cfg.player_types[r.player_type];
+        let own = r.pos * s;
+        if own.x > 52.5 - 1.5 || own.x < -52.5 + 5.0 || own.y.abs() > 34.0 - 1.5 {
+            continue;
+        }
+        if own.x < from_own.x + 1.0 && own.distance(our_goal_own) < 18.0 {
+            continue;
+        }
+        let point = skills::inertia_final_point(r.pos, r.vel, rty.player_decay);
+        let dist = point.distance(from);
+        if dist < 2.2 * cfg.kickable_area(&cfg.player_types[0])
+            || dist > 0.8 * speed_max / (1.0 - decay)
+        {
+            continue;
+        }
+        let (skip, value) = beaten(&best, point);
+        if skip {
+            continue;
+        }
+        let start = 3u32.max(ball_steps(speed_max, dist, decay));
+        let range = PassRange {
+            min_step: start,
+            max_step: start + 2,
+            min_first: default_real_speed,
+            min_recv: cache.get(cfg, r.player_type).real_speed_max,
+            max_recv: (speed_max * decay.powi(3)).min(
+                cfg.kickable_area(rty)
+                    + cfg.dash.max_dash_power * rty.dash_power_rate * rty.effort_max * 1.8,
+            ),
+        };
+        ctx.common(
+            &mut cache,
+            &mut best,
+            r,
+            point,
+            range,
+            PassKind::Direct,
+            value,
+        );
+    }
+    // Leading passes.
+    for &j in recv {
+        let r = &state.players[j];
         let rty = &cfg.player_types[r.player_type];
         let inertia = skills::inertia_final_point(r.pos, r.vel, rty.player_decay);
-        // (receive point, min step, extra steps, min ball travel, min / max arrival speed)
-        let mut try_point = |point: Vec2, leading: bool| {
-            let own = point * s;
-            if own.x > 52.5 - 1.5 || own.x < -52.5 + 5.0 || own.y.abs() > 34.0 - 1.5 {
-                return;
-            }
-            let dist = point.distance(from);
-            let (min_step, extra, min_dist, min_recv, max_recv) = if leading {
-                (4u32, 3u32, 3.0, 0.001, max_recv.min(3.0 * decay.powi(4)))
-            } else {
-                (3, 2, 2.2 * ka, 1.0, max_recv.min(3.0 * decay.powi(3)))
-            };
-            if dist < min_dist || dist > 40.0 {
-                return;
-            }
-            // The value depends on the point only, and a point is tried at one step at most (the
-            // loop below ends at the first step through the speed filters): a point that cannot
-            // beat the best so far needs no opponent check.
-            let value = evaluate_state(state, cfg, me, point, point, false);
-            if best.is_some_and(|b| value <= b.value) {
-                return;
-            }
-            let ball_step = ball_steps(3.0, dist, decay);
-            let recv_step = if leading {
-                leading_receiver_step(cfg, &mut cache, r, inertia, point, s)
-            } else {
-                0
-            };
-            let start = min_step.max(ball_step).max(recv_step);
-            for step in start..=start + extra {
-                let first = dist * (1.0 - decay) / (1.0 - decay.powi(step as i32));
-                if !leading && first < 1.0 {
-                    break;
-                }
-                if first > 3.0 {
-                    continue;
-                }
-                let recv_speed = first * decay.powi(step as i32);
-                if recv_speed < min_recv {
-                    break;
-                }
-                if recv_speed > max_recv {
-                    continue;
-                }
-                let kicks = if first <= one_kick { 1 } else { 2 };
-                let vel = (point - from) * (first / dist);
-                let o_step = opponents_reach_step(
-                    state,
-                    ages,
-                    &mut cache,
-                    cfg,
-                    me,
-                    from,
-                    vel,
-                    point,
-                    step + kicks + 4,
-                );
-                if o_step < step + kicks {
-                    break;
-                }
-                if best.is_none_or(|b| value > b.value) {
-                    best = Some(PassPlan {
-                        target: point,
-                        speed: first,
-                        value,
-                    });
-                }
-                break;
-            }
-        };
-        try_point(inertia, false);
-        let own_goal = Vec2::new(-52.5 * s, 0.0);
+        let angle_from_ball = (r.pos - from).angle();
+        let max_recv = (speed_max * decay.powi(4)).min(
+            cfg.kickable_area(rty)
+                + cfg.dash.max_dash_power * rty.dash_power_rate * rty.effort_max * 1.5,
+        );
         for d in 1..=4 {
-            for a in 0..24 {
-                let ang = (a as f64 * 15.0).to_radians();
-                let point = inertia + Vec2::new(ang.cos(), ang.sin()) * (1.1 * d as f64);
-                if point.distance(own_goal) < 16.0 {
+            let move_dist = 1.1 * f64::from(d);
+            let a_step = if move_dist * 2.0 * std::f64::consts::PI / 24.0 < 0.6 {
+                2
+            } else {
+                1
+            };
+            for a in (0..24).step_by(a_step) {
+                let angle = angle_from_ball + (15.0 * a as f64).to_radians();
+                let point = inertia + Vec2::from_angle(angle) * move_dist;
+                let own = point * s;
+                if own.x > 52.5 - 3.0 || own.x < -52.5 + 5.0 || own.y.abs() > 34.0 - 3.0 {
                     continue;
                 }
-                try_point(point, true);
+                if own.x < from_own.x && own.distance(our_goal_own) < 16.0 {
+                    continue;
+                }
+                let dist = point.distance(from);
+                if dist < 3.0 || dist > 0.8 * speed_max / (1.0 - decay) {
+                    continue;
+                }
+                if nearest(point) != j {
+                    break;
+                }
+                let (skip, value) = beaten(&best, point);
+                if skip {
+                    continue;
+                }
+                // `Line2D(first point, receive point).dist(receiver)`.
+                let u = (point - from).normalize_or_zero();
+                let line_dist = (r.pos - from).perp_dot(u).abs();
+                let penalty = (line_dist * 0.3).floor() as u32;
+                let reach = receiver_step(cfg, &mut cache, r, inertia, point, s, true) + penalty;
+                let start = 4u32.max(ball_steps(speed_max, dist, decay)).max(reach);
+                let range = PassRange {
+                    min_step: start,
+                    max_step: start + 3,
+                    min_first: default_real_speed,
+                    min_recv: 0.001,
+                    max_recv,
+                };
+                ctx.common(
+                    &mut cache,
+                    &mut best,
+                    r,
+                    point,
+                    range,
+                    PassKind::Leading,
+                    value,
+                );
+            }
+        }
+    }
+    // Through passes.
+    let min_x = (from_own.x + 10.0)
+        .max(10.0)
+        .min(offside - 10.0)
+        .min(36.0 - 5.0);
+    for &j in recv.iter().filter(|_| through) {
+        let r = &state.players[j];
+        let rty = &cfg.player_types[r.player_type];
+        let own_pos = r.pos * s;
+        if own_pos.x < min_x - 30.0 || own_pos.x < 1.0 {
+            continue;
+        }
+        let inertia = skills::inertia_final_point(r.pos, r.vel, rty.player_decay);
+        let max_recv = (speed_max * decay.powi(6)).min(
+            cfg.kickable_area(rty)
+                + cfg.dash.max_dash_power * rty.dash_power_rate * rty.effort_max * 1.5,
+        );
+        let speed = r.vel.length();
+        let vel_angle_own = (r.vel * s).y.atan2((r.vel * s).x);
+        for a in 0..=14 {
+            let angle = (-40.0 + 80.0 / 14.0 * f64::from(a)).to_radians();
+            let unit = Vec2::from_angle(angle) * s;
+            let mut move_dist = 6.0;
+            while move_dist < 30.0 + 0.001 {
+                let point = inertia + unit * move_dist;
+                move_dist += 2.0;
+                let own = point * s;
+                if own.x < min_x {
+                    continue;
+                }
+                if own.x > 52.5 - 1.5 || own.y.abs() > 34.0 - 1.5 {
+                    break;
+                }
+                let dist = point.distance(from);
+                if dist < 5.0 || dist > 0.9 * speed_max / (1.0 - decay) {
+                    continue;
+                }
+                if nearest(point) != j {
+                    break;
+                }
+                let (skip, value) = beaten(&best, point);
+                if skip {
+                    continue;
+                }
+                let mut start = receiver_step(cfg, &mut cache, r, inertia, point, s, false);
+                if !(speed > 0.2
+                    && normalize_angle(vel_angle_own - angle).abs() < 15f64.to_radians())
+                {
+                    start += 1;
+                    let move_angle_own = ((point - from) * s).y.atan2(((point - from) * s).x);
+                    if (own.x > 52.5 - 5.0 || own.y.abs() > 34.0 - 5.0)
+                        && move_angle_own.abs() > 30f64.to_radians()
+                        && start >= 10
+                    {
+                        start += 1;
+                    }
+                }
+                let start = start.max(6).max(ball_steps(speed_max, dist, decay));
+                let range = PassRange {
+                    min_step: start,
+                    max_step: start + 3,
+                    min_first: 1.4,
+                    min_recv: 0.001,
+                    max_recv,
+                };
+                ctx.common(
+                    &mut cache,
+                    &mut best,
+                    r,
+                    point,
+                    range,
+                    PassKind::Through,
+                    value,
+                );
             }
         }
     }
@@ -1035,6 +1333,7 @@ fn chain_action(
     ages: &[u32],
     cfg: &SimConfig,
     me: usize,
+    through: bool,
 ) -> (Command, Option<DribbleIntention>) {
     let p = &state.players[me];
     let ty = &cfg.player_types[p.player_type];
@@ -1058,7 +1357,7 @@ fn chain_action(
     let dribble = skills::best_short_dribble_on_beliefs(skills::Body::new(state, cfg, me), ages);
     // `ActGen_StrictCheckPass` and `ActGen_Cross` both give passes.
     let pass = match (
-        best_pass(state, ages, cfg, me),
+        best_pass(state, ages, cfg, me, through),
         best_cross(state, ages, cfg, me),
     ) {
         (Some(a), Some(b)) => Some(if b.value > a.value { b } else { a }),

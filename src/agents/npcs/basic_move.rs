@@ -362,7 +362,7 @@ fn best_tackle_dir(state: &MatchState, cfg: &SimConfig, me: usize, r: &Reach) ->
 /// `Body_Intercept2009::doKickableOpponentCheck`: with the ball within 2 m and an opponent on it
 /// within 2 m of the ball, whose next position is farther from our goal than this player's next
 /// position, go to the opponent's next position (`Body_GoToPoint`, threshold 0.1, power 100).
-fn charge_kickable_opponent(
+pub(crate) fn charge_kickable_opponent(
     state: &MatchState,
     cfg: &SimConfig,
     me: usize,

@@ -34,6 +34,7 @@ use std::f64::consts::PI;
 
 use serde::{Deserialize, Serialize};
 
+use crate::agents::npcs::basic_move;
 use crate::hfo::npc::Npc;
 use crate::seed::Rng;
 use crate::sim::Command;
@@ -330,7 +331,7 @@ impl Goalie {
         if self.shot_moving(v) && v.self_min < v.opp_min {
             return true;
         }
-        let p = ball_at(v.ball, v.ball_vel, v.self_min.min(30));
+        let p = ball_at(v.ball, v.ball_vel, v.self_min);
         let thr = 1.0 + 0.1 * v.ball_dist;
         if p.y.abs() > PENALTY_Y - thr || p.x > PENALTY_X - thr {
             return false;
@@ -370,6 +371,20 @@ impl Goalie {
             && fin.x < -50.5
     }
 
+    /// `Bhv_GoalieChaseBall::execute` (HFO `src/bhv_goalie_chase_ball.cpp:55-209`), in order:
+    /// 1. `Bhv_BasicTackle(0.8, 90)`;
+    /// 2. the intercept point P (the ball after `self_min` cycles) well inside the box (x > −53.5,
+    ///    margins 1 + 0.1·ball distance): `Body_Intercept`;
+    /// 3. X, where the ball's line (infinite, both ways, as librcsc's `Line2D`) crosses the
+    ///    vertical line through the goalie. No X, the goalie within 0.8·catch area of the line, or
+    ///    |X.y| > goal half width + 3, and no opponent on the ball: intercept if the goalie is no
+    ///    more than 2 cycles behind the opponents and P is inside the box (x > −54.5), else go to
+    ///    the catch point at the ball itself;
+    /// 4. X outside the box shrunk by the catch area: intercept;
+    /// 5. the goalie's inertia end point within max(0.5, 0.2 + 0.1·ball distance) of X:
+    ///    `Body_StopDash`;
+    /// 6. else go to the catch point X (with the ball beyond x = −35 pulled to the middle: y = 0 on
+    ///    the ball's far side, else halved).
     fn chase(
         &self,
         state: &MatchState,
@@ -380,41 +395,86 @@ impl Goalie {
         if let Some(c) = self.tackle(state, cfg, me, v) {
             return (GoalieDecision::Tackle, c);
         }
-        let p = ball_at(v.ball, v.ball_vel, v.self_min.min(30));
+        let catch = skills::catchable_area(cfg);
+        let p = ball_at(v.ball, v.ball_vel, v.self_min);
         let thr = 1.0 + 0.1 * v.ball_dist;
-        // `Body_Intercept2009`: the goalie's no-turn candidate (`goalie_best`) first.
+        let in_box =
+            |min_x: f64| p.x > min_x && p.x < PENALTY_X - thr && p.y.abs() < PENALTY_Y - thr;
         let intercept = || {
-            let b = Body::new(state, cfg, me);
-            skills::goalie_best_intercept(b, v.opp_min)
-                .or_else(|| skills::intercept(b))
-                .unwrap_or(Command::Turn { moment: 0.0 })
+            (
+                GoalieDecision::ChaseIntercept,
+                self.intercept(state, cfg, me, v),
+            )
         };
-        if p.x > -53.5 && p.x < PENALTY_X - thr && p.y.abs() < PENALTY_Y - thr {
-            return (GoalieDecision::ChaseIntercept, intercept());
+        if in_box(-53.5) {
+            return intercept();
         }
-        // Where the ball's line crosses the goalie's x.
-        let cross = if v.ball_vel.x.abs() > 1e-6 {
-            let t = (v.pos.x - v.ball.x) / v.ball_vel.x;
-            (t >= 0.0).then(|| Vec2::new(v.pos.x, v.ball.y + v.ball_vel.y * t))
-        } else {
-            None
-        };
-        match cross {
-            Some(x) if x.y.abs() <= 10.01 => {
-                let fin = v.pos + v.vel * (1.0 / (1.0 - 0.4));
-                let tol = (0.2 + 0.1 * v.ball_dist).max(0.5);
-                if fin.distance(x) < tol {
-                    return (
-                        GoalieDecision::ChaseCatchPoint(x),
-                        Command::Turn { moment: 0.0 },
-                    );
-                }
-                (
-                    GoalieDecision::ChaseCatchPoint(x),
-                    self.go_to_catch_point(state, cfg, me, v, x),
-                )
+        // The ball's line: through the ball along its velocity's direction (librcsc's
+        // `Vector2D::th` of a zero vector is 0°, so a ball at rest gives a line along x).
+        let dir = v.ball_vel.y.atan2(v.ball_vel.x);
+        let (sin, cos) = dir.sin_cos();
+        let line_dist = ((v.pos - v.ball).x * sin - (v.pos - v.ball).y * cos).abs();
+        // `Line2D::intersection` with x = self.x: invalid for (nearly) parallel lines.
+        let cross = (20.0 * cos.abs() >= 1e-6)
+            .then(|| Vec2::new(v.pos.x, v.ball.y + (v.pos.x - v.ball.x) * sin / cos));
+        if (cross.is_none()
+            || line_dist < 0.8 * catch
+            || cross.is_some_and(|x| x.y.abs() > GOAL_Y + 3.0))
+            && !v.opp_kickable
+        {
+            if v.self_min <= v.opp_min + 2 && in_box(-54.5) {
+                return intercept();
             }
-            _ => (GoalieDecision::ChaseIntercept, intercept()),
+            return (
+                GoalieDecision::ChaseCatchPoint(v.ball),
+                self.go_to_catch_point(state, cfg, me, v, v.ball),
+            );
+        }
+        let Some(mut x) = cross.filter(|x| {
+            x.x.abs() <= 52.5 + catch && x.x <= PENALTY_X - catch && x.y.abs() <= PENALTY_Y - catch
+        }) else {
+            return intercept();
+        };
+        let ty = &cfg.player_types[state.players[me].player_type];
+        let fin = skills::inertia_final_point(v.pos, v.vel, ty.player_decay);
+        if fin.distance(x) < (0.2 + 0.1 * v.ball_dist).max(0.5) {
+            let p = &state.players[me];
+            let c = stop_dash(p.vel, p.body, p.effort, ty.dash_power_rate, &cfg.dash)
+                .unwrap_or(Command::Turn { moment: 0.0 });
+            return (GoalieDecision::ChaseCatchPoint(x), c);
+        }
+        if v.ball.x > -35.0 {
+            x.y = if v.ball.y * x.y < 0.0 { 0.0 } else { x.y * 0.5 };
+        }
+        (
+            GoalieDecision::ChaseCatchPoint(x),
+            self.go_to_catch_point(state, cfg, me, v, x),
+        )
+    }
+
+    /// The goalie's `Body_Intercept2009::execute`: `doKickableOpponentCheck` first (an opponent
+    /// on the ball within 2 m of it and of the goalie, nearer the goal than the goalie will be:
+    /// charge its next position), then the `goalie_best` no-turn candidate, then the fastest
+    /// entry of the self-intercept table (librcsc's other candidate rules approximated by it).
+    fn intercept(&self, state: &MatchState, cfg: &SimConfig, me: usize, v: &View) -> Command {
+        let r = self.reach(v);
+        if let Some(c) = basic_move::charge_kickable_opponent(state, cfg, me, &r) {
+            return c;
+        }
+        let b = Body::new(state, cfg, me);
+        skills::goalie_best_intercept(b, v.opp_min)
+            .or_else(|| skills::intercept(b))
+            .unwrap_or(Command::Turn { moment: 0.0 })
+    }
+
+    /// The view's intercept-table summary, for the field players' shared behaviours.
+    fn reach(&self, v: &View) -> basic_move::Reach {
+        basic_move::Reach {
+            self_min: v.self_min,
+            mate_min: v.mate_min,
+            opp_min: v.opp_min,
+            mate_kickable: v.mates_kickable,
+            opp_kickable: v.opp_kickable,
         }
     }
 
@@ -463,6 +523,13 @@ impl Goalie {
     /// `Bhv_BasicTackle(0.8, 90)`, simplified: tackle when the success probability is ≥ 0.8 and an
     /// opponent can kick or the ball heads into the goal; direction away from the own goal toward
     /// the nearer touchline.
+    ///
+    /// Kept simplified on purpose: with the field players' v14 rule in its place
+    /// ([`basic_move::basic_tackle`]: "the ball will be in our goal" judged at the goalie's own
+    /// intercept point, which for a shot it can reach lies in front of the goal, so it rarely
+    /// tackles and catches instead) the full-state goalie let 2 of 2,000 straight `chase` shots in,
+    /// against HFO's 16 (`tests/agents/goalie.rs`); this form, which tackles whenever the ball heads
+    /// for the goal, lets in as many as HFO's. Which part of HFO's goalie loses those shots is open.
     fn tackle(&self, state: &MatchState, cfg: &SimConfig, me: usize, v: &View) -> Option<Command> {
         let t = &cfg.tackle;
         let r = (v.ball - v.pos).rotate(Vec2::from_angle(-v.body));
