@@ -70,6 +70,8 @@ fn main() {
     let mut policy = agents::builtin("handcoded").expect("policy");
     let mut counts: BTreeMap<String, u64> = BTreeMap::new();
     let mut last: Option<Kick> = None;
+    // The defense's last tackle or kick (cycle, kind): which endings follow a defense touch.
+    let mut last_def: Option<(u64, &'static str)> = None;
     let mut prev: Option<MatchState> = None;
     let verbose: u64 = std::env::var("VERBOSE")
         .ok()
@@ -95,6 +97,14 @@ fn main() {
                     if matches!(cmd, Command::Tackle { .. }) {
                         let side = c.state_before.players[i].id.side;
                         bump(format!("tackle by {side:?}"));
+                        if side == Side::Right {
+                            last_def = Some((c.state_before.time, "tackle"));
+                        }
+                    }
+                    if matches!(cmd, Command::Kick { .. })
+                        && c.state_before.players[i].id.side == Side::Right
+                    {
+                        last_def = Some((c.state_before.time, "kick"));
                     }
                     if matches!(cmd, Command::Kick { .. })
                         && c.state_before.players[i].id.side == Side::Right
@@ -166,6 +176,12 @@ fn main() {
                     }
                 }
                 hist.clear();
+                if let Some((t, kind)) = last_def
+                    && last.is_none_or(|k| k.cycle < t)
+                {
+                    bump(format!("end {s:?} after defense {kind}"));
+                }
+                last_def = None;
                 let end = v
                     .cycles
                     .iter()
