@@ -9,7 +9,7 @@
 //! `cargo run --release --all-features --example train_bench [UPDATES] [ROUNDS]` (defaults 12, 3)
 
 use halffield::hfo::TaskConfig;
-use halffield::learn::train::Trainer;
+use halffield::learn::train::{RowTrainer, Trainer};
 use halffield::learn::{Algo, Config};
 
 fn loadavg() -> String {

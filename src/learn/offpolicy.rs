@@ -32,7 +32,7 @@
 //! Observations are used as the env gives them (HFO's features are already in [−1, 1]);
 //! `norm_obs` is a PPO-family setting.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
@@ -47,8 +47,9 @@ use crate::learn::explore::LinearSchedule;
 use crate::learn::pdqn::PdqnAgent;
 use crate::learn::replay::{NStep, ReplayBuffer, Sample};
 use crate::learn::run::{
-    EnvEpisodes, EvalSchedule, LearnError, Metrics, MetricsFiles, Result, RunCheckpoints,
-    evaluate_checkpoint, one_learning_agent, start_run_dir, write_file,
+    EnvEpisodes, EvalSchedule, LearnError, Metrics, MetricsFiles, Result, RowTrainer,
+    RunCheckpoints, RunSummary, evaluate_checkpoint, one_learning_agent, run_rows, start_run_dir,
+    write_file,
 };
 use crate::learn::td::{UpdateParams, UpdateStats};
 use crate::learn::{ActionSpace, Algo, Config};
@@ -373,6 +374,17 @@ impl OffCheckpoint {
         let bytes = read_checkpoint(path)?;
         OffCheckpoint::from_text(&String::from_utf8_lossy(&bytes), path)
     }
+
+    /// The agent as a policy: greedy, or ε-greedy with ε = `off.eps_end` (the "stochastic"
+    /// policy of the PPO family's reports); no parameter noise, no Q log.
+    pub fn policy(&self, greedy: bool) -> OffPolicy {
+        OffPolicy {
+            agent: self.agent.clone(),
+            eps: if greedy { 0.0 } else { self.config.off.eps_end },
+            noise: 0.0,
+            q_log: None,
+        }
+    }
 }
 
 /// An off-policy agent as an [`agents::Policy`](crate::agents::Policy): greedy, or ε-greedy
@@ -552,11 +564,6 @@ impl OffTrainer {
         })
     }
 
-    /// True when the step budget is spent.
-    pub fn done(&self) -> bool {
-        self.state.steps >= self.cfg.total_steps
-    }
-
     /// The replay buffer.
     pub fn replay(&self) -> &ReplayBuffer {
         &self.replay
@@ -667,8 +674,48 @@ impl OffTrainer {
         Ok(())
     }
 
+    /// The periodic evaluation ([`EvalSchedule`]): `periodic_eval_episodes` ε-greedy and greedy
+    /// episodes, the greedy ones with the Q-value tracking.
+    fn periodic_eval(&mut self, m: &mut Metrics) -> Result<()> {
+        let steps = self.state.steps;
+        let Some(due) = self.evals.due(&self.cfg, self.steps_at_start, steps) else {
+            return Ok(());
+        };
+        let ck = OffCheckpoint {
+            train: None,
+            ..self.checkpoint()
+        };
+        let (n, seed) = (due.episodes, due.seed);
+        let sto = Saved::OffPolicy(ck.clone()).evaluate_on(&ck.task, n, seed, false, |_| {})?;
+        let (gre, q) = q_tracking(&ck, n, seed)?;
+        m.set_eval(&sto, &gre);
+        m.eval_max_q = Some(q.0);
+        m.eval_disc_return = Some(q.1);
+        self.evals.done(&self.cfg, steps, due);
+        Ok(())
+    }
+
+    /// Mean |∂ max_a Q / ∂ input| per feature over up to `off.saliency_states` states of the
+    /// replay buffer (the most recent ones).
+    pub fn saliency(&self) -> Vec<f32> {
+        let n = self.replay.len().min(self.cfg.off.saliency_states);
+        if n == 0 {
+            return vec![0.0; self.agent.obs_dim()];
+        }
+        let idx: Vec<usize> = (0..n).collect();
+        let mut s = Sample::default();
+        self.replay.gather(&idx, &mut s);
+        self.agent.saliency(&s.obs, n)
+    }
+}
+
+impl RowTrainer for OffTrainer {
+    fn done(&self) -> bool {
+        self.state.steps >= self.cfg.total_steps
+    }
+
     /// Steps until the next metrics row is due (or the budget is spent) and returns the row.
-    pub fn iterate(&mut self) -> Result<Metrics> {
+    fn iterate(&mut self) -> Result<Metrics> {
         let every = self.cfg.off.log_every.max(self.cfg.num_envs as u64);
         let until = ((self.state.steps / every + 1) * every)
             .min(self.cfg.total_steps.max(self.state.steps + 1));
@@ -708,43 +755,13 @@ impl OffTrainer {
         Ok(m)
     }
 
-    /// Episodes in the metrics window (up to 100).
-    pub fn window_len(&self) -> usize {
-        self.eps.window.len()
+    fn save(&mut self, path: &Path, _best_rate: f64) -> Result<()> {
+        Ok(self.checkpoint().save(path)?)
     }
 
-    /// The periodic evaluation ([`EvalSchedule`]): `periodic_eval_episodes` ε-greedy and greedy
-    /// episodes, the greedy ones with the Q-value tracking.
-    fn periodic_eval(&mut self, m: &mut Metrics) -> Result<()> {
-        let steps = self.state.steps;
-        let Some(due) = self.evals.due(&self.cfg, self.steps_at_start, steps) else {
-            return Ok(());
-        };
-        let ck = OffCheckpoint {
-            train: None,
-            ..self.checkpoint()
-        };
-        let (n, seed) = (due.episodes, due.seed);
-        let sto = evaluate_off_on(&ck, &ck.task, n, seed, false, |_| {})?;
-        let (gre, q) = q_tracking(&ck, n, seed)?;
-        m.set_eval(&sto, &gre);
-        m.eval_max_q = Some(q.0);
-        m.eval_disc_return = Some(q.1);
-        self.evals.done(&self.cfg, steps, due);
-        Ok(())
-    }
-
-    /// Mean |∂ max_a Q / ∂ input| per feature over up to `off.saliency_states` states of the
-    /// replay buffer (the most recent ones).
-    pub fn saliency(&self) -> Vec<f32> {
-        let n = self.replay.len().min(self.cfg.off.saliency_states);
-        if n == 0 {
-            return vec![0.0; self.agent.obs_dim()];
-        }
-        let idx: Vec<usize> = (0..n).collect();
-        let mut s = Sample::default();
-        self.replay.gather(&idx, &mut s);
-        self.agent.saliency(&s.obs, n)
+    fn after_row(&self) -> (usize, bool) {
+        let every = self.cfg.checkpoint_every.max(1);
+        (self.eps.window.len(), self.state.rows.is_multiple_of(every))
     }
 }
 
@@ -759,10 +776,8 @@ pub fn q_tracking(
     let mut env = Env::new(ck.task.clone())?;
     let log = Arc::new(Mutex::new(Vec::new()));
     let mut pol = OffPolicy {
-        agent: ck.agent.clone(),
-        eps: 0.0,
-        noise: 0.0,
         q_log: Some(log.clone()),
+        ..ck.policy(true)
     };
     let gamma = ck.config.gamma as f64;
     let mut rewards: Vec<f64> = Vec::new();
@@ -819,43 +834,8 @@ pub fn q_tracking(
     Ok((report, (mean_q, mean_ret)))
 }
 
-/// Evaluates an off-policy checkpoint on `task`: greedy, or ε-greedy with ε = `off.eps_end`
-/// (the "stochastic" policy of the PPO family's reports).
-pub fn evaluate_off_on(
-    ck: &OffCheckpoint,
-    task: &TaskConfig,
-    episodes: u64,
-    seed: u64,
-    greedy: bool,
-    progress: impl FnMut(u64),
-) -> Result<EvalReport> {
-    let mut pol = OffPolicy {
-        agent: ck.agent.clone(),
-        eps: if greedy { 0.0 } else { ck.config.off.eps_end },
-        noise: 0.0,
-        q_log: None,
-    };
-    let name = format!(
-        "{}{}",
-        ck.config.algo.name(),
-        if greedy { " (greedy)" } else { " (ε-greedy)" }
-    );
-    let obs_dim = ck.agent.obs_dim();
-    evaluate_checkpoint(task, obs_dim, &mut pol, &name, episodes, seed, progress)
-}
-
 /// Where [`train_off`] put its files.
-#[derive(Clone, Debug)]
-pub struct OffSummary {
-    /// Output directory.
-    pub out: PathBuf,
-    /// Metrics of the last row.
-    pub last: Metrics,
-    /// The final checkpoint (also `latest.json`).
-    pub checkpoint: OffCheckpoint,
-    /// Stopped by `progress` before the budget.
-    pub stopped: bool,
-}
+pub type OffSummary = RunSummary<OffCheckpoint>;
 
 /// Trains to the budget, writing into `out` the PPO family's files (`config.toml`, `task.toml`,
 /// `metrics.csv`, `metrics.jsonl`, `latest.json`, `best.json`) and `saliency.csv`. `progress`
@@ -868,33 +848,10 @@ pub fn train_off(
     start_run_dir(out, &t.cfg, &t.task)?;
     let mut files = MetricsFiles::create(out, t.state.rows > 0)?;
     let mut checkpoints = RunCheckpoints::new(out, -1.0);
-    let mut last = Metrics::default();
-    let mut stopped = false;
-    while !t.done() {
-        last = t.iterate()?;
-        files.write(&last)?;
-        let latest_due = t.state.rows.is_multiple_of(t.cfg.checkpoint_every.max(1));
-        let keep_going = checkpoints.after_row(
-            &last,
-            t.window_len(),
-            latest_due,
-            &mut progress,
-            |path, _| Ok(t.checkpoint().save(path)?),
-        )?;
-        if !keep_going {
-            stopped = true;
-            break;
-        }
-    }
+    let (last, stopped) = run_rows(&mut t, &mut files, &mut checkpoints, &mut progress)?;
     write_saliency(&t, &out.join("saliency.csv"))?;
     let ck = t.checkpoint();
-    ck.save(&checkpoints.latest)?;
-    Ok(OffSummary {
-        out: out.to_path_buf(),
-        last,
-        checkpoint: ck,
-        stopped,
-    })
+    RunSummary::finish(out, &checkpoints, last, stopped, ck, OffCheckpoint::save)
 }
 
 /// `saliency.csv`: `index,name,saliency` per observation feature.
@@ -977,16 +934,13 @@ impl Saved {
                 c.agent.clone(),
                 greedy,
             )),
-            Saved::OffPolicy(c) => Box::new(OffPolicy {
-                agent: c.agent.clone(),
-                eps: if greedy { 0.0 } else { c.config.off.eps_end },
-                noise: 0.0,
-                q_log: None,
-            }),
+            Saved::OffPolicy(c) => Box::new(c.policy(greedy)),
         }
     }
 
-    /// Evaluates the agent on `task` (the observation widths must match).
+    /// Evaluates the agent on `task` (e.g. trained on `against-keeper-easy`, evaluated on
+    /// `against-keeper`; the observation widths must match) with [`Saved::policy`], the PPO
+    /// family's normaliser frozen.
     pub fn evaluate_on(
         &self,
         task: &TaskConfig,
@@ -995,11 +949,16 @@ impl Saved {
         greedy: bool,
         progress: impl FnMut(u64),
     ) -> Result<EvalReport> {
-        match self {
-            Saved::OnPolicy(c) => {
-                crate::learn::train::evaluate_agent_on(c, task, episodes, seed, greedy, progress)
-            }
-            Saved::OffPolicy(c) => evaluate_off_on(c, task, episodes, seed, greedy, progress),
-        }
+        let (obs_dim, stochastic) = match self {
+            Saved::OnPolicy(c) => (c.agent.obs_dim(), ""),
+            Saved::OffPolicy(c) => (c.agent.obs_dim(), " (ε-greedy)"),
+        };
+        let name = format!(
+            "{}{}",
+            self.config().algo.name(),
+            if greedy { " (greedy)" } else { stochastic }
+        );
+        let mut pol = self.policy(greedy);
+        evaluate_checkpoint(task, obs_dim, pol.as_mut(), &name, episodes, seed, progress)
     }
 }

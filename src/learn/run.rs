@@ -13,6 +13,8 @@
 //! - after each row ([`RunCheckpoints::after_row`]): `best.json` when the window (≥ 50 episodes) beats the best
 //!   success rate so far, then `progress` sees the row, then `latest.json` when it is due or
 //!   `progress` stops the run;
+//! - the loop itself (`run_rows`, for the trainers that advance in rows, [`RowTrainer`]) and
+//!   the final `latest.json` with the run's summary ([`RunSummary`]);
 //! - optionally, every `eval_every` env steps, a periodic evaluation seeded
 //!   `seed + 1_000_003 · k` for the k-th multiple ([`EvalSchedule`]); it touches no training RNG,
 //!   so a run trains the same networks with or without it.
@@ -486,5 +488,80 @@ impl RunCheckpoints {
             save(&self.latest, self.best_rate)?;
         }
         Ok(keep_going)
+    }
+}
+
+/// A trainer that advances one metrics row at a time: the PPO family's
+/// [`Trainer`](crate::learn::train::Trainer) (a row per update) and the off-policy
+/// [`OffTrainer`](crate::learn::offpolicy::OffTrainer) (a row per `off.log_every` env steps).
+/// [`train`](crate::learn::train::train) and [`train_off`](crate::learn::offpolicy::train_off)
+/// drive one to its budget (with `run_rows`).
+pub trait RowTrainer {
+    /// True when the step budget is spent.
+    fn done(&self) -> bool;
+    /// Trains up to the next metrics row and returns it.
+    fn iterate(&mut self) -> Result<Metrics>;
+    /// After the row just made: the episodes in the metrics window (up to 100), and whether
+    /// `latest.json` is due (every `checkpoint_every` rows).
+    fn after_row(&self) -> (usize, bool);
+    /// Writes the checkpoint of the current state to `path`; `best_rate` is the best window
+    /// success rate saved so far (which a checkpoint may keep for a resume).
+    fn save(&mut self, path: &Path, best_rate: f64) -> Result<()>;
+}
+
+/// Rows of `t` until it is done or `progress` stops it: each row goes to `files`, then through
+/// [`RunCheckpoints::after_row`]. Returns the last row (the default one when `t` was already
+/// done) and whether `progress` stopped the run.
+pub(crate) fn run_rows(
+    t: &mut impl RowTrainer,
+    files: &mut MetricsFiles,
+    checkpoints: &mut RunCheckpoints,
+    progress: &mut impl FnMut(&Metrics) -> bool,
+) -> Result<(Metrics, bool)> {
+    let mut last = Metrics::default();
+    while !t.done() {
+        last = t.iterate()?;
+        files.write(&last)?;
+        let (window_len, latest_due) = t.after_row();
+        let keep_going =
+            checkpoints.after_row(&last, window_len, latest_due, progress, |p, r| t.save(p, r))?;
+        if !keep_going {
+            return Ok((last, true));
+        }
+    }
+    Ok((last, false))
+}
+
+/// Where a run put its files, for a trainer whose checkpoint is a `C`.
+#[derive(Clone, Debug)]
+pub struct RunSummary<C> {
+    /// Output directory.
+    pub out: PathBuf,
+    /// Metrics of the last row.
+    pub last: Metrics,
+    /// The final checkpoint (also written to `latest.json`).
+    pub checkpoint: C,
+    /// The run was stopped by `progress` before its budget (resume from `latest.json`).
+    pub stopped: bool,
+}
+
+impl<C> RunSummary<C> {
+    /// The end of a run into `out`: `checkpoint` written to `checkpoints.latest` with `save`,
+    /// and the summary.
+    pub(crate) fn finish(
+        out: &Path,
+        checkpoints: &RunCheckpoints,
+        last: Metrics,
+        stopped: bool,
+        checkpoint: C,
+        save: impl FnOnce(&C, &Path) -> std::result::Result<(), CheckpointError>,
+    ) -> Result<RunSummary<C>> {
+        save(&checkpoint, &checkpoints.latest)?;
+        Ok(RunSummary {
+            out: out.to_path_buf(),
+            last,
+            checkpoint,
+            stopped,
+        })
     }
 }

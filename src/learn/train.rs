@@ -14,7 +14,7 @@
 //! Everything runs on the calling thread with one RNG stream, so a run is bit-reproducible for a
 //! fixed seed (and env thread count, which does not change env results either).
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
@@ -22,7 +22,7 @@ use std::time::Instant;
 use crate::agents::EvalReport;
 use crate::hfo::spec::ActionSpec;
 use crate::hfo::{TaskConfig, VecEnv};
-use crate::learn::agent::{Agent, LearnedPolicy};
+use crate::learn::agent::Agent;
 use crate::learn::buffer::RolloutBuffer;
 use crate::learn::checkpoint::{Checkpoint, Tally, TrainState, VERSION};
 use crate::learn::gae::{GaeInput, compute_gae};
@@ -30,11 +30,12 @@ use crate::learn::loss::{
     BatchColumns, GRAD_SHARDS, ShardStats, Workspace, add_grads, copy_grads, shard_grads,
 };
 use crate::learn::nn::{Adam, Grads, clip_global_norm};
+use crate::learn::offpolicy::Saved;
 use crate::learn::run::{
-    EnvEpisodes, EpisodeWindow, EvalSchedule, MetricsFiles, RunCheckpoints, evaluate_checkpoint,
-    io_err, one_learning_agent,
+    EnvEpisodes, EpisodeWindow, EvalSchedule, MetricsFiles, RunCheckpoints, RunSummary, io_err,
+    one_learning_agent, run_rows,
 };
-pub use crate::learn::run::{LearnError, Metrics, Result};
+pub use crate::learn::run::{LearnError, Metrics, Result, RowTrainer};
 use crate::learn::{Algo, Config, happo};
 use crate::seed::{Seed, Stream};
 
@@ -207,11 +208,6 @@ impl Trainer {
         self.cfg.total_steps.div_ceil(per).max(1)
     }
 
-    /// True when the step budget is spent.
-    pub fn done(&self) -> bool {
-        self.state.updates >= self.total_updates()
-    }
-
     /// The checkpoint of the current state, with the envs' snapshots and the metrics' tally (so a
     /// resume from it continues exactly; see [`Trainer::resume`]). Taken between updates.
     pub fn checkpoint(&self) -> Result<Checkpoint> {
@@ -233,7 +229,7 @@ impl Trainer {
         })
     }
 
-    /// Collects one rollout without updating (the next [`Trainer::iterate`] collects its own), and
+    /// Collects one rollout without updating (the next [`RowTrainer::iterate`] collects its own), and
     /// returns the buffer: for inspecting what the learner stores.
     pub fn collect_rollout(&mut self) -> Result<&RolloutBuffer> {
         self.rollout()?;
@@ -311,58 +307,6 @@ impl Trainer {
         Ok(())
     }
 
-    /// One rollout and one update; returns the update's metrics.
-    pub fn iterate(&mut self) -> Result<Metrics> {
-        let t_roll = Instant::now();
-        self.rollout()?;
-        let rollout_secs = t_roll.elapsed().as_secs_f64();
-        let t_learn = Instant::now();
-        let mut nobs = Vec::new();
-        self.agent.normalize(&self.obs, &mut nobs);
-        let last_values = self.agent.values(&nobs, self.cfg.num_envs);
-        let (adv, ret) = compute_gae(
-            &GaeInput {
-                t: self.buf.t,
-                b: self.buf.b,
-                rewards: &self.buf.rewards,
-                values: &self.buf.values,
-                terminated: &self.buf.terminated,
-                truncated: &self.buf.truncated,
-                final_values: &self.buf.final_values,
-                last_values: &last_values,
-            },
-            self.cfg.gamma,
-            self.cfg.gae_lambda,
-        );
-        let adv_c = if self.cfg.algo == Algo::HaPpo {
-            happo::param_advantages(&adv, &self.buf.values, &self.buf.qd)
-        } else {
-            adv.clone()
-        };
-        let frac = 1.0 - self.state.updates as f32 / self.total_updates() as f32;
-        let lr = if self.cfg.anneal_lr {
-            self.cfg.lr * frac
-        } else {
-            self.cfg.lr
-        };
-        let mut m = self.update(&adv, &adv_c, &ret, lr);
-        m.rollout_secs = rollout_secs;
-        m.learn_secs = t_learn.elapsed().as_secs_f64();
-        self.state.updates += 1;
-        self.state.steps += self.buf.len() as u64;
-        m.update = self.state.updates;
-        m.steps = self.state.steps;
-        m.episodes = self.episodes;
-        self.eps.window.fill(&mut m);
-        m.lr = lr as f64;
-        self.periodic_eval(&mut m)?;
-        m.eval_secs = self.evals.secs();
-        m.secs = self.t0.elapsed().as_secs_f64();
-        m.steps_per_sec =
-            (self.state.steps - self.steps_at_start) as f64 / (m.secs - m.eval_secs).max(1e-9);
-        Ok(m)
-    }
-
     /// The periodic evaluation (`eval_every` env steps; none when 0): on the first update at or
     /// past each multiple of `eval_every`, `periodic_eval_episodes` episodes of the stochastic and
     /// of the greedy policy (normaliser frozen) on the training task with its scripted players,
@@ -373,24 +317,19 @@ impl Trainer {
         let Some(due) = self.evals.due(&self.cfg, self.steps_at_start, steps) else {
             return Ok(());
         };
-        let ck = Checkpoint {
+        let ck = Saved::OnPolicy(Checkpoint {
             version: VERSION,
             config: self.cfg.clone(),
             task: self.task.clone(),
             agent: self.agent.clone(),
             train: None,
-        };
+        });
         let (n, seed) = (due.episodes, due.seed);
-        let sto = evaluate_agent(&ck, n, seed, false, |_| {})?;
-        let gre = evaluate_agent(&ck, n, seed, true, |_| {})?;
+        let sto = ck.evaluate_on(ck.task(), n, seed, false, |_| {})?;
+        let gre = ck.evaluate_on(ck.task(), n, seed, true, |_| {})?;
         m.set_eval(&sto, &gre);
         self.evals.done(&self.cfg, steps, due);
         Ok(())
-    }
-
-    /// Episodes in the metrics window (up to 100).
-    pub fn window_len(&self) -> usize {
-        self.eps.window.len()
     }
 
     /// The PPO epochs over the buffer. Each minibatch is cut into [`GRAD_SHARDS`] shards whose
@@ -487,6 +426,77 @@ impl Trainer {
             shard_secs,
             ..Metrics::default()
         }
+    }
+}
+
+impl RowTrainer for Trainer {
+    fn done(&self) -> bool {
+        self.state.updates >= self.total_updates()
+    }
+
+    /// One rollout and one update; returns the update's metrics.
+    fn iterate(&mut self) -> Result<Metrics> {
+        let t_roll = Instant::now();
+        self.rollout()?;
+        let rollout_secs = t_roll.elapsed().as_secs_f64();
+        let t_learn = Instant::now();
+        let mut nobs = Vec::new();
+        self.agent.normalize(&self.obs, &mut nobs);
+        let last_values = self.agent.values(&nobs, self.cfg.num_envs);
+        let (adv, ret) = compute_gae(
+            &GaeInput {
+                t: self.buf.t,
+                b: self.buf.b,
+                rewards: &self.buf.rewards,
+                values: &self.buf.values,
+                terminated: &self.buf.terminated,
+                truncated: &self.buf.truncated,
+                final_values: &self.buf.final_values,
+                last_values: &last_values,
+            },
+            self.cfg.gamma,
+            self.cfg.gae_lambda,
+        );
+        let adv_c = if self.cfg.algo == Algo::HaPpo {
+            happo::param_advantages(&adv, &self.buf.values, &self.buf.qd)
+        } else {
+            adv.clone()
+        };
+        let frac = 1.0 - self.state.updates as f32 / self.total_updates() as f32;
+        let lr = if self.cfg.anneal_lr {
+            self.cfg.lr * frac
+        } else {
+            self.cfg.lr
+        };
+        let mut m = self.update(&adv, &adv_c, &ret, lr);
+        m.rollout_secs = rollout_secs;
+        m.learn_secs = t_learn.elapsed().as_secs_f64();
+        self.state.updates += 1;
+        self.state.steps += self.buf.len() as u64;
+        m.update = self.state.updates;
+        m.steps = self.state.steps;
+        m.episodes = self.episodes;
+        self.eps.window.fill(&mut m);
+        m.lr = lr as f64;
+        self.periodic_eval(&mut m)?;
+        m.eval_secs = self.evals.secs();
+        m.secs = self.t0.elapsed().as_secs_f64();
+        m.steps_per_sec =
+            (self.state.steps - self.steps_at_start) as f64 / (m.secs - m.eval_secs).max(1e-9);
+        Ok(m)
+    }
+
+    fn save(&mut self, path: &Path, best_rate: f64) -> Result<()> {
+        self.best_rate = best_rate;
+        Ok(self.checkpoint()?.save(path)?)
+    }
+
+    fn after_row(&self) -> (usize, bool) {
+        let every = self.cfg.checkpoint_every.max(1);
+        (
+            self.eps.window.len(),
+            self.state.updates.is_multiple_of(every),
+        )
     }
 }
 
@@ -588,18 +598,8 @@ fn gather_minibatch(
     }
 }
 
-/// Where `train` put its files.
-#[derive(Clone, Debug)]
-pub struct TrainSummary {
-    /// Output directory.
-    pub out: PathBuf,
-    /// Metrics of the last update.
-    pub last: Metrics,
-    /// The final checkpoint (also written to `latest.json`).
-    pub checkpoint: Checkpoint,
-    /// The run was stopped by `progress` before its budget (resume from `latest.json`).
-    pub stopped: bool,
-}
+/// Where [`train`] put its files.
+pub type TrainSummary = RunSummary<Checkpoint>;
 
 /// The leading complete rows of a metrics file whose update (read by `update_of`; the CSV header
 /// reads as 0) is at most `updates`: what a resume from update `updates` keeps.
@@ -637,7 +637,8 @@ pub fn read_metrics(path: &Path) -> Result<Vec<Metrics>> {
         .collect()
 }
 
-/// Evaluates a checkpointed agent on its task with the frozen normaliser.
+/// Evaluates a checkpointed agent on its task with the frozen normaliser
+/// ([`Saved::evaluate_on`]).
 pub fn evaluate_agent(
     ck: &Checkpoint,
     episodes: u64,
@@ -645,27 +646,7 @@ pub fn evaluate_agent(
     greedy: bool,
     progress: impl FnMut(u64),
 ) -> Result<EvalReport> {
-    evaluate_agent_on(ck, &ck.task, episodes, seed, greedy, progress)
-}
-
-/// Evaluates a checkpointed agent on `task` (e.g. trained on `against-keeper-easy`, evaluated on
-/// `against-keeper`); the observation widths must match.
-pub fn evaluate_agent_on(
-    ck: &Checkpoint,
-    task: &TaskConfig,
-    episodes: u64,
-    seed: u64,
-    greedy: bool,
-    progress: impl FnMut(u64),
-) -> Result<EvalReport> {
-    let mut pol = LearnedPolicy::new(ck.agent.clone(), greedy);
-    let name = format!(
-        "{}{}",
-        ck.config.algo.name(),
-        if greedy { " (greedy)" } else { "" }
-    );
-    let obs_dim = ck.agent.obs_dim();
-    evaluate_checkpoint(task, obs_dim, &mut pol, &name, episodes, seed, progress)
+    Saved::OnPolicy(ck.clone()).evaluate_on(&ck.task, episodes, seed, greedy, progress)
 }
 
 /// Trains `trainer` to its budget, writing into `out`: `config.toml`, `task.toml`, `metrics.csv`,
@@ -722,36 +703,7 @@ pub fn train(
     }
     let mut files = MetricsFiles::append(csv_path, jsonl_path)?;
     let mut checkpoints = RunCheckpoints::new(out, trainer.best_rate);
-    let mut last = Metrics::default();
-    let mut stopped = false;
-    while !trainer.done() {
-        last = trainer.iterate()?;
-        files.write(&last)?;
-        let latest_due = trainer
-            .state
-            .updates
-            .is_multiple_of(trainer.cfg.checkpoint_every.max(1));
-        let keep_going = checkpoints.after_row(
-            &last,
-            trainer.window_len(),
-            latest_due,
-            &mut progress,
-            |path, rate| {
-                trainer.best_rate = rate;
-                Ok(trainer.checkpoint()?.save(path)?)
-            },
-        )?;
-        if !keep_going {
-            stopped = true;
-            break;
-        }
-    }
+    let (last, stopped) = run_rows(&mut trainer, &mut files, &mut checkpoints, &mut progress)?;
     let ck = trainer.checkpoint()?;
-    ck.save(&checkpoints.latest)?;
-    Ok(TrainSummary {
-        out: out.to_path_buf(),
-        last,
-        checkpoint: ck,
-        stopped,
-    })
+    RunSummary::finish(out, &checkpoints, last, stopped, ck, Checkpoint::save)
 }

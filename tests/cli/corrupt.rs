@@ -213,7 +213,7 @@ fn an_action_file_cut_inside_a_call_is_an_error_naming_the_line() {
 /// A small training checkpoint: tiny networks, one env (its snapshot included), one update done.
 fn small_checkpoint() -> halffield::learn::checkpoint::Checkpoint {
     use halffield::learn::Config;
-    use halffield::learn::train::Trainer;
+    use halffield::learn::train::{RowTrainer, Trainer};
     let cfg = Config {
         num_envs: 1,
         horizon: 16,

@@ -13,7 +13,7 @@ use halffield::learn::offpolicy::{OffTrainer, Saved, high_level_actions, train_o
 use halffield::learn::pdqn::PdqnAgent;
 use halffield::learn::replay::Sample;
 use halffield::learn::td::UpdateParams;
-use halffield::learn::train::Metrics;
+use halffield::learn::train::{Metrics, RowTrainer};
 use halffield::learn::{Algo, Config};
 use halffield::seed::{Rng, Seed, Stream};
 

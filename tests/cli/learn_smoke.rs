@@ -5,7 +5,7 @@ use halffield::agents::{Policy, PolicyInput};
 use halffield::hfo::{Env, TaskConfig};
 use halffield::learn::agent::LearnedPolicy;
 use halffield::learn::checkpoint::Checkpoint;
-use halffield::learn::train::{Metrics, Trainer};
+use halffield::learn::train::{Metrics, RowTrainer, Trainer};
 use halffield::learn::{Algo, Config};
 use halffield::seed::{Seed, Stream};
 

@@ -248,27 +248,3 @@ fn try_heatmaps(out: &Path, ck: &AcCheckpoint, n: u64, seed: u64) -> Result<()> 
     }
     Ok(())
 }
-
-/// `halffield eval --checkpoint` of an actor–critic checkpoint: the report and what to say of
-/// the checkpoint (`progress` sees the episodes done).
-pub fn eval(
-    path: &Path,
-    task: Option<TaskConfig>,
-    episodes: u64,
-    seed: u64,
-    greedy: bool,
-    progress: impl FnMut(u64),
-) -> Result<(EvalReport, String)> {
-    let ck = AcCheckpoint::load(path)?;
-    let mut task = task.unwrap_or_else(|| ck.task.clone());
-    // A preset given by name carries HFO's default features; play with the set trained on.
-    task.features = ck.task.features;
-    let r = evaluate_ac(&ck, &task, episodes, seed, greedy, progress)?;
-    let about = format!(
-        "{} {} steps trained, {}",
-        ck.config.algo.name(),
-        ck.steps,
-        if greedy { "greedy" } else { "exploring" }
-    );
-    Ok((r, about))
-}

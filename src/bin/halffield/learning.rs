@@ -7,8 +7,11 @@ use anyhow::{Result, bail};
 use indicatif::ProgressBar;
 
 use halffield::hfo::TaskConfig;
+use halffield::learn::ac::AcCheckpoint;
+use halffield::learn::ac::trainer::evaluate_ac;
 use halffield::learn::checkpoint::Checkpoint;
 use halffield::learn::offpolicy::{OffSummary, OffTrainer, Saved, train_off};
+use halffield::learn::run::RunSummary;
 use halffield::learn::train::{TrainSummary, Trainer, train as run_train};
 use halffield::learn::{ActionSpace, Algo, Config, ObsSet};
 
@@ -143,7 +146,7 @@ pub fn train(a: TrainArgs) -> Result<bool> {
         None => Trainer::new(config(&a)?, crate::util::load_task(&a.task)?)?,
     };
     let s = train_with_progress(trainer, &a.out)?;
-    print_summary(&Ended::of(&s.0), s.1.as_ref());
+    print_summary(&s.0, s.1.as_ref());
     Ok(s.0.stopped)
 }
 
@@ -162,13 +165,8 @@ fn train_off_policy(a: TrainArgs) -> Result<bool> {
     };
     let total = trainer.cfg.total_steps;
     let o = &trainer.cfg.off;
-    println!(
-        "training {} on {} for {} steps (seed {}, lr {}, {} env(s), replay {}, batch {}, one update per {} env steps after {} warm-up steps, ε {} → {} over {} steps, {} actions) → {}",
-        trainer.cfg.algo.name(),
-        trainer.task.name,
-        total,
-        trainer.cfg.seed,
-        trainer.cfg.lr,
+    let detail = format!(
+        "{} env(s), replay {}, batch {}, one update per {} env steps after {} warm-up steps, ε {} → {} over {} steps, {} actions",
         trainer.cfg.num_envs,
         o.buffer_size,
         o.batch_size,
@@ -178,8 +176,8 @@ fn train_off_policy(a: TrainArgs) -> Result<bool> {
         o.eps_end,
         o.eps_steps,
         o.action_space.name(),
-        a.out.display()
     );
+    announce(&trainer.cfg, &trainer.task.name, &detail, &a.out);
     let pb = crate::util::train_bar(total);
     catch_ctrl_c();
     let s: OffSummary = train_off(trainer, &a.out, |m| {
@@ -200,25 +198,32 @@ fn train_off_policy(a: TrainArgs) -> Result<bool> {
         None
     };
     pb.finish_and_clear();
-    print_summary(&Ended::of_off(&s), report.as_ref());
+    print_summary(&s, report.as_ref());
     Ok(s.stopped)
+}
+
+/// Prints the line that starts a run:
+/// `training ALGO on TASK for N steps (seed S, lr L, DETAIL) → OUT`.
+fn announce(cfg: &Config, task: &str, detail: &str, out: &Path) {
+    println!(
+        "training {} on {task} for {} steps (seed {}, lr {}, {detail}) → {}",
+        cfg.algo.name(),
+        cfg.total_steps,
+        cfg.seed,
+        cfg.lr,
+        out.display()
+    );
 }
 
 /// Trains with a progress bar and Ctrl-C handling, then writes the run report (when the run
 /// finished and its config asks for an evaluation).
 fn train_with_progress(trainer: Trainer, out: &Path) -> Result<(TrainSummary, Option<Report>)> {
     let total = trainer.cfg.total_steps;
-    println!(
-        "training {} on {} for {} steps (seed {}, lr {}, {} envs × {} horizon) → {}",
-        trainer.cfg.algo.name(),
-        trainer.task.name,
-        total,
-        trainer.cfg.seed,
-        trainer.cfg.lr,
-        trainer.cfg.num_envs,
-        trainer.cfg.horizon,
-        out.display()
+    let detail = format!(
+        "{} envs × {} horizon",
+        trainer.cfg.num_envs, trainer.cfg.horizon
     );
+    announce(&trainer.cfg, &trainer.task.name, &detail, out);
     let pb = crate::util::train_bar(total);
     catch_ctrl_c();
     let mut announced = false;
@@ -243,32 +248,8 @@ fn train_with_progress(trainer: Trainer, out: &Path) -> Result<(TrainSummary, Op
     Ok((s, report))
 }
 
-/// What [`print_summary`] reads of a finished run of either family.
-struct Ended {
-    out: PathBuf,
-    last: halffield::learn::train::Metrics,
-    stopped: bool,
-}
-
-impl Ended {
-    fn of(s: &TrainSummary) -> Ended {
-        Ended {
-            out: s.out.clone(),
-            last: s.last.clone(),
-            stopped: s.stopped,
-        }
-    }
-
-    fn of_off(s: &OffSummary) -> Ended {
-        Ended {
-            out: s.out.clone(),
-            last: s.last.clone(),
-            stopped: s.stopped,
-        }
-    }
-}
-
-fn print_summary(s: &Ended, report: Option<&Report>) {
+/// Prints the end of a finished (or stopped) run of either family.
+fn print_summary<C>(s: &RunSummary<C>, report: Option<&Report>) {
     if s.stopped {
         println!(
             "interrupted at {} steps: resumable checkpoint {} (halffield train --resume {} --out {})",
@@ -347,7 +328,7 @@ pub fn main_job() -> Result<()> {
     }
     let trainer = Trainer::new(cfg, task)?;
     let s = train_with_progress(trainer, &out)?;
-    print_summary(&Ended::of(&s.0), s.1.as_ref());
+    print_summary(&s.0, s.1.as_ref());
     if s.0.stopped {
         // As `train`: Ctrl-C after the checkpoint exits with 130.
         use std::io::Write;
@@ -390,8 +371,19 @@ pub fn eval(
         ProgressBar::new(episodes)
     };
     let progress = |n| pb.set_position(n);
-    let (r, about) = if halffield::learn::ac::AcCheckpoint::is_ac(path) {
-        crate::ac::eval(path, task, episodes, seed, greedy, progress)?
+    let (r, about) = if AcCheckpoint::is_ac(path) {
+        let ck = AcCheckpoint::load(path)?;
+        let mut task = task.unwrap_or_else(|| ck.task.clone());
+        // A preset given by name carries HFO's default features; play with the set trained on.
+        task.features = ck.task.features;
+        let r = evaluate_ac(&ck, &task, episodes, seed, greedy, progress)?;
+        let how = if greedy { "greedy" } else { "exploring" };
+        let about = format!(
+            "{} {} steps trained, {how}",
+            ck.config.algo.name(),
+            ck.steps
+        );
+        (r, about)
     } else {
         let ck = Saved::load(path)?;
         let task = task.unwrap_or_else(|| ck.task().clone());

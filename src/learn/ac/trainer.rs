@@ -14,30 +14,20 @@
 //! `checkpoint_every` steps and at the end, `best.json` at the best 100-episode window (≥ 50
 //! episodes). Every draw comes from the config's seed, so a run is reproducible bit for bit.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::time::Instant;
 
 use crate::hfo::{Env, StepMode, TaskConfig};
 use crate::learn::ac::{AC_VERSION, AcAlgo, AcCheckpoint, AcConfig, AcLearner, obs_scale};
 use crate::learn::replay::{ReplayBuffer, Sample, Transition};
 use crate::learn::run::{
-    EnvEpisodes, LearnError, Metrics, MetricsFiles, Result, RunCheckpoints, evaluate_checkpoint,
-    one_learning_agent, start_run_dir,
+    EnvEpisodes, LearnError, Metrics, MetricsFiles, Result, RunCheckpoints, RunSummary,
+    evaluate_checkpoint, one_learning_agent, start_run_dir,
 };
 use crate::seed::Rng;
 
 /// What a finished (or stopped) run returns.
-#[derive(Clone, Debug)]
-pub struct AcSummary {
-    /// The run directory.
-    pub out: PathBuf,
-    /// The last metrics row.
-    pub last: Metrics,
-    /// The final checkpoint (also `latest.json`).
-    pub checkpoint: AcCheckpoint,
-    /// Stopped early by `progress`.
-    pub stopped: bool,
-}
+pub type AcSummary = RunSummary<AcCheckpoint>;
 
 /// ε of PA-DDPG's ε-greedy at env step `step`.
 pub fn epsilon(cfg: &AcConfig, step: u64) -> f64 {
@@ -180,14 +170,8 @@ pub fn train(
             }
         }
     }
-    let checkpoint = ckpt(&l, steps);
-    checkpoint.save(&checkpoints.latest)?;
-    Ok(AcSummary {
-        out: out.to_path_buf(),
-        last,
-        checkpoint,
-        stopped,
-    })
+    let ck = ckpt(&l, steps);
+    RunSummary::finish(out, &checkpoints, last, stopped, ck, AcCheckpoint::save)
 }
 
 /// Evaluates a checkpoint on `task` (greedy: the deterministic action; else the training
