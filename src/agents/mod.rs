@@ -123,24 +123,31 @@ pub fn builtin(name: &str) -> Option<Box<dyn Policy>> {
     BUILTIN.iter().find(|p| p.name == name).map(|p| (p.make)())
 }
 
-/// Uniformly random low-level actions (DASH/TURN/KICK with uniform parameters).
+/// A uniformly random low-level action: DASH (power uniform in `min_dash_power..100`), TURN or
+/// KICK (power 0..100), each direction −180..180. The draws: the kind (`below(3)`), then the
+/// power, then the direction.
+pub fn random_low_level(rng: &mut Rng, min_dash_power: f64) -> Action {
+    match rng.below(3) {
+        0 => Action::Dash {
+            power: rng.uniform(min_dash_power, 100.0),
+            direction: rng.uniform(-180.0, 180.0),
+        },
+        1 => Action::Turn {
+            direction: rng.uniform(-180.0, 180.0),
+        },
+        _ => Action::Kick {
+            power: rng.uniform(0.0, 100.0),
+            direction: rng.uniform(-180.0, 180.0),
+        },
+    }
+}
+
+/// Uniformly random low-level actions ([`random_low_level`], forward dashes only).
 pub struct RandomLowLevel;
 
 impl Policy for RandomLowLevel {
     fn act(&mut self, _input: &PolicyInput<'_>, rng: &mut Rng) -> Action {
-        match rng.below(3) {
-            0 => Action::Dash {
-                power: rng.uniform(0.0, 100.0),
-                direction: rng.uniform(-180.0, 180.0),
-            },
-            1 => Action::Turn {
-                direction: rng.uniform(-180.0, 180.0),
-            },
-            _ => Action::Kick {
-                power: rng.uniform(0.0, 100.0),
-                direction: rng.uniform(-180.0, 180.0),
-            },
-        }
+        random_low_level(rng, 0.0)
     }
 }
 
@@ -170,7 +177,7 @@ pub struct Chase;
 
 impl Policy for Chase {
     fn act(&mut self, i: &PolicyInput<'_>, _rng: &mut Rng) -> Action {
-        if skills::is_kickable(Body::new(i.state, i.config, i.me)) {
+        if kickable(i) {
             Action::Kick {
                 power: 100.0,
                 direction: bearing_deg(i.state, i.me, attack_goal(i.state, i.me)),
@@ -184,27 +191,35 @@ impl Policy for Chase {
     }
 }
 
+/// Whether the controlled player can kick the ball ([`skills::is_kickable`]).
+fn kickable(i: &PolicyInput<'_>) -> bool {
+    skills::is_kickable(Body::new(i.state, i.config, i.me))
+}
+
+/// The y of the other side's goalie (the first one listed), if it has one.
+fn opponent_goalie_y(i: &PolicyInput<'_>) -> Option<f64> {
+    let side = i.state.players[i.me].id.side;
+    i.state
+        .players
+        .iter()
+        .find(|p| p.goalie && p.id.side != side)
+        .map(|p| p.pos.y)
+}
+
 /// As [`Chase`], but the kick goes at full power to the inset goal corner (52.5, ±6.5) farther from
 /// the goalie (the upper corner when there is none).
 pub struct ChaseCorner;
 
 impl Policy for ChaseCorner {
     fn act(&mut self, i: &PolicyInput<'_>, _rng: &mut Rng) -> Action {
-        if !skills::is_kickable(Body::new(i.state, i.config, i.me)) {
+        if !kickable(i) {
             return Action::Dash {
                 power: 100.0,
                 direction: bearing_deg(i.state, i.me, i.state.ball.pos),
             };
         }
-        let me = &i.state.players[i.me];
         let g = attack_goal(i.state, i.me);
-        let goalie_y = i
-            .state
-            .players
-            .iter()
-            .find(|p| p.goalie && p.id.side != me.id.side)
-            .map(|p| p.pos.y);
-        let y = match goalie_y {
+        let y = match opponent_goalie_y(i) {
             Some(gy) if gy < 0.0 => 6.5,
             _ => -6.5,
         };
@@ -220,7 +235,7 @@ pub struct ShootMove;
 
 impl Policy for ShootMove {
     fn act(&mut self, i: &PolicyInput<'_>, _rng: &mut Rng) -> Action {
-        if skills::is_kickable(Body::new(i.state, i.config, i.me)) {
+        if kickable(i) {
             Action::Shoot
         } else {
             Action::Move
@@ -234,7 +249,7 @@ pub struct DribbleShoot;
 
 impl Policy for DribbleShoot {
     fn act(&mut self, i: &PolicyInput<'_>, _rng: &mut Rng) -> Action {
-        if !skills::is_kickable(Body::new(i.state, i.config, i.me)) {
+        if !kickable(i) {
             return Action::Move;
         }
         if i.state.players[i.me]
@@ -255,7 +270,7 @@ pub struct DribbleToKickTo;
 
 impl Policy for DribbleToKickTo {
     fn act(&mut self, i: &PolicyInput<'_>, _rng: &mut Rng) -> Action {
-        if !skills::is_kickable(Body::new(i.state, i.config, i.me)) {
+        if !kickable(i) {
             return Action::Intercept;
         }
         let norm = |x: f64, y: f64| ((x + 5.25) / 63.0 * 2.0 - 1.0, (y + 37.4) / 74.8 * 2.0 - 1.0);
@@ -264,13 +279,7 @@ impl Policy for DribbleToKickTo {
             let (x, y) = norm(45.0, 0.0);
             return Action::DribbleTo { x, y };
         }
-        let goalie_y = i
-            .state
-            .players
-            .iter()
-            .find(|p| p.goalie && p.id.side != me.id.side)
-            .map(|g| g.pos.y)
-            .unwrap_or(0.0);
+        let goalie_y = opponent_goalie_y(i).unwrap_or(0.0);
         let (x, y) = norm(52.5, if goalie_y > 0.0 { -6.0 } else { 6.0 });
         Action::KickTo { x, y, speed: 3.0 }
     }

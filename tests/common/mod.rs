@@ -136,19 +136,7 @@ pub fn roster_11v11() -> Roster {
 /// A uniformly random low-level action: DASH (power −100..100), TURN or KICK (power 0..100), each
 /// direction −180..180.
 pub fn random_action(r: &mut halffield::seed::Rng) -> Action {
-    match r.below(3) {
-        0 => Action::Dash {
-            power: r.uniform(-100.0, 100.0),
-            direction: r.uniform(-180.0, 180.0),
-        },
-        1 => Action::Turn {
-            direction: r.uniform(-180.0, 180.0),
-        },
-        _ => Action::Kick {
-            power: r.uniform(0.0, 100.0),
-            direction: r.uniform(-180.0, 180.0),
-        },
-    }
+    halffield::agents::random_low_level(r, -100.0)
 }
 
 /// A crude ball chaser (turn to the ball, dash, kick/tackle/catch when close), so that kicks,
