@@ -457,44 +457,34 @@ impl SimConfig {
         Ok(cfg)
     }
 
+    /// `rand`, or 0 when the config is deterministic (every noise source off).
+    #[inline]
+    fn unless_deterministic(&self, rand: f64) -> f64 {
+        if self.deterministic { 0.0 } else { rand }
+    }
+
     /// Effective player movement/turn noise.
     #[inline]
     pub fn player_rand(&self) -> f64 {
-        if self.deterministic {
-            0.0
-        } else {
-            self.player.player_rand
-        }
+        self.unless_deterministic(self.player.player_rand)
     }
 
     /// Effective ball movement noise.
     #[inline]
     pub fn ball_rand(&self) -> f64 {
-        if self.deterministic {
-            0.0
-        } else {
-            self.ball.rand
-        }
+        self.unless_deterministic(self.ball.rand)
     }
 
     /// Effective kick noise of a player type.
     #[inline]
     pub fn kick_rand(&self, ty: &PlayerType) -> f64 {
-        if self.deterministic {
-            0.0
-        } else {
-            ty.kick_rand
-        }
+        self.unless_deterministic(ty.kick_rand)
     }
 
     /// Effective wind randomness.
     #[inline]
     pub fn wind_rand(&self) -> f64 {
-        if self.deterministic {
-            0.0
-        } else {
-            self.wind.wind_rand
-        }
+        self.unless_deterministic(self.wind.wind_rand)
     }
 
     /// Kickable area (centre-to-centre) of a player type: player_size + ball_size + kickable_margin.

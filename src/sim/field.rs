@@ -111,33 +111,24 @@ mod tests {
 
     #[test]
     fn goal_line_test_matches_the_server_edges() {
-        assert!(crossed_right_goal_line(
-            Vec2::new(52.0, 0.0),
-            Vec2::new(53.0, 0.0),
-            0.085
-        ));
-        assert!(crossed_right_goal_line(
-            Vec2::new(52.0, 7.0),
-            Vec2::new(53.0, 7.1),
-            0.085
-        ));
-        assert!(!crossed_right_goal_line(
-            Vec2::new(52.0, 7.5),
-            Vec2::new(53.0, 7.5),
-            0.085
-        ));
-        // entirely past the line is required
-        assert!(!crossed_right_goal_line(
-            Vec2::new(52.0, 0.0),
-            Vec2::new(52.58, 0.0),
-            0.085
-        ));
-        // already past before
-        assert!(!crossed_right_goal_line(
-            Vec2::new(52.6, 0.0),
-            Vec2::new(53.0, 0.0),
-            0.085
-        ));
+        // (from, to, crossed) of a ball of radius 0.085.
+        let cases = [
+            ((52.0, 0.0), (53.0, 0.0), true),
+            ((52.0, 7.0), (53.0, 7.1), true),
+            ((52.0, 7.5), (53.0, 7.5), false),
+            // entirely past the line is required
+            ((52.0, 0.0), (52.58, 0.0), false),
+            // already past before
+            ((52.6, 0.0), (53.0, 0.0), false),
+        ];
+        for ((x0, y0), (x1, y1), crossed) in cases {
+            let (from, to) = (Vec2::new(x0, y0), Vec2::new(x1, y1));
+            assert_eq!(
+                crossed_right_goal_line(from, to, 0.085),
+                crossed,
+                "{from:?} → {to:?}"
+            );
+        }
         assert!(in_hfo_area(Vec2::new(0.0, 34.0)) && !in_hfo_area(Vec2::new(-0.01, 0.0)));
     }
 }

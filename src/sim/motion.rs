@@ -20,19 +20,8 @@ impl Match {
     pub(super) fn move_ball(&mut self) {
         let cfg = &self.config;
         let b = &mut self.state.ball;
-        let mut a = self.scratch.ball_accel;
-        let mut v = b.vel;
-        if a.x != 0.0 || a.y != 0.0 {
-            let an = a.length();
-            if an > cfg.ball.accel_max {
-                a *= cfg.ball.accel_max / an;
-            }
-            v += a;
-            let vn = v.length();
-            if vn > cfg.ball.speed_max {
-                v *= cfg.ball.speed_max / vn;
-            }
-        }
+        let a = self.scratch.ball_accel;
+        let mut v = accelerate(b.vel, a, cfg.ball.accel_max, cfg.ball.speed_max);
         let r = cfg.ball_rand();
         if r > 0.0 {
             v += noise(&mut self.rng.ball_noise, v, r);
@@ -48,19 +37,8 @@ impl Match {
         let cfg = &self.config;
         let p = &mut self.state.players[i];
         let ty = &cfg.player_types[p.player_type];
-        let mut a = self.scratch.player_accel[i];
-        let mut v = p.vel;
-        if a.x != 0.0 || a.y != 0.0 {
-            let an = a.length();
-            if an > cfg.player.player_accel_max {
-                a *= cfg.player.player_accel_max / an;
-            }
-            v += a;
-            let vn = v.length();
-            if vn > ty.player_speed_max {
-                v *= ty.player_speed_max / vn;
-            }
-        }
+        let a = self.scratch.player_accel[i];
+        let mut v = accelerate(p.vel, a, cfg.player.player_accel_max, ty.player_speed_max);
         if let Some(b) = self.scratch.pending_body[i] {
             p.body = b;
         }
@@ -76,6 +54,25 @@ impl Match {
         p.pos = pos;
         p.vel = v * ty.player_decay;
     }
+}
+
+/// The velocity `v` after this cycle's acceleration `a`: `a` capped to `accel_max`, added, and
+/// the sum capped to `speed_max`; unchanged when `a` is zero (the speed is capped only when
+/// pushed, as in `MPObject::_inc`).
+#[inline]
+fn accelerate(mut v: Vec2, mut a: Vec2, accel_max: f64, speed_max: f64) -> Vec2 {
+    if a.x != 0.0 || a.y != 0.0 {
+        let an = a.length();
+        if an > accel_max {
+            a *= accel_max / an;
+        }
+        v += a;
+        let vn = v.length();
+        if vn > speed_max {
+            v *= speed_max / vn;
+        }
+    }
+    v
 }
 
 /// Movement noise: `polar(U[0, rand·|v|], U[−π, π])` (`object.cpp:447-454`).
