@@ -263,60 +263,36 @@ mod tests {
     #[test]
     fn hausknecht_stone_by_hand() {
         let mut m = RewardMemory::default();
+        let hs = |prev, now| Transition::new(RewardKind::HausknechtStone, Some(prev), now);
         // approach the ball by 1 m: Δpb = 0.02328
         let a = pot(0.5, false, 0.9, false);
         let b = pot(0.5 + 2.0 / MAX_HFO_DIST, false, 0.9, false);
-        let r = rw(
-            &mut m,
-            Transition::new(RewardKind::HausknechtStone, Some(&a), &b),
-        );
+        let r = rw(&mut m, hs(&a, &b));
         assert!((r.total - 0.023_281).abs() < 1e-5, "{r:?}");
         // become kickable: bonus once
         let c = pot(0.97, true, 0.9, true);
-        let r = rw(
-            &mut m,
-            Transition::new(RewardKind::HausknechtStone, Some(&b), &c),
-        );
+        let r = rw(&mut m, hs(&b, &c));
         assert_eq!(r.kickable_bonus, 1.0);
-        let r2 = rw(
-            &mut m,
-            Transition::new(RewardKind::HausknechtStone, Some(&a), &c),
-        );
+        let r2 = rw(&mut m, hs(&a, &c));
         assert_eq!(r2.kickable_bonus, 0.0);
         // kick the ball 0.1 feature units closer to the goal while holding: +0.3
         let d = pot(0.97, true, 0.8, true);
-        let r = rw(
-            &mut m,
-            Transition::new(RewardKind::HausknechtStone, Some(&c), &d),
-        );
+        let r = rw(&mut m, hs(&c, &d));
         assert!((r.kick_to_goal - 0.3).abs() < 1e-12);
-        // terminal goal: Δ terms zeroed, +5 for the scorer, +1 for a teammate's goal
+        // terminal goal: Δ terms zeroed, +5 for the scorer, +1 for a teammate's goal, 0 for a
+        // capture
         let e = pot(0.1, false, 0.1, true);
-        let r = rw(
-            &mut m,
-            Transition {
-                status: Status::Goal,
-                scorer_is_me: true,
-                ..Transition::new(RewardKind::HausknechtStone, Some(&d), &e)
-            },
-        );
+        let end = |status, scorer_is_me, scorer_is_mate| Transition {
+            status,
+            scorer_is_me,
+            scorer_is_mate,
+            ..hs(&d, &e)
+        };
+        let r = rw(&mut m, end(Status::Goal, true, false));
         assert_eq!((r.move_to_ball, r.kick_to_goal, r.total), (0.0, 0.0, 5.0));
-        let r = rw(
-            &mut m,
-            Transition {
-                status: Status::Goal,
-                scorer_is_mate: true,
-                ..Transition::new(RewardKind::HausknechtStone, Some(&d), &e)
-            },
-        );
+        let r = rw(&mut m, end(Status::Goal, false, true));
         assert_eq!(r.total, 1.0);
-        let r = rw(
-            &mut m,
-            Transition {
-                status: Status::CapturedByDefense,
-                ..Transition::new(RewardKind::HausknechtStone, Some(&d), &e)
-            },
-        );
+        let r = rw(&mut m, end(Status::CapturedByDefense, false, false));
         assert_eq!(r.total, 0.0);
     }
 

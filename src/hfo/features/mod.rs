@@ -378,19 +378,25 @@ mod tests {
 
     const EPS: f32 = 1e-6;
 
-    fn player(side: Side, unum: u8, x: f64, y: f64, body: f64) -> PlayerState {
+    /// A field player at (x, y) with the default stamina and its side's default body angle.
+    pub(super) fn player_at(side: Side, unum: u8, x: f64, y: f64) -> PlayerState {
         let cfg = SimConfig::default();
-        let mut p = PlayerState::new(
+        PlayerState::new(
             PlayerId { side, unum },
             false,
             Vec2::new(x, y),
             &cfg.stamina,
-        );
+        )
+    }
+
+    fn player(side: Side, unum: u8, x: f64, y: f64, body: f64) -> PlayerState {
+        let mut p = player_at(side, unum, x, y);
         p.body = body;
         p
     }
 
-    fn world(players: Vec<PlayerState>, ball: Vec2) -> MatchState {
+    /// Play-on at cycle 1 with `players` and the ball at rest at `ball`.
+    pub(super) fn world(players: Vec<PlayerState>, ball: Vec2) -> MatchState {
         MatchState {
             time: 1,
             play_mode: PlayMode::PlayOn,
@@ -403,7 +409,8 @@ mod tests {
         }
     }
 
-    fn features(set: FeatureSet, state: &MatchState, me: usize) -> Vec<f32> {
+    /// Feature set `set` of player `me` (default config, `valid` true).
+    pub(super) fn features(set: FeatureSet, state: &MatchState, me: usize) -> Vec<f32> {
         let mut out = Vec::new();
         extract(set, state, &SimConfig::default(), me, true, &mut out);
         out

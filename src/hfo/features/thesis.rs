@@ -83,40 +83,16 @@ pub(super) fn thesis_names(set: FeatureSet) -> &'static [&'static str] {
 
 #[cfg(test)]
 mod tests {
-    use crate::hfo::features::{FeatureSet, extract, feature_count, feature_names};
-    use crate::sim::config::SimConfig;
-    use crate::sim::state::{
-        BallState, MatchState, PlayMode, PlayerId, PlayerState, RefereeState, Side, Vec2,
-    };
+    use crate::hfo::features::tests::{features as obs, player_at, world};
+    use crate::hfo::features::{FeatureSet, feature_count, feature_names};
+    use crate::sim::state::{MatchState, Side, Vec2};
 
     fn state(ball: Vec2, players: &[(Side, u8, f64, f64)]) -> MatchState {
-        let cfg = SimConfig::default();
-        MatchState {
-            time: 1,
-            play_mode: PlayMode::PlayOn,
-            ball: BallState {
-                pos: ball,
-                vel: Vec2::ZERO,
-            },
-            players: players
-                .iter()
-                .map(|&(side, unum, x, y)| {
-                    PlayerState::new(
-                        PlayerId { side, unum },
-                        false,
-                        Vec2::new(x, y),
-                        &cfg.stamina,
-                    )
-                })
-                .collect(),
-            referee: RefereeState::default(),
-        }
-    }
-
-    fn obs(set: FeatureSet, s: &MatchState, me: usize) -> Vec<f32> {
-        let mut out = Vec::new();
-        extract(set, s, &SimConfig::default(), me, true, &mut out);
-        out
+        let players = players
+            .iter()
+            .map(|&(side, unum, x, y)| player_at(side, unum, x, y))
+            .collect();
+        world(players, ball)
     }
 
     #[test]
