@@ -70,18 +70,15 @@ fn main() {
         let x = cat(&s, &act);
         q1.forward(&x, n, &mut c1);
         q2.forward(&x, n, &mut c2);
-        let d1: Vec<f32> = c1
-            .output()
-            .iter()
-            .zip(&y)
-            .map(|(q, y)| (q - y) / n as f32)
-            .collect();
-        let d2: Vec<f32> = c2
-            .output()
-            .iter()
-            .zip(&y)
-            .map(|(q, y)| (q - y) / n as f32)
-            .collect();
+        // ∂(mean squared TD error / 2)/∂Q of a critic's outputs.
+        let td_grad = |c: &Cache| -> Vec<f32> {
+            c.output()
+                .iter()
+                .zip(&y)
+                .map(|(q, y)| (q - y) / n as f32)
+                .collect()
+        };
+        let (d1, d2) = (td_grad(&c1), td_grad(&c2));
         let (mut g1, mut g2) = (q1.zero_grads(), q2.zero_grads());
         q1.backward(&c1, &d1, &mut g1);
         q2.backward(&c2, &d2, &mut g2);

@@ -449,18 +449,18 @@ mod tests {
         c.handle(Input::Seek(100));
         assert_eq!(c.timeline().unwrap().cursor(), 8);
         c.handle(Input::Seek(4));
-        c.handle(Input::PrevEpisode);
-        assert_eq!(c.timeline().unwrap().cursor(), 3);
-        c.handle(Input::PrevEpisode);
-        assert_eq!(c.timeline().unwrap().cursor(), 0);
-        c.handle(Input::NextEpisode);
-        assert_eq!(c.timeline().unwrap().cursor(), 3);
-        c.handle(Input::NextEpisode);
-        assert_eq!(c.timeline().unwrap().cursor(), 7);
-        c.handle(Input::NextEpisode);
-        assert_eq!(c.timeline().unwrap().cursor(), 8);
-        c.handle(Input::StepBack);
-        assert_eq!(c.timeline().unwrap().cursor(), 7);
+        // Each input and the cursor after it.
+        for (input, cursor) in [
+            (Input::PrevEpisode, 3),
+            (Input::PrevEpisode, 0),
+            (Input::NextEpisode, 3),
+            (Input::NextEpisode, 7),
+            (Input::NextEpisode, 8),
+            (Input::StepBack, 7),
+        ] {
+            c.handle(input);
+            assert_eq!(c.timeline().unwrap().cursor(), cursor, "after {input:?}");
+        }
         assert!(!c.playing());
         c.handle(Input::Step);
         assert_eq!(c.tick(0.0).cycles, 1);

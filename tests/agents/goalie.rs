@@ -30,47 +30,51 @@ fn decide(st: &MatchState, cfg: &SimConfig, g: usize) -> GoalieDecision {
     k.decide(st, cfg, g, &mut r).0
 }
 
+/// The goalie's decision in [`state`] with the four positions given as `[x, y]`.
+fn decide_at(
+    att: [f64; 2],
+    goalie: [f64; 2],
+    ball: [f64; 2],
+    ball_vel: [f64; 2],
+) -> GoalieDecision {
+    let v = |[x, y]: [f64; 2]| Vec2::new(x, y);
+    let (st, cfg, g) = state(v(att), v(goalie), v(ball), v(ball_vel));
+    decide(&st, &cfg, g)
+}
+
+/// Whether the goalie chases the ball (intercept or catch point).
+fn chases(d: GoalieDecision) -> bool {
+    matches!(
+        d,
+        GoalieDecision::ChaseIntercept | GoalieDecision::ChaseCatchPoint(_)
+    )
+}
+
+/// The target of a basic-move decision (a panic for any other).
+#[track_caller]
+fn basic_move(d: GoalieDecision) -> Vec2 {
+    match d {
+        GoalieDecision::BasicMove(t) => t,
+        d => panic!("{d:?}"),
+    }
+}
+
 #[test]
 fn catches_a_ball_within_reach_in_the_box() {
-    let (st, cfg, g) = state(
-        Vec2::new(40.0, 0.0),
-        Vec2::new(50.0, 0.0),
-        Vec2::new(49.2, 0.5),
-        Vec2::new(0.5, 0.0),
-    );
-    assert_eq!(decide(&st, &cfg, g), GoalieDecision::Catch);
+    let d = decide_at([40.0, 0.0], [50.0, 0.0], [49.2, 0.5], [0.5, 0.0]);
+    assert_eq!(d, GoalieDecision::Catch);
 }
 
 #[test]
 fn a_shot_at_the_centre_is_chased() {
-    let (st, cfg, g) = state(
-        Vec2::new(30.0, 0.0),
-        Vec2::new(49.8, 0.0),
-        Vec2::new(38.0, 0.0),
-        Vec2::new(2.5, 0.0),
-    );
-    assert!(
-        matches!(
-            decide(&st, &cfg, g),
-            GoalieDecision::ChaseIntercept | GoalieDecision::ChaseCatchPoint(_)
-        ),
-        "{:?}",
-        decide(&st, &cfg, g)
-    );
+    let d = decide_at([30.0, 0.0], [49.8, 0.0], [38.0, 0.0], [2.5, 0.0]);
+    assert!(chases(d), "{d:?}");
 }
 
 #[test]
 fn a_loose_ball_in_the_danger_zone_is_chased() {
-    let (st, cfg, g) = state(
-        Vec2::new(30.0, 10.0),
-        Vec2::new(50.0, 2.0),
-        Vec2::new(47.0, -3.0),
-        Vec2::ZERO,
-    );
-    assert!(matches!(
-        decide(&st, &cfg, g),
-        GoalieDecision::ChaseIntercept | GoalieDecision::ChaseCatchPoint(_)
-    ));
+    let d = decide_at([30.0, 10.0], [50.0, 2.0], [47.0, -3.0], [0.0, 0.0]);
+    assert!(chases(d), "{d:?}");
 }
 
 #[test]
@@ -78,48 +82,23 @@ fn a_ball_near_the_line_outside_the_posts_sends_the_goalie_beside_the_post() {
     // Goalie frame: ball x < −44.5 and |y| > 9.01 → (−49.8, ±6.91); server frame: (49.8, ∓…).
     // Goalie frame: ball (−45, −12), outside the danger zone, not a sharp angle, and an attacker on
     // it (so no chase): the basic move's near-the-line target.
-    let (st, cfg, g) = state(
-        Vec2::new(44.6, 12.0),
-        Vec2::new(50.0, 0.0),
-        Vec2::new(45.0, 12.0),
-        Vec2::ZERO,
-    );
-    match decide(&st, &cfg, g) {
-        GoalieDecision::BasicMove(t) => assert_eq!(t, Vec2::new(-49.8, -6.91)),
-        d => panic!("{d:?}"),
-    }
+    let d = decide_at([44.6, 12.0], [50.0, 0.0], [45.0, 12.0], [0.0, 0.0]);
+    assert_eq!(basic_move(d), Vec2::new(-49.8, -6.91));
 }
 
 #[test]
 fn a_ball_rolling_toward_the_near_post_at_a_sharp_angle_sends_the_goalie_to_the_post() {
-    let (st, cfg, g) = state(
-        Vec2::new(45.0, 25.0),
-        Vec2::new(50.0, 0.0),
-        Vec2::new(52.0, 16.0),
-        Vec2::ZERO,
-    );
-    match decide(&st, &cfg, g) {
-        GoalieDecision::BasicMove(t) => assert_eq!(t, Vec2::new(-51.5, -7.011)),
-        d => panic!("{d:?}"),
-    }
+    let d = decide_at([45.0, 25.0], [50.0, 0.0], [52.0, 16.0], [0.0, 0.0]);
+    assert_eq!(basic_move(d), Vec2::new(-51.5, -7.011));
 }
 
 #[test]
 fn an_attacker_alone_far_out_gets_the_bisector_position() {
-    let (st, cfg, g) = state(
-        Vec2::new(20.0, -10.0),
-        Vec2::new(52.5, 0.0),
-        Vec2::new(20.5, -10.0),
-        Vec2::ZERO,
-    );
-    match decide(&st, &cfg, g) {
-        // Goalie frame: ball at (−20.5, 10) → y = 10·9.7/39 on x = −49.8.
-        GoalieDecision::BasicMove(t) => {
-            assert!((t.x + 49.8).abs() < 1e-9);
-            assert!((t.y - 10.0 * 9.7 / 39.0).abs() < 1e-6, "{t:?}");
-        }
-        d => panic!("{d:?}"),
-    }
+    let d = decide_at([20.0, -10.0], [52.5, 0.0], [20.5, -10.0], [0.0, 0.0]);
+    // Goalie frame: ball at (−20.5, 10) → y = 10·9.7/39 on x = −49.8.
+    let t = basic_move(d);
+    assert!((t.x + 49.8).abs() < 1e-9);
+    assert!((t.y - 10.0 * 9.7 / 39.0).abs() < 1e-6, "{t:?}");
 }
 
 #[test]

@@ -26,8 +26,8 @@
 //! - checkpoints (format v2, one JSON document ending with its FNV-1a checksum member): every cut
 //!   and every single-byte flip is an error naming the file.
 
+use crate::common::{cli, run_cli};
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 use halffield::hfo::TaskConfig;
 use halffield::logs::recording::{Recording, record};
@@ -163,10 +163,7 @@ fn a_task_toml_cut_or_flipped_never_panics_and_errors_name_the_line() {
     let d = tmp("toml");
     let p = d.join("task.toml");
     std::fs::write(&p, &text[..text.len() / 2 + 7]).unwrap();
-    let out = Command::new(env!("CARGO_BIN_EXE_halffield"))
-        .args(["eval", "--episodes", "1", "--task", p.to_str().unwrap()])
-        .output()
-        .unwrap();
+    let out = run_cli(["eval", "--episodes", "1", "--task", p.to_str().unwrap()]);
     let err = String::from_utf8_lossy(&out.stderr);
     if !out.status.success() {
         assert!(err.contains("task.toml"), "{err}");
@@ -183,16 +180,13 @@ fn an_action_file_cut_inside_a_call_is_an_error_naming_the_line() {
     for k in 1..calls.len() {
         let cut = &calls[..k];
         std::fs::write(&p, cut).unwrap();
-        let o = Command::new(env!("CARGO_BIN_EXE_halffield"))
-            .args([
-                "trace",
-                "--actions",
-                p.to_str().unwrap(),
-                "--out",
-                out.to_str().unwrap(),
-            ])
-            .output()
-            .unwrap();
+        let o = run_cli([
+            "trace",
+            "--actions",
+            p.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ]);
         let err = String::from_utf8_lossy(&o.stderr);
         // `No-op` is a valid spelling of `No-op()`.
         let at_boundary =
@@ -268,7 +262,7 @@ fn a_checkpoint_cut_anywhere_or_with_any_byte_flipped_is_an_error_naming_the_fil
     std::fs::write(&p, &f).unwrap();
     let e = Checkpoint::load(&p).unwrap_err().to_string();
     assert!(e.contains("flipped.json") && e.contains("checksum"), "{e}");
-    let o = Command::new(env!("CARGO_BIN_EXE_halffield"))
+    let o = cli()
         .args(["eval", "--episodes", "1", "--checkpoint"])
         .arg(&p)
         .output()
@@ -285,7 +279,7 @@ fn a_trace_csv_we_wrote_cut_anywhere_or_with_any_byte_flipped_is_an_error_naming
     let calls = d.join("calls.txt");
     std::fs::write(&calls, "Dash(100,0)\nTurn(90)\nKick(50,-30)\nDash(60,45)\n").unwrap();
     let csv = d.join("ours.csv");
-    let o = Command::new(env!("CARGO_BIN_EXE_halffield"))
+    let o = cli()
         .args(["trace", "--task", "against-keeper", "--actions"])
         .arg(&calls)
         .arg("--out")
@@ -356,7 +350,7 @@ fn a_run_directorys_task_toml_flipped_is_an_error_naming_the_file_and_hand_writt
     f[digit] = if f[digit] == b'7' { b'8' } else { b'7' };
     std::fs::write(&p, &f).unwrap();
     let eval = |p: &Path| {
-        let o = Command::new(env!("CARGO_BIN_EXE_halffield"))
+        let o = cli()
             .args(["eval", "--episodes", "1", "--task"])
             .arg(p)
             .output()
@@ -409,18 +403,15 @@ fn trace_init_from_without_an_episode_start_fails_and_writes_nothing() {
     let calls = d.join("calls.txt");
     std::fs::write(&calls, "Dash(100,0)\nDash(100,0)\n").unwrap();
     let csv = d.join("out.csv");
-    let o = Command::new(env!("CARGO_BIN_EXE_halffield"))
-        .args([
-            "trace",
-            "--actions",
-            calls.to_str().unwrap(),
-            "--init-from",
-            init.to_str().unwrap(),
-            "--out",
-            csv.to_str().unwrap(),
-        ])
-        .output()
-        .unwrap();
+    let o = run_cli([
+        "trace",
+        "--actions",
+        calls.to_str().unwrap(),
+        "--init-from",
+        init.to_str().unwrap(),
+        "--out",
+        csv.to_str().unwrap(),
+    ]);
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(!o.status.success(), "exit 0 for a trace without episode 0");
     assert!(err.contains("episode 0"), "{err}");

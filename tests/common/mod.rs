@@ -139,6 +139,16 @@ pub fn random_action(r: &mut halffield::seed::Rng) -> Action {
     halffield::agents::random_low_level(r, -100.0)
 }
 
+/// The set flags among a VecEnv step's `terminated` and `truncated` (an env flagged both counts
+/// twice).
+pub fn end_flags(v: &halffield::hfo::VecEnv) -> usize {
+    v.terminated()
+        .iter()
+        .chain(v.truncated())
+        .filter(|f| **f)
+        .count()
+}
+
 /// A crude ball chaser (turn to the ball, dash, kick/tackle/catch when close), so that kicks,
 /// tackles, catches and crowding around the ball actually happen in the rollouts.
 pub fn chase_command(
@@ -202,6 +212,13 @@ pub fn check_traced(
 /// The `halffield` binary of this build, as a command to add arguments to.
 pub fn cli() -> std::process::Command {
     std::process::Command::new(env!("CARGO_BIN_EXE_halffield"))
+}
+
+/// Runs the `halffield` binary with `args` to completion (status, stdout, stderr).
+pub fn run_cli<S: AsRef<std::ffi::OsStr>>(
+    args: impl IntoIterator<Item = S>,
+) -> std::process::Output {
+    cli().args(args).output().unwrap()
 }
 
 /// Asserts that a command succeeded (its stderr in the message).

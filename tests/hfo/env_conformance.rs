@@ -2,7 +2,7 @@
 //! reset, observations inside the spec, reset(seed) repeatable, terminated/truncated never both,
 //! the autoreset table honoured in both step modes, bad actions rejected with typed errors.
 
-use crate::common::random_action;
+use crate::common::{end_flags, random_action};
 use halffield::agents;
 use halffield::agents::evaluate;
 use halffield::hfo::{Action, Env, EnvError, Status, StepMode, TaskConfig, VecEnv};
@@ -176,12 +176,7 @@ fn vec_env_is_bit_identical_and_autoresets() {
             let acts: Vec<Action> = (0..4).map(|_| random_action(&mut r)).collect();
             v.step(&acts).unwrap();
             bits.extend(v.obs().iter().map(|x| x.to_bits()));
-            ends += v
-                .terminated()
-                .iter()
-                .chain(v.truncated())
-                .filter(|b| **b)
-                .count();
+            ends += end_flags(&v);
         }
         (bits, ends)
     };

@@ -36,26 +36,16 @@ fn a_case_replays_alone_with_the_same_counts() {
         },
         |_| {},
     );
-    let last = all.cases - 1;
-    let one = fuzz::run(
-        &FuzzConfig {
-            seed: 3,
-            case: Some(last),
-            ..FuzzConfig::default()
-        },
-        |_| {},
-    );
+    let last = FuzzConfig {
+        seed: 3,
+        case: Some(all.cases - 1),
+        ..FuzzConfig::default()
+    };
+    let one = fuzz::run(&last, |_| {});
     assert_eq!(one.cases, 1);
     assert!(one.violations.is_empty());
     // The same case run twice gives the same counts.
-    let again = fuzz::run(
-        &FuzzConfig {
-            seed: 3,
-            case: Some(last),
-            ..FuzzConfig::default()
-        },
-        |_| {},
-    );
+    let again = fuzz::run(&last, |_| {});
     assert_eq!(
         (one.steps, one.resets, one.episodes, one.typed_errors),
         (

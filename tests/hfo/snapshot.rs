@@ -4,7 +4,7 @@
 //! with every kind of scripted player, perceiving (`fullstate = false`) or not, in both step modes,
 //! across episode ends.
 
-use crate::common::random_action;
+use crate::common::{end_flags, random_action};
 use halffield::hfo::{EnvSnapshot, StepMode, TaskConfig, VecEnv};
 use halffield::seed::{Seed, Stream};
 
@@ -70,12 +70,7 @@ fn a_snapshot_through_json_continues_bit_for_bit_on_any_thread_count() {
             let act = acts(&mut rng);
             a.step(&act).unwrap();
             b.step(&act).unwrap();
-            ends += a
-                .terminated()
-                .iter()
-                .chain(a.truncated())
-                .filter(|f| **f)
-                .count();
+            ends += end_flags(&a);
             assert_eq!(
                 outputs(&a),
                 outputs(&b),

@@ -970,20 +970,30 @@ fn max_deviation(
     worst
 }
 
-#[test]
-fn kick_noise_from_rest_at_the_ideal_position_is_at_most_0_1() {
+/// Asserts that the worst deviation `worst` of noise `what` stays within `bound` (+ 1e-12) and
+/// comes above `floor` (the trials reached near the bound).
+#[track_caller]
+fn assert_near_bound(worst: f64, bound: f64, floor: f64, what: &str) {
+    assert!(worst <= bound + 1e-12, "{what} {worst} > {bound}");
+    assert!(worst > floor, "{what} {worst} never came above {floor}");
+}
+
+/// [`max_deviation`] of a full-power forward kick of a resting ball at the ideal position
+/// (0.385 m ahead of the player) from its noise-free 2.7 m/s, over 3000 trials.
+fn ideal_kick_deviation(cfg: &SimConfig) -> f64 {
     let kick = Command::Kick {
         power: 100.0,
         dir: 0.0,
     };
-    let cfg = noisy(true, false, false);
     let at = Vec2::new(0.385, 20.0);
-    let worst = max_deviation(&cfg, 0.0, at, Vec2::ZERO, kick, Vec2::new(2.7, 0.0), 3000);
-    assert!(worst <= 0.1 + 1e-12, "kick noise {worst} > 0.1");
-    assert!(
-        worst > 0.09,
-        "kick noise never came near its bound: {worst}"
-    );
+    max_deviation(cfg, 0.0, at, Vec2::ZERO, kick, Vec2::new(2.7, 0.0), 3000)
+}
+
+#[test]
+fn kick_noise_from_rest_at_the_ideal_position_is_at_most_0_1() {
+    let cfg = noisy(true, false, false);
+    let worst = ideal_kick_deviation(&cfg);
+    assert_near_bound(worst, 0.1, 0.09, "kick noise");
     // Worst case: ball at the kickable edge behind, moving at 3.0·0.94 → max_rand 0.2. The caps
     // are non-expansive, so the deviation from the noise-free kick is at most 0.2.
     let ka = cfg.kickable_area(&cfg.player_types[0]);
@@ -1001,27 +1011,15 @@ fn kick_noise_from_rest_at_the_ideal_position_is_at_most_0_1() {
         m.state().ball.pos - ball
     };
     let worst = max_deviation(&cfg, PI, ball, bvel, back, exact, 3000);
-    assert!(worst <= 0.2 + 1e-12, "worst-case kick noise {worst} > 0.2");
-    assert!(
-        worst > 0.1,
-        "worst-case kick noise {worst} not above the ideal bound"
-    );
+    // (0.1 is the ideal position's bound.)
+    assert_near_bound(worst, 0.2, 0.1, "worst-case kick noise");
 }
 
 #[test]
 fn ball_movement_noise_at_speed_2_7_is_at_most_0_135() {
-    let kick = Command::Kick {
-        power: 100.0,
-        dir: 0.0,
-    };
     let cfg = noisy(false, true, false);
-    let at = Vec2::new(0.385, 20.0);
-    let worst = max_deviation(&cfg, 0.0, at, Vec2::ZERO, kick, Vec2::new(2.7, 0.0), 3000);
-    assert!(worst <= 0.135 + 1e-12, "ball noise {worst} > 0.135");
-    assert!(
-        worst > 0.12,
-        "ball noise never came near its bound: {worst}"
-    );
+    let worst = ideal_kick_deviation(&cfg);
+    assert_near_bound(worst, 0.135, 0.12, "ball noise");
 }
 
 #[test]
@@ -1042,11 +1040,7 @@ fn tackle_noise_for_a_resting_ball_at_a_near_certain_tackle_is_about_0_3() {
     let fail = 0.3f64.powi(6);
     let bound = 0.1 * 2.0 * (0.5 + 0.5 * (1.0 - fail) + 0.5);
     close(bound, 0.3, 1e-3, "tackle noise bound");
-    assert!(worst <= bound + 1e-12, "tackle noise {worst} > {bound}");
-    assert!(
-        worst > 0.27,
-        "tackle noise never came near its bound: {worst}"
-    );
+    assert_near_bound(worst, bound, 0.27, "tackle noise");
 }
 
 #[test]

@@ -124,6 +124,15 @@ fn lockstep(a: &mut Match, b: &mut Match, commander: &mut Commander, steps: usiz
     }
 }
 
+/// Two matches from the same start (the kick-off of `roster` under seed `sa`), their random
+/// streams seeded `sa` and `sb`.
+fn twins(cfg: &SimConfig, roster: &Roster, sa: Seed, sb: Seed) -> (Match, Match) {
+    let start = Match::new(cfg.clone(), roster, sa).unwrap().state().clone();
+    let a = Match::from_state(cfg.clone(), start.clone(), sa).unwrap();
+    let b = Match::from_state(cfg.clone(), start, sb).unwrap();
+    (a, b)
+}
+
 #[test]
 fn same_seed_and_commands_give_bit_identical_trajectories() {
     for (roster, seed, steps) in [
@@ -149,12 +158,7 @@ fn a_different_seed_gives_a_different_trajectory_with_noise_on() {
     let cfg = SimConfig::default();
     let roster = Roster::hfo(2, 2).unwrap();
     // Same start, same commands; only the random streams differ.
-    let start = Match::new(cfg.clone(), &roster, Seed(21))
-        .unwrap()
-        .state()
-        .clone();
-    let mut a = Match::from_state(cfg.clone(), start.clone(), Seed(21)).unwrap();
-    let mut b = Match::from_state(cfg.clone(), start, Seed(22)).unwrap();
+    let (mut a, mut b) = twins(&cfg, &roster, Seed(21), Seed(22));
     let mut cmds = Vec::new();
     let mut commander = Commander::new(21);
     let mut first_diff = None;
@@ -183,12 +187,7 @@ fn with_noise_off_the_seed_cannot_change_dashes_and_turns() {
     // irrelevant) command order draw from the seed.
     let cfg = SimConfig::deterministic();
     let roster = Roster::hfo(3, 3).unwrap();
-    let start = Match::new(cfg.clone(), &roster, Seed(31))
-        .unwrap()
-        .state()
-        .clone();
-    let mut a = Match::from_state(cfg.clone(), start.clone(), Seed(31)).unwrap();
-    let mut b = Match::from_state(cfg, start, Seed(32)).unwrap();
+    let (mut a, mut b) = twins(&cfg, &roster, Seed(31), Seed(32));
     let mut rng = Seed(31).stream(Stream::Policy, 0);
     for k in 0..300 {
         let cmds: Vec<Command> = (0..6)

@@ -127,12 +127,18 @@ fn compare(name: &str, ours: &[ReplayRow], want: &[TraceRow]) -> common::Outcome
     (worst, fails)
 }
 
-fn check(name: &str) -> usize {
+/// The oracle trace `name` (in `tests/oracle/hfo-traces`), its actions and their texts.
+fn oracle(name: &str) -> (Vec<TraceRow>, Vec<Action>, Vec<String>) {
     let path = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("tests/oracle/hfo-traces")
         .join(name);
     let want = read_trace(&path).unwrap();
     let (actions, texts) = actions_of(&want);
+    (want, actions, texts)
+}
+
+fn check(name: &str) -> usize {
+    let (want, actions, texts) = oracle(name);
     let run = |o: [f64; 4]| {
         let rows = replay(task(), 1, &actions, &texts, &want, None, o).unwrap();
         compare(name, &rows, &want)
@@ -169,10 +175,7 @@ replay_test!(replay_j_player_post_collision, "J_dash_into_post.csv");
 
 #[test]
 fn replay_writes_the_trace_columns() {
-    let path =
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/oracle/hfo-traces/A_dash100_x30.csv");
-    let want = read_trace(&path).unwrap();
-    let (actions, texts) = actions_of(&want);
+    let (want, actions, texts) = oracle("A_dash100_x30.csv");
     let rows = replay(
         task(),
         1,
@@ -201,10 +204,7 @@ fn replay_writes_the_trace_columns() {
 #[test]
 fn trace_init_from_without_an_episode_start_is_an_error_naming_it() {
     use halffield::logs::replay::ReplayError;
-    let path =
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/oracle/hfo-traces/A_dash100_x30.csv");
-    let want = read_trace(&path).unwrap();
-    let (actions, texts) = actions_of(&want);
+    let (want, actions, texts) = oracle("A_dash100_x30.csv");
     let mut relabelled = want.clone();
     for r in &mut relabelled {
         r.episode = 1;
