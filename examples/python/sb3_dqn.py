@@ -19,7 +19,7 @@ import argparse
 import json
 import time
 
-from sb3_ppo import evaluate, result_fields, timed_learn
+from sb3_ppo import evaluate, result_fields, sb3_kwargs, timed_learn
 
 import halffield
 
@@ -62,13 +62,9 @@ def main():
         exploration_fraction=a.exploration_fraction,
         exploration_final_eps=0.02,
         policy_kwargs={"net_arch": net},
-        seed=a.seed,
-        verbose=0,
-        device="cpu",
+        **sb3_kwargs(a.seed),
     )
-    train_s = timed_learn(model, a.timesteps, a.progress_every)
-    if a.save:
-        model.save(a.save)
+    train_s = timed_learn(model, a)
     t1 = time.perf_counter()
     goals, steps_to_goal = evaluate(model, a.task, "discrete", a.eval_episodes)
     print(json.dumps({

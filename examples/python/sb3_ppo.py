@@ -153,11 +153,21 @@ def hybrid_policy_class():
     return FlatHybridPolicy
 
 
-def timed_learn(model, timesteps, progress_every):
-    """``model.learn`` for ``timesteps`` with the :func:`progress` callback; the seconds it took."""
+def sb3_kwargs(seed):
+    """``seed``, ``verbose=0`` and ``device="cpu"`` for an SB3 model's constructor."""
+    return {"seed": seed, "verbose": 0, "device": "cpu"}
+
+
+def timed_learn(model, a):
+    """``model.learn`` for ``a.timesteps`` with the :func:`progress` callback every
+    ``a.progress_every`` steps, then ``model.save(a.save)`` when ``a.save`` is set; the seconds
+    the learning took."""
     t0 = time.perf_counter()
-    model.learn(total_timesteps=timesteps, callback=progress(progress_every, t0))
-    return time.perf_counter() - t0
+    model.learn(total_timesteps=a.timesteps, callback=progress(a.progress_every, t0))
+    train_s = time.perf_counter() - t0
+    if a.save:
+        model.save(a.save)
+    return train_s
 
 
 def result_fields(timesteps, train_s, eval_t0, goals, steps_to_goal, episodes):
@@ -252,15 +262,11 @@ def main():
         ent_coef=a.ent_coef,
         max_grad_norm=0.5,
         policy_kwargs=policy_kwargs,
-        seed=a.seed,
-        verbose=0,
-        device="cpu",
+        **sb3_kwargs(a.seed),
     )
-    train_s = timed_learn(model, a.timesteps, a.progress_every)
-    if a.save:
-        model.save(a.save)
-        if not a.no_normalize:
-            venv.save(a.save + ".vecnormalize.pkl")
+    train_s = timed_learn(model, a)
+    if a.save and not a.no_normalize:
+        venv.save(a.save + ".vecnormalize.pkl")
 
     obs_norm = None
     if not a.no_normalize:
