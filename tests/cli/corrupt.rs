@@ -34,6 +34,12 @@ use halffield::logs::recording::{Recording, record};
 use halffield::logs::trace::parse_trace;
 use halffield::seed::{Seed, Stream};
 
+/// `halffield trace --actions ACTIONS --out OUT` with `extra` arguments.
+fn trace(actions: &Path, out: &Path, extra: &[&str]) -> std::process::Output {
+    let (a, o) = (actions.to_str().unwrap(), out.to_str().unwrap());
+    run_cli(["trace", "--actions", a, "--out", o].iter().chain(extra))
+}
+
 fn tmp(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("halffield-corrupt-{}-{name}", std::process::id()));
     std::fs::create_dir_all(&d).unwrap();
@@ -180,13 +186,7 @@ fn an_action_file_cut_inside_a_call_is_an_error_naming_the_line() {
     for k in 1..calls.len() {
         let cut = &calls[..k];
         std::fs::write(&p, cut).unwrap();
-        let o = run_cli([
-            "trace",
-            "--actions",
-            p.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-        ]);
+        let o = trace(&p, &out, &[]);
         let err = String::from_utf8_lossy(&o.stderr);
         // `No-op` is a valid spelling of `No-op()`.
         let at_boundary =
@@ -403,15 +403,7 @@ fn trace_init_from_without_an_episode_start_fails_and_writes_nothing() {
     let calls = d.join("calls.txt");
     std::fs::write(&calls, "Dash(100,0)\nDash(100,0)\n").unwrap();
     let csv = d.join("out.csv");
-    let o = run_cli([
-        "trace",
-        "--actions",
-        calls.to_str().unwrap(),
-        "--init-from",
-        init.to_str().unwrap(),
-        "--out",
-        csv.to_str().unwrap(),
-    ]);
+    let o = trace(&calls, &csv, &["--init-from", init.to_str().unwrap()]);
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(!o.status.success(), "exit 0 for a trace without episode 0");
     assert!(err.contains("episode 0"), "{err}");

@@ -38,6 +38,17 @@ fn tmpdir() -> tempfile::TempDir {
     tempfile::tempdir().unwrap()
 }
 
+/// A video sink writing `out` at `width × height`, the default settings otherwise.
+#[cfg(feature = "video")]
+fn sized_sink(out: &Path, width: u32, height: u32) -> Box<dyn halffield::render::FrameSink> {
+    let cfg = VideoConfig {
+        width,
+        height,
+        ..VideoConfig::default()
+    };
+    open_sink(out, cfg).unwrap()
+}
+
 fn px_at(frame: &Frame, sc: &halffield::render::Scene, p: Vec2) -> [u8; 4] {
     let q = sc.to_px(p);
     frame.pixel(q[0].floor() as u32, q[1].floor() as u32)
@@ -215,15 +226,7 @@ fn gif_has_the_right_frame_count() {
     assert_eq!(scenes.len(), 12);
     let dir = tmpdir();
     let out = dir.path().join("ep.gif");
-    let mut sink = open_sink(
-        &out,
-        VideoConfig {
-            width: 160,
-            height: 104,
-            ..VideoConfig::default()
-        },
-    )
-    .unwrap();
+    let mut sink = sized_sink(&out, 160, 104);
     for f in r.render_batch(&scenes).unwrap() {
         sink.push(&f).unwrap();
     }
@@ -254,15 +257,7 @@ fn mp4_decodes_to_the_right_frame_count_and_size() {
     let scenes = episode_scenes(15, &style);
     let dir = tmpdir();
     let out = dir.path().join("ep.mp4");
-    let mut sink = open_sink(
-        &out,
-        VideoConfig {
-            width: 320,
-            height: 208,
-            ..VideoConfig::default()
-        },
-    )
-    .unwrap();
+    let mut sink = sized_sink(&out, 320, 208);
     let frames = r.render_batch(&scenes).unwrap();
     for f in &frames {
         sink.push(f).unwrap();
