@@ -1463,3 +1463,86 @@ impl Policy for Attacker {
         command_to_action(c, i.state, i.config, i.me)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sim::state::{BallState, PlayMode, PlayerId, PlayerState, RefereeState};
+
+    fn player(side: Side, unum: u8, goalie: bool, pos: Vec2, vel: Vec2) -> PlayerState {
+        let cfg = SimConfig::deterministic();
+        let mut p = PlayerState::new(PlayerId { side, unum }, goalie, pos, &cfg.stamina);
+        p.vel = vel;
+        p
+    }
+
+    /// The passer (index 0) on the ball at (15, 0), a teammate at `mate` moving at `mate_vel`
+    /// with its body along +x, the goalie on its line and a defender far out on the wing (so the
+    /// offside line is 45 and the teammate is onside).
+    fn scene(mate: Vec2, mate_vel: Vec2) -> MatchState {
+        let players = vec![
+            player(Side::Left, 11, false, Vec2::new(14.5, 0.0), Vec2::ZERO),
+            player(Side::Left, 7, false, mate, mate_vel),
+            player(Side::Right, 1, true, Vec2::new(51.0, 0.0), Vec2::ZERO),
+            player(Side::Right, 2, false, Vec2::new(45.0, 30.0), Vec2::ZERO),
+        ];
+        let ball = Vec2::new(15.0, 0.0);
+        MatchState {
+            time: 0,
+            play_mode: PlayMode::PlayOn,
+            ball: BallState {
+                pos: ball,
+                vel: Vec2::ZERO,
+            },
+            players,
+            referee: RefereeState {
+                prev_ball: ball,
+                ..RefereeState::default()
+            },
+        }
+    }
+
+    #[test]
+    fn a_pass_goes_to_the_receivers_inertia_point_or_to_a_point_of_the_leading_lattice() {
+        let cfg = SimConfig::deterministic();
+        let st = scene(Vec2::new(25.0, 5.0), Vec2::ZERO);
+        let plan = best_pass(&st, &[], &cfg, 0, false).expect("a free teammate gets a pass");
+        let r = &st.players[1];
+        let inertia = skills::inertia_final_point(r.pos, r.vel, 0.4);
+        let bearing = (r.pos - st.ball.pos).angle();
+        // createLeadingPass: 1.1·d m at the bearing + 15°·a, every second a for d ≤ 2.
+        let on_lattice = (1..=4).any(|d| {
+            let step = if d <= 2 { 2 } else { 1 };
+            (0..24).step_by(step).any(|a| {
+                let p = inertia
+                    + Vec2::from_angle(bearing + (15.0 * a as f64).to_radians()) * (1.1 * d as f64);
+                p.distance(plan.target) < 1e-9
+            })
+        });
+        assert!(
+            on_lattice || plan.target.distance(inertia) < 1e-9,
+            "target {:?} is neither the inertia point {inertia:?} nor a leading point",
+            plan.target
+        );
+        assert!(plan.speed <= cfg.ball.speed_max && plan.speed >= 1.0);
+    }
+
+    #[test]
+    fn the_through_pass_sends_a_runner_into_space_only_when_enabled() {
+        let cfg = SimConfig::deterministic();
+        let st = scene(Vec2::new(28.0, -6.0), Vec2::new(0.6, 0.0));
+        let r = &st.players[1];
+        let inertia = skills::inertia_final_point(r.pos, r.vel, 0.4);
+        let without = best_pass(&st, &[], &cfg, 0, false).expect("a leading or direct pass");
+        assert!(without.target.distance(inertia) <= 4.4 + 1e-9);
+        let with = best_pass(&st, &[], &cfg, 0, true).expect("a pass");
+        let ahead = with.target - inertia;
+        assert!(
+            ahead.length() >= 6.0 - 1e-9
+                && ahead.y.atan2(ahead.x).abs() <= 40f64.to_radians() + 1e-9,
+            "expected a through pass 6–30 m ahead within ±40°, got {:?} from {inertia:?}",
+            with.target
+        );
+        assert!(with.value > without.value);
+    }
+}
