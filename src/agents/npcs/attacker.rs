@@ -788,6 +788,16 @@ enum PassKind {
     Through,
 }
 
+/// What the last screens of a receive point decide ([`best_pass`]).
+enum Screen {
+    /// Skip this point.
+    Next,
+    /// Skip the rest of this circle or direction.
+    EndLine,
+    /// Check its courses; its value.
+    Try(f64),
+}
+
 /// What every course of one `StrictCheckPassGenerator` call shares.
 struct PassCtx<'a> {
     state: &'a MatchState,
@@ -985,9 +995,24 @@ fn best_pass(
     let mut best: Option<PassPlan> = None;
     // The value depends on the point only: a point that cannot beat the best so far needs no
     // reach checks (every check below that ends a loop comes before this one).
-    let beaten = |best: &Option<PassPlan>, point: Vec2| {
+    // The last screens of a leading or through point: its ball travel within `[lo, hi]` (else
+    // `Next` point), this receiver nearest to it (else `EndLine`: the rest of the line is
+    // nearer another receiver), and a value that can beat the best so far (else `Next`; the
+    // value depends on the point only, so such a point needs no reach checks).
+    let screen = |best: &Option<PassPlan>, point: Vec2, j: usize, lo: f64, hi: f64| {
+        let dist = point.distance(from);
+        if dist < lo || dist > hi {
+            return Screen::Next;
+        }
+        if nearest(point) != j {
+            return Screen::EndLine;
+        }
         let value = evaluate_state(state, cfg, me, point, point, false);
-        (best.is_some_and(|b| value <= b.value), value)
+        if best.is_some_and(|b| value <= b.value) {
+            Screen::Next
+        } else {
+            Screen::Try(value)
+        }
     };
     // Direct passes.
     for &j in recv {
@@ -1007,8 +1032,8 @@ fn best_pass(
         {
             continue;
         }
-        let (skip, value) = beaten(&best, point);
-        if skip {
+        let value = evaluate_state(state, cfg, me, point, point, false);
+        if best.is_some_and(|b| value <= b.value) {
             continue;
         }
         let start = 3u32.max(ball_steps(speed_max, dist, decay));
@@ -1059,17 +1084,12 @@ fn best_pass(
                 if own.x < from_own.x && own.distance(our_goal_own) < 16.0 {
                     continue;
                 }
+                let value = match screen(&best, point, j, 3.0, 0.8 * speed_max / (1.0 - decay)) {
+                    Screen::Next => continue,
+                    Screen::EndLine => break,
+                    Screen::Try(value) => value,
+                };
                 let dist = point.distance(from);
-                if dist < 3.0 || dist > 0.8 * speed_max / (1.0 - decay) {
-                    continue;
-                }
-                if nearest(point) != j {
-                    break;
-                }
-                let (skip, value) = beaten(&best, point);
-                if skip {
-                    continue;
-                }
                 // `Line2D(first point, receive point).dist(receiver)`.
                 let u = (point - from).normalize_or_zero();
                 let line_dist = (r.pos - from).perp_dot(u).abs();
@@ -1128,17 +1148,12 @@ fn best_pass(
                 if own.x > 52.5 - 1.5 || own.y.abs() > 34.0 - 1.5 {
                     break;
                 }
+                let value = match screen(&best, point, j, 5.0, 0.9 * speed_max / (1.0 - decay)) {
+                    Screen::Next => continue,
+                    Screen::EndLine => break,
+                    Screen::Try(value) => value,
+                };
                 let dist = point.distance(from);
-                if dist < 5.0 || dist > 0.9 * speed_max / (1.0 - decay) {
-                    continue;
-                }
-                if nearest(point) != j {
-                    break;
-                }
-                let (skip, value) = beaten(&best, point);
-                if skip {
-                    continue;
-                }
                 let mut start = receiver_step(cfg, &mut cache, r, inertia, point, s, false);
                 if !(speed > 0.2
                     && normalize_angle(vel_angle_own - angle).abs() < 15f64.to_radians())
