@@ -819,6 +819,20 @@ struct PassRange {
     max_recv: f64,
 }
 
+impl PassRange {
+    /// The leading and through passes' range: 4 steps from `start`, any arrival speed up to
+    /// `max_recv`.
+    fn four_steps(start: u32, min_first: f64, max_recv: f64) -> PassRange {
+        PassRange {
+            min_step: start,
+            max_step: start + 3,
+            min_first,
+            min_recv: 0.001,
+            max_recv,
+        }
+    }
+}
+
 impl PassCtx<'_> {
     /// `StrictCheckPassGenerator::createPassCommon` for one receive point (without
     /// `CREATE_SEVERAL_CANDIDATES_ON_SAME_POINT`, so one course a point): over the receive steps,
@@ -1096,22 +1110,9 @@ fn best_pass(
                 let penalty = (line_dist * 0.3).floor() as u32;
                 let reach = receiver_step(cfg, &mut cache, r, inertia, point, s, true) + penalty;
                 let start = 4u32.max(ball_steps(speed_max, dist, decay)).max(reach);
-                let range = PassRange {
-                    min_step: start,
-                    max_step: start + 3,
-                    min_first: default_real_speed,
-                    min_recv: 0.001,
-                    max_recv,
-                };
-                ctx.common(
-                    &mut cache,
-                    &mut best,
-                    r,
-                    point,
-                    range,
-                    PassKind::Leading,
-                    value,
-                );
+                let range = PassRange::four_steps(start, default_real_speed, max_recv);
+                let kind = PassKind::Leading;
+                ctx.common(&mut cache, &mut best, r, point, range, kind, value);
             }
         }
     }
@@ -1168,22 +1169,9 @@ fn best_pass(
                     }
                 }
                 let start = start.max(6).max(ball_steps(speed_max, dist, decay));
-                let range = PassRange {
-                    min_step: start,
-                    max_step: start + 3,
-                    min_first: 1.4,
-                    min_recv: 0.001,
-                    max_recv,
-                };
-                ctx.common(
-                    &mut cache,
-                    &mut best,
-                    r,
-                    point,
-                    range,
-                    PassKind::Through,
-                    value,
-                );
+                let range = PassRange::four_steps(start, 1.4, max_recv);
+                let kind = PassKind::Through;
+                ctx.common(&mut cache, &mut best, r, point, range, kind, value);
             }
         }
     }
