@@ -29,8 +29,7 @@ pub struct DribblePlan {
 pub fn can_shoot_from(b: Body<'_>, pos: Vec2, is_self: bool) -> bool {
     let Body { state, cfg, me } = b;
     let s = side_sign(state.players[me].id.side);
-    let goal = Vec2::new(s * HALF_LENGTH, 0.0);
-    if pos.distance(goal) > 17.0 {
+    if !may_shoot_from(b, pos) {
         return false;
     }
     let thr = if is_self { 20.0 * DEG } else { 15.0 * DEG };
@@ -38,19 +37,37 @@ pub fn can_shoot_from(b: Body<'_>, pos: Vec2, is_self: bool) -> bool {
     let a1 = (Vec2::new(s * HALF_LENGTH, -half) - pos).angle();
     let a2 = (Vec2::new(s * HALF_LENGTH, half) - pos).angle();
     let width = normalize_angle(a2 - a1);
+    // An opponent's hide cone (the direction to its inertia final point and the cone's half
+    // width) depends on `pos` and the opponent only, not on the sampled direction: it is computed
+    // the first time a direction reaches that opponent and reused by the later directions (the
+    // same values tested in the same order, so the same answer, with one atan2 and one asin per
+    // opponent instead of per opponent and direction).
+    let cone_of = |o: &PlayerState| {
+        let oty = ptype(cfg, o);
+        let q = inertia_final_point(o.pos, o.vel, oty.player_decay);
+        let dist = q.distance(pos).max(1e-6);
+        let control = if o.goalie {
+            cfg.catch.catchable_area_l
+        } else {
+            cfg.kickable_area(oty)
+        };
+        ((q - pos).angle(), (control / dist).min(1.0).asin())
+    };
+    let mut cones = [(0.0f64, 0.0f64); CAN_SHOOT_CACHED];
+    let mut known = 0usize;
     'dirs: for k in 0..=10 {
         let dir = a1 + width * k as f64 / 10.0;
-        for o in opponents(state, me) {
-            let oty = ptype(cfg, o);
-            let q = inertia_final_point(o.pos, o.vel, oty.player_decay);
-            let dist = q.distance(pos).max(1e-6);
-            let control = if o.goalie {
-                cfg.catch.catchable_area_l
+        for (j, o) in opponents(state, me).enumerate() {
+            let (angle, cone) = if j < known {
+                cones[j]
+            } else if j < CAN_SHOOT_CACHED {
+                cones[j] = cone_of(o);
+                known = j + 1;
+                cones[j]
             } else {
-                cfg.kickable_area(oty)
+                cone_of(o)
             };
-            let cone = (control / dist).min(1.0).asin();
-            let gap = normalize_angle((q - pos).angle() - dir).abs() - cone;
+            let gap = normalize_angle(angle - dir).abs() - cone;
             if gap < thr {
                 continue 'dirs;
             }
@@ -58,6 +75,18 @@ pub fn can_shoot_from(b: Body<'_>, pos: Vec2, is_self: bool) -> bool {
         return true;
     }
     false
+}
+
+/// Opponents whose hide cones [`can_shoot_from`] keeps between its directions (a team has at
+/// most 11 players; any beyond are recomputed per direction).
+const CAN_SHOOT_CACHED: usize = 11;
+
+/// The distance test of [`can_shoot_from`]: `pos` is within 17 m of their goal centre. Where
+/// it fails, `can_shoot_from` is `false` without looking at the opponents.
+pub fn may_shoot_from(b: Body<'_>, pos: Vec2) -> bool {
+    let s = side_sign(b.state.players[b.me].id.side);
+    let goal = Vec2::new(s * HALF_LENGTH, 0.0);
+    !(pos.distance(goal) > 17.0)
 }
 
 /// HFO's short-dribble generator (`hfo.md` §5.4, `npc.md` §4.4): the best of 16 directions
