@@ -43,6 +43,55 @@ fn triangles() -> &'static [[u16; 3]] {
     })
 }
 
+/// How far [`triangle_boxes`] widen each triangle's bounding box, m. `weights` accepts a point
+/// only if its three barycentric weights are ≥ −10⁻⁹, which holds within
+/// 10⁻⁹·|2a − b − c| (< 10⁻⁶ m for samples within ±55 × ±36) of the triangle; a point farther
+/// than this margin outside the box is therefore rejected by `weights` anyway.
+const BOX_MARGIN: f64 = 1e-3;
+
+/// The bounding boxes `[min x, min y, max x, max y]` of [`triangles`] (same order), widened by
+/// [`BOX_MARGIN`]: a cheap test that skips the triangles that cannot contain the ball. They
+/// depend on the fixed samples only, so they are built once with the triangulation.
+fn triangle_boxes() -> &'static [[f64; 4]] {
+    static BOXES: OnceLock<Vec<[f64; 4]>> = OnceLock::new();
+    BOXES.get_or_init(|| {
+        triangles()
+            .iter()
+            .map(|t| {
+                let mut b = [
+                    f64::INFINITY,
+                    f64::INFINITY,
+                    f64::NEG_INFINITY,
+                    f64::NEG_INFINITY,
+                ];
+                for &k in t {
+                    let s = SAMPLES[k as usize][0];
+                    b[0] = b[0].min(s[0]);
+                    b[1] = b[1].min(s[1]);
+                    b[2] = b[2].max(s[0]);
+                    b[3] = b[3].max(s[1]);
+                }
+                [
+                    b[0] - BOX_MARGIN,
+                    b[1] - BOX_MARGIN,
+                    b[2] + BOX_MARGIN,
+                    b[3] + BOX_MARGIN,
+                ]
+            })
+            .collect()
+    })
+}
+
+/// The first triangle (in [`triangles`] order) containing `p` and `p`'s weights in it: the
+/// triangles whose widened box misses `p` are skipped without computing their weights.
+fn containing(p: Vec2) -> Option<([u16; 3], [f64; 3])> {
+    triangles()
+        .iter()
+        .zip(triangle_boxes())
+        .filter(|(_, b)| p.x >= b[0] && p.y >= b[1] && p.x <= b[2] && p.y <= b[3])
+        .find_map(|(&t, _)| weights(t, p).map(|w| (t, w)))
+}
+
 /// Circumcircle (centre, squared radius) of a triangle; `None` if degenerate.
 fn circumcircle(a: Vec2, b: Vec2, c: Vec2) -> Option<(Vec2, f64)> {
     let d = 2.0 * (a.x * (b.y - c.y) + b.x * (c.y - a.y) + c.x * (a.y - b.y));
@@ -131,14 +180,12 @@ pub fn home_position(unum: u8, ball: Vec2) -> Option<Vec2> {
     }
     let u = unum as usize;
     let pos = |s: usize| Vec2::new(SAMPLES[s][u][0], SAMPLES[s][u][1]);
-    for &t in triangles() {
-        if let Some(w) = weights(t, ball) {
-            let mut r = Vec2::new(0.0, 0.0);
-            for k in 0..3 {
-                r += pos(t[k] as usize) * w[k];
-            }
-            return Some(r);
+    if let Some((t, w)) = containing(ball) {
+        let mut r = Vec2::new(0.0, 0.0);
+        for k in 0..3 {
+            r += pos(t[k] as usize) * w[k];
         }
+        return Some(r);
     }
     // Outside the samples' hull: the nearest sample (librcsc's `findNearestVertex`).
     let nearest = (0..SAMPLES.len()).min_by(|&a, &b| {
@@ -176,6 +223,29 @@ mod tests {
             sum += area;
         }
         assert!((sum - 109.0 * 72.0).abs() < 1e-6, "area {sum}");
+    }
+
+    /// The box-filtered search finds the same triangle and weights as trying every triangle in
+    /// order, on a 0.25 m grid over and beyond the samples' hull and on the samples themselves.
+    #[test]
+    fn the_box_filter_finds_the_same_triangle() {
+        let plain = |p: Vec2| {
+            triangles()
+                .iter()
+                .find_map(|&t| weights(t, p).map(|w| (t, w)))
+        };
+        let mut points: Vec<Vec2> = SAMPLES
+            .iter()
+            .map(|s| Vec2::new(s[0][0], s[0][1]))
+            .collect();
+        for i in 0..=460 {
+            for j in 0..=312 {
+                points.push(Vec2::new(-57.5 + 0.25 * i as f64, -39.0 + 0.25 * j as f64));
+            }
+        }
+        for p in points {
+            assert_eq!(containing(p), plain(p), "at {p:?}");
+        }
     }
 
     /// At a sample's ball position the formation gives that sample's positions exactly, and
