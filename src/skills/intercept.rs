@@ -116,27 +116,24 @@ impl ReachCache {
         }
     }
 
-    /// The estimates of player type `player_type` (an out-of-range type uses type 0's).
-    pub fn get(&mut self, cfg: &SimConfig, player_type: usize) -> ReachEstimate {
+    /// The estimates of player type `player_type` (an out-of-range type uses type 0's), by
+    /// reference (they are a few hundred bytes; the hot opponent checks read a field or two).
+    /// A fifth type replaces the last slot's: an estimate depends on `cfg` and the type only, so
+    /// rebuilding one gives the same values.
+    pub fn get(&mut self, cfg: &SimConfig, player_type: usize) -> &ReachEstimate {
         let t = if player_type < cfg.player_types.len() {
             player_type
         } else {
             0
         };
-        for k in 0..self.ty.len() {
-            if self.ty[k] == t
-                && let Some(e) = self.est[k]
-            {
-                return e;
-            }
-            if self.est[k].is_none() {
-                let e = ReachEstimate::new(cfg, &cfg.player_types[t]);
-                self.ty[k] = t;
-                self.est[k] = Some(e);
-                return e;
-            }
+        let k = (0..self.ty.len())
+            .find(|&k| self.ty[k] == t || self.est[k].is_none())
+            .unwrap_or(self.ty.len() - 1);
+        if self.ty[k] != t {
+            self.ty[k] = t;
+            self.est[k] = None;
         }
-        ReachEstimate::new(cfg, &cfg.player_types[t])
+        self.est[k].get_or_insert_with(|| ReachEstimate::new(cfg, &cfg.player_types[t]))
     }
 }
 

@@ -245,11 +245,11 @@ fn create_course(
         if normalize_angle(move_angle - (o.pos - p.pos).angle()).abs() > PI / 2.0 {
             continue;
         }
-        let table = tables.get(cfg, o.player_type).table;
+        let table = &tables.get(cfg, o.player_type).table;
         let reached = if o.goalie {
-            goalie_can_catch(b, o, age, &table, &path, &mut c)
+            goalie_can_catch(b, o, age, table, &path, &mut c)
         } else {
-            opponent_can_reach(cfg, o, age, &table, &path, &mut c)
+            opponent_can_reach(cfg, o, age, table, &path, &mut c)
         };
         if reached {
             return None;

@@ -346,7 +346,7 @@ fn best_cross(state: &MatchState, ages: &[u32], cfg: &SimConfig, me: usize) -> O
             continue;
         }
         let rty = &cfg.player_types[r.player_type];
-        let reach = cache.get(cfg, r.player_type);
+        let reach = *cache.get(cfg, r.player_type);
         let recv_pos = skills::inertia_final_point(r.pos, r.vel, rty.player_decay);
         let recv_dist = first.distance(recv_pos);
         let recv_angle = (recv_pos - first).angle();
