@@ -367,14 +367,7 @@ impl InterceptTable {
             } else if dist - r > a_full * g[n] + 1e-12 {
                 None
             } else {
-                let mode = Mode {
-                    n,
-                    w,
-                    dist,
-                    r,
-                    g: &g,
-                    cum_turn: &cum_turn,
-                };
+                let mode = Mode::new(n, w, dist, r, &g, &cum_turn);
                 let mut best: Option<(u32, u32, InterceptStep)> = None;
                 let mut consider = |cand: Option<InterceptStep>, rank: u32| {
                     if let Some(c) = cand {
@@ -457,14 +450,40 @@ impl InterceptTable {
 /// One cycle's geometry for the intercept modes.
 struct Mode<'a> {
     n: usize,
-    w: Vec2,
     dist: f64,
     r: f64,
     g: &'a [f64; INTERCEPT_MAX_CYCLE + 1],
     cum_turn: &'a [f64; 9],
+    /// `w.angle()`, the direction to the ball point.
+    w_angle: f64,
+    /// `asin(min(1, r / dist))`, the heading tolerance.
+    tol: f64,
 }
 
-impl Mode<'_> {
+impl<'a> Mode<'a> {
+    /// The geometry of cycle `n`. The direction to the ball point and the heading tolerance
+    /// depend on `w`, `dist` and `r` only, not on the dash mode, so they are computed here once
+    /// for the up to five modes [`Mode::plan`] tries (the same expressions as before, so the
+    /// same values).
+    fn new(
+        n: usize,
+        w: Vec2,
+        dist: f64,
+        r: f64,
+        g: &'a [f64; INTERCEPT_MAX_CYCLE + 1],
+        cum_turn: &'a [f64; 9],
+    ) -> Mode<'a> {
+        Mode {
+            n,
+            dist,
+            r,
+            g,
+            cum_turn,
+            w_angle: w.angle(),
+            tol: (r / dist).min(1.0).asin(),
+        }
+    }
+
     /// Dashing with heading `heading` (after optional turns toward the ball point), with full-power
     /// acceleration `a_full` and acceleration `per_power` per power unit.
     #[expect(
@@ -484,8 +503,8 @@ impl Mode<'_> {
         if a_full <= 0.0 {
             return None;
         }
-        let phi = normalize_angle(self.w.angle() - heading).abs();
-        let tol = (self.r / self.dist).min(1.0).asin();
+        let phi = normalize_angle(self.w_angle - heading).abs();
+        let tol = self.tol;
         let turns = if phi <= tol {
             0
         } else if !allow_turn {
@@ -533,9 +552,9 @@ impl Mode<'_> {
         let face = if turns == 0 {
             normalize_angle(heading - if back { PI } else { 0.0 } - dash_dir * DEG)
         } else if back {
-            normalize_angle(self.w.angle() + PI)
+            normalize_angle(self.w_angle + PI)
         } else {
-            self.w.angle()
+            self.w_angle
         };
         Some(InterceptStep {
             cycle: self.n as u32,
@@ -623,14 +642,7 @@ pub fn goalie_best_intercept(b: Body<'_>, opp_min: u32) -> Option<Command> {
         let cmd = if dist <= r {
             Some(Command::Turn { moment: 0.0 })
         } else {
-            let mode = Mode {
-                n,
-                w,
-                dist,
-                r,
-                g: &g,
-                cum_turn: &cum_turn,
-            };
+            let mode = Mode::new(n, w, dist, r, &g, &cum_turn);
             let fwd = mode
                 .plan(p.body, a_full, per_power, 0.0, false, false, bp)
                 .map(|e| (e, false));
