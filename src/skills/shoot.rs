@@ -81,6 +81,15 @@ pub fn best_shot_course_on_beliefs(
     let goalie = opponents(state, me).find(|o| o.goalie);
     let goalie_angle = goalie.map(|g| (g.pos - b0).angle());
     let mut tables = ReachCache::new();
+    // The direction from the kicker to each opponent, for `create_course`'s "ahead of the
+    // kicker" test: it depends on the positions only, not on the course, so it is computed once
+    // here instead of for every target and speed (players beyond the array are computed there).
+    let mut opp_dirs = [0.0f64; SHOT_OPP_DIRS];
+    for (d, o) in opp_dirs.iter_mut().zip(&state.players) {
+        if o.id.side != p.id.side {
+            *d = (o.pos - p.pos).angle();
+        }
+    }
     let mut best: Option<ShotCourse> = None;
     for i in 0..25 {
         let y_own = y_lo + (y_hi - y_lo) * i as f64 / 24.0;
@@ -88,6 +97,8 @@ pub fn best_shot_course_on_beliefs(
         let mv = target - b0;
         let dist = mv.length();
         let Some(u) = unit(mv) else { continue };
+        // The course direction, once per target (not once per speed and again per score).
+        let u_angle = u.angle();
         let one_max = max_speed_along(u, vb0, a0, s_max);
         let mut v = ((dist + 5.0) * (1.0 - bd)).max(one_max.max(1.5));
         loop {
@@ -95,11 +106,15 @@ pub fn best_shot_course_on_beliefs(
             if over {
                 v = s_max;
             }
-            if let Some(mut c) = create_course(b, ages, &mut tables, b0, u, dist, v) {
+            let dirs = CourseDirs {
+                course: u_angle,
+                opponents: &opp_dirs,
+            };
+            if let Some(mut c) = create_course(b, ages, &mut tables, b0, u, dirs, dist, v) {
                 c.index = i;
                 c.target = target;
                 c.one_kick = v <= one_max + 0.001;
-                c.score = score_course(&c, u, goalie_angle, dist, y_own);
+                c.score = score_course(&c, u_angle, goalie_angle, dist, y_own);
                 if best.is_none_or(|b| c.score > b.score) {
                     best = Some(c);
                 }
@@ -116,8 +131,27 @@ pub fn best_shot_course_on_beliefs(
     best
 }
 
-/// `evaluateCourses` for one course.
-fn score_course(c: &ShotCourse, u: Vec2, goalie_angle: Option<f64>, dist: f64, y_own: f64) -> f64 {
+/// Players whose direction from the kicker [`best_shot_course_on_beliefs`] computes once per
+/// call (22: two full teams).
+const SHOT_OPP_DIRS: usize = 22;
+
+/// The directions `create_course` tests opponents against: the course's (`u.angle()`) and the
+/// kicker's to each player by index (`(o.pos − p.pos).angle()`, for opponents; the first
+/// [`SHOT_OPP_DIRS`] players), both computed once per call or target.
+#[derive(Clone, Copy)]
+struct CourseDirs<'a> {
+    course: f64,
+    opponents: &'a [f64; SHOT_OPP_DIRS],
+}
+
+/// `evaluateCourses` for one course (`u_angle` the course direction).
+fn score_course(
+    c: &ShotCourse,
+    u_angle: f64,
+    goalie_angle: Option<f64>,
+    dist: f64,
+    y_own: f64,
+) -> f64 {
     let mut score = 1.0;
     if c.one_kick {
         score += 50.0;
@@ -130,7 +164,7 @@ fn score_course(c: &ShotCourse, u: Vec2, goalie_angle: Option<f64>, dist: f64, y
     }
     if let Some(ga) = goalie_angle {
         let var = if c.goalie_never_reach { 1.0 } else { 100.0 };
-        let diff = normalize_angle(u.angle() - ga).abs() / DEG;
+        let diff = normalize_angle(u_angle - ga).abs() / DEG;
         score *= 1.0 - (-diff * diff / (2.0 * var)).exp();
     }
     if dist * dist > 64.0 {
@@ -159,7 +193,8 @@ impl ShotPath {
 }
 
 /// Cycles a player at `at` (its type `ty`, the state `pl`) needs to put the ball at distance
-/// `td` in direction `dir` within `turn_tol`: dashes from the dash table over `dash_dist`, plus
+/// `td` in direction `dir` (`(ball − at).angle()`, computed only when the turns are estimated)
+/// within `turn_tol`: dashes from the dash table over `dash_dist`, plus
 /// turns and one cycle for the turn (`FieldAnalyzer`'s estimate); `None` when the table says more
 /// than `c + age` dashes are needed anyway. A player last seen `age > 0` cycles ago is taken to
 /// need `unseen_body_turns` turns (its body is not known), unless that is `u32::MAX` (keep the
@@ -175,7 +210,7 @@ fn reach_steps(
     table: &DashTable,
     c: u32,
     td: f64,
-    dir: f64,
+    (at, ball): (Vec2, Vec2),
     dash_dist: f64,
     turn_tol: f64,
     age: u32,
@@ -188,6 +223,7 @@ fn reach_steps(
     let n_turn = if age > 0 && unseen_body_turns != u32::MAX {
         unseen_body_turns
     } else {
+        let dir = (ball - at).angle();
         predict_turn_cycles(cfg, ty, pl.body, pl.vel.length(), td, dir, turn_tol, true)
     };
     Some(if n_turn == 0 {
@@ -198,12 +234,17 @@ fn reach_steps(
 }
 
 /// `createShoot`: the course at first speed `v`, or `None` if an opponent gets there first.
+#[expect(
+    clippy::too_many_arguments,
+    reason = "the course and the directions computed once for it"
+)]
 fn create_course(
     b: Body<'_>,
     ages: &[u32],
     tables: &mut ReachCache,
     b0: Vec2,
     u: Vec2,
+    dirs: CourseDirs<'_>,
     dist: f64,
     v: f64,
 ) -> Option<ShotCourse> {
@@ -226,7 +267,7 @@ fn create_course(
     if steps <= 1 {
         return Some(c);
     }
-    let move_angle = u.angle();
+    let move_angle = dirs.course;
     let path = ShotPath { b0, u, v, steps };
     for (i, o) in state.players.iter().enumerate() {
         if o.id.side == p.id.side || o.tackle_cycles > 0 {
@@ -242,7 +283,12 @@ fn create_course(
         {
             continue;
         }
-        if normalize_angle(move_angle - (o.pos - p.pos).angle()).abs() > PI / 2.0 {
+        let to_o = dirs
+            .opponents
+            .get(i)
+            .copied()
+            .unwrap_or_else(|| (o.pos - p.pos).angle());
+        if normalize_angle(move_angle - to_o).abs() > PI / 2.0 {
             continue;
         }
         let table = &tables.get(cfg, o.player_type).table;
@@ -315,7 +361,6 @@ fn goalie_can_catch(
             dash_dist -= control * 0.9;
             dash_dist *= 0.999;
         }
-        let dir = (ball - gi).angle();
         // Its body unseen since the last cycle: no turns (`bodyCount() > 1`).
         let turns = if age > 1 { 0 } else { u32::MAX };
         let Some(n_step) = reach_steps(
@@ -325,7 +370,7 @@ fn goalie_can_catch(
             table,
             c,
             td,
-            dir,
+            (gi, ball),
             dash_dist,
             control + 0.1,
             age,
@@ -380,10 +425,20 @@ fn opponent_can_reach(
         if c > 1 {
             dash_dist -= control * 0.8;
         }
-        let dir = (ball - oi).angle();
         // Its body unseen (`bodyCount() > 0`): one turn.
-        let Some(n_step) = reach_steps(cfg, oty, o, table, c, td, dir, dash_dist, control, age, 1)
-        else {
+        let Some(n_step) = reach_steps(
+            cfg,
+            oty,
+            o,
+            table,
+            c,
+            td,
+            (oi, ball),
+            dash_dist,
+            control,
+            age,
+            1,
+        ) else {
             continue;
         };
         if n_step < c + age.min(1) {
