@@ -50,6 +50,11 @@ pub struct Reach {
 
 impl Reach {
     /// The table for player `me`.
+    ///
+    /// Only the minima of the teammates' and the opponents' [`reach_ball`] matter, so each team
+    /// is tried nearest to the ball first, and a player whose lower bound (`ReachBound`) shows
+    /// it cannot beat the team's minimum so far is not computed (the minima are those of all
+    /// players).
     pub fn of(state: &MatchState, cfg: &SimConfig, me: usize) -> Reach {
         let side = state.players[me].id.side;
         let ball = state.ball.pos;
@@ -61,23 +66,125 @@ impl Reach {
             mate_kickable: false,
             opp_kickable: false,
         };
+        let ka_of = |o: &crate::sim::state::PlayerState| {
+            cfg.kickable_area(&cfg.player_types[o.player_type])
+        };
+        let reach_of = |o: &crate::sim::state::PlayerState| {
+            reach_ball(o.pos, o.vel, o.body, ball, bv, ka_of(o), cfg)
+        };
+        // (distance to the ball, player index) of each team's others; a twelfth is computed at
+        // once (a team has at most 11 players).
+        let mut mates = [(0.0f64, 0usize); 11];
+        let mut opps = [(0.0f64, 0usize); 11];
+        let (mut n_mates, mut n_opps) = (0, 0);
         for (i, o) in state.players.iter().enumerate() {
-            let ka = cfg.kickable_area(&cfg.player_types[o.player_type]);
+            let ka = ka_of(o);
             if i == me {
                 r.self_min = reach_ball(o.pos, o.vel, o.body, ball, bv, ka - 0.1, cfg);
                 continue;
             }
-            let kickable = o.pos.distance(ball) <= ka;
-            let n = reach_ball(o.pos, o.vel, o.body, ball, bv, ka, cfg);
+            let d0 = o.pos.distance(ball);
+            let kickable = d0 <= ka;
             if o.id.side == side {
-                r.mate_min = r.mate_min.min(n);
                 r.mate_kickable |= kickable;
+                if n_mates < mates.len() {
+                    mates[n_mates] = (d0, i);
+                    n_mates += 1;
+                } else {
+                    r.mate_min = r.mate_min.min(reach_of(o));
+                }
             } else {
-                r.opp_min = r.opp_min.min(n);
                 r.opp_kickable |= kickable;
+                if n_opps < opps.len() {
+                    opps[n_opps] = (d0, i);
+                    n_opps += 1;
+                } else {
+                    r.opp_min = r.opp_min.min(reach_of(o));
+                }
+            }
+        }
+        let bound = ReachBound::new(cfg, ball, bv);
+        for (list, min) in [
+            (&mut mates[..n_mates], &mut r.mate_min),
+            (&mut opps[..n_opps], &mut r.opp_min),
+        ] {
+            list.sort_by(|a, b| a.0.total_cmp(&b.0));
+            for &(_, i) in list.iter() {
+                let o = &state.players[i];
+                if bound.reaches_before(o.pos, o.vel, ka_of(o), *min) {
+                    *min = (*min).min(reach_of(o));
+                }
             }
         }
         r
+    }
+}
+
+/// A lower bound of [`reach_ball`] for one ball (at `ball`, velocity `ball_vel`), to skip
+/// players that cannot beat a known minimum.
+///
+/// `reach_ball` returns a cycle `n ≤ 30` only if the gap `d_n` between the player's coasting
+/// position and the ball at `n` is at most `r` or at most `r` plus `covered[n]`, the distance
+/// of `n` full dashes of the default type from rest (its own test, `covered[n] < d − r` goes on
+/// to the next cycle); otherwise it returns 1000. For `n ≤ k`, the ball lies on the segment from
+/// `ball` to its position at `k` (it moves in a straight line), the player's coasting position
+/// within `|vel|/(1 − decay)` of `pos`, and `covered[n] ≤ covered[k]` (it grows with `n`), so
+/// `d_n ≥ dist(pos, segment) − |vel|/(1 − decay)`. When that exceeds `covered[k] + r` (plus a
+/// 10⁻⁶ m margin for rounding), no cycle up to `k` is returned. This depends on `reach_ball`'s
+/// model (default type, ball decay 0.94); `reach_bound_keeps_the_minima` checks it.
+struct ReachBound {
+    ball: Vec2,
+    /// The ball's displacement after `k` cycles, k = 0..=30.
+    travel: [Vec2; 31],
+    /// `reach_ball`'s `covered[k]`, k = 0..=30.
+    covered: [f64; 31],
+    /// `1 / (1 − player_decay)` of the default type.
+    drift: f64,
+}
+
+impl ReachBound {
+    fn new(cfg: &SimConfig, ball: Vec2, ball_vel: Vec2) -> ReachBound {
+        let ty = &cfg.player_types[0];
+        let decay = ty.player_decay;
+        let u_inf = 100.0 * ty.dash_power_rate / (1.0 - decay);
+        let mut travel = [Vec2::ZERO; 31];
+        let mut covered = [0.0; 31];
+        let (mut t, mut v, mut dk) = (Vec2::ZERO, ball_vel, 1.0);
+        for k in 0..31 {
+            if k > 0 {
+                t += v;
+                v *= 0.94;
+                dk *= decay;
+            }
+            travel[k] = t;
+            covered[k] = u_inf * (k as f64 - decay * (1.0 - dk) / (1.0 - decay));
+        }
+        ReachBound {
+            ball,
+            travel,
+            covered,
+            drift: 1.0 / (1.0 - decay),
+        }
+    }
+
+    /// `false` only when `reach_ball` for a player at `pos` with velocity `vel` and control
+    /// radius `r` is certainly at least `min` (then it cannot lower the minimum).
+    fn reaches_before(&self, pos: Vec2, vel: Vec2, r: f64, min: u32) -> bool {
+        if min == 0 {
+            return false;
+        }
+        let k = (min.min(31) - 1) as usize;
+        let seg = self.travel[k];
+        let rel = pos - self.ball;
+        let len2 = seg.length_squared();
+        let t = if len2 > 1e-12 {
+            (rel.dot(seg) / len2).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        let gap = (rel - seg * t).length() - vel.length() * self.drift;
+        // Not `gap <= …`: a NaN computes the player.
+        !(gap > self.covered[k] + r + 1e-6)
     }
 }
 
@@ -425,4 +532,101 @@ pub fn force_kick(state: &MatchState, cfg: &SimConfig, me: usize) -> Option<Comm
     let target = Vec2::new(goal_x * s, 0.0);
     let dir = (target - state.ball.pos).normalize_or_zero();
     Some(skills::kick_for_velocity(b, dir * cfg.ball.speed_max).0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sim::state::{BallState, PlayMode, PlayerId, PlayerState, RefereeState};
+
+    /// [`Reach::of`] as it was written before the bound: every player's `reach_ball`.
+    fn reach_plain(state: &MatchState, cfg: &SimConfig, me: usize) -> Reach {
+        let side = state.players[me].id.side;
+        let (ball, bv) = (state.ball.pos, state.ball.vel);
+        let mut r = Reach {
+            self_min: 1000,
+            mate_min: 1000,
+            opp_min: 1000,
+            mate_kickable: false,
+            opp_kickable: false,
+        };
+        for (i, o) in state.players.iter().enumerate() {
+            let ka = cfg.kickable_area(&cfg.player_types[o.player_type]);
+            if i == me {
+                r.self_min = reach_ball(o.pos, o.vel, o.body, ball, bv, ka - 0.1, cfg);
+                continue;
+            }
+            let kickable = o.pos.distance(ball) <= ka;
+            let n = reach_ball(o.pos, o.vel, o.body, ball, bv, ka, cfg);
+            if o.id.side == side {
+                r.mate_min = r.mate_min.min(n);
+                r.mate_kickable |= kickable;
+            } else {
+                r.opp_min = r.opp_min.min(n);
+                r.opp_kickable |= kickable;
+            }
+        }
+        r
+    }
+
+    /// Skipping the players whose [`ReachBound`] cannot beat the minimum keeps the minima: random
+    /// 4-against-4 states (positions over the pitch and clustered near the ball, speeds up to
+    /// the players' and the ball's maxima) give the same table as computing every player.
+    #[test]
+    fn reach_bound_keeps_the_minima() {
+        let cfg = SimConfig::default();
+        let mut seed: u64 = 0x9e37_79b9_7f4a_7c15;
+        let mut next = move || {
+            seed = seed
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut skipped_any = false;
+        for case in 0..3000 {
+            let ball = Vec2::new(next() * 105.0 - 52.5, next() * 68.0 - 34.0);
+            let ball_vel = Vec2::from_angle(next() * 6.3) * (next() * 3.0);
+            let spread = if case % 2 == 0 { 60.0 } else { 8.0 };
+            let players = (0..8)
+                .map(|k| {
+                    let side = if k < 4 { Side::Left } else { Side::Right };
+                    let pos = ball + Vec2::new(next() - 0.5, next() - 0.5) * spread;
+                    let mut p = PlayerState::new(
+                        PlayerId {
+                            side,
+                            unum: (k % 4 + 1) as u8,
+                        },
+                        k % 4 == 0,
+                        pos,
+                        &cfg.stamina,
+                    );
+                    p.vel = Vec2::from_angle(next() * 6.3) * (next() * 1.05);
+                    p.body = next() * 6.3 - 3.15;
+                    p
+                })
+                .collect();
+            let state = MatchState {
+                time: 0,
+                play_mode: PlayMode::PlayOn,
+                ball: BallState {
+                    pos: ball,
+                    vel: ball_vel,
+                },
+                players,
+                referee: RefereeState {
+                    prev_ball: ball,
+                    ..RefereeState::default()
+                },
+            };
+            for me in 0..8 {
+                let fast = Reach::of(&state, &cfg, me);
+                assert_eq!(fast, reach_plain(&state, &cfg, me), "case {case}, me {me}");
+                let bound = ReachBound::new(&cfg, ball, ball_vel);
+                skipped_any |= state.players.iter().any(|o| {
+                    !bound.reaches_before(o.pos, o.vel, cfg.kickable_area(&cfg.player_types[0]), 5)
+                });
+            }
+        }
+        assert!(skipped_any, "the bound never skips a player");
+    }
 }
