@@ -283,20 +283,54 @@ fn evaluate_state(
     holder_pos: Vec2,
     is_self: bool,
 ) -> f64 {
+    let Some(mut v) = position_value(state, me, ball) else {
+        return f64::NEG_INFINITY;
+    };
+    if skills::can_shoot_from(skills::Body::new(state, cfg, me), holder_pos, is_self) {
+        v += shot_bonus(is_self);
+    }
+    v
+}
+
+/// An upper bound of [`evaluate_state`] without its shot test: the bonus is added wherever
+/// `can_shoot_from` may hold (`skills::may_shoot_from`, the holder within its range of the goal),
+/// so the bound equals the value there when the shot is clear and exceeds it otherwise.
+fn evaluate_state_bound(
+    state: &MatchState,
+    cfg: &SimConfig,
+    me: usize,
+    ball: Vec2,
+    holder_pos: Vec2,
+    is_self: bool,
+) -> f64 {
+    let Some(v) = position_value(state, me, ball) else {
+        return f64::NEG_INFINITY;
+    };
+    if skills::may_shoot_from(skills::Body::new(state, cfg, me), holder_pos) {
+        v + shot_bonus(is_self)
+    } else {
+        v
+    }
+}
+
+/// [`evaluate_state`]'s value of the ball position: `None` out of the pitch, else ball x (own
+/// frame) plus max(0, 40 − distance to their goal).
+fn position_value(state: &MatchState, me: usize, ball: Vec2) -> Option<f64> {
     let s = if state.players[me].id.side == Side::Left {
         1.0
     } else {
         -1.0
     };
     if ball.x.abs() > 52.5 || ball.y.abs() > 34.0 {
-        return f64::NEG_INFINITY;
+        return None;
     }
     let goal = Vec2::new(52.5 * s, 0.0);
-    let mut v = ball.x * s + (40.0 - ball.distance(goal)).max(0.0);
-    if skills::can_shoot_from(skills::Body::new(state, cfg, me), holder_pos, is_self) {
-        v += if is_self { 1.5e6 } else { 1.0e6 };
-    }
-    v
+    Some(ball.x * s + (40.0 - ball.distance(goal)).max(0.0))
+}
+
+/// [`evaluate_state`]'s bonus for a possible shot from the holder's position.
+fn shot_bonus(is_self: bool) -> f64 {
+    if is_self { 1.5e6 } else { 1.0e6 }
 }
 
 /// `CrossGenerator` (HFO `src/chain_action/cross_generator.cpp`) with this player as the passer:
@@ -644,7 +678,8 @@ fn strict_shoot_kick(b: skills::Body<'_>, c: skills::ShotCourse) -> Option<(Comm
 /// less a bonus, are at most `self_step`. The bonus is +1 for `recv` short of x = 27, and for an
 /// opponent ahead of the ball (> 0.8 m along the pass) +1 more plus `posCount − 1` (≤ 8); for
 /// one beside or behind it is `posCount` less one when `recv` is beyond the offside line or
-/// x = 35 (0 to 3); −5 for a tackling opponent. `ages` are the opponents' `posCount`s.
+/// x = 35 (0 to 3); −5 for a tackling opponent. `ages` are the opponents' `posCount`s; `offside`
+/// is `basic_move::offside_line(state, me)`.
 #[expect(
     clippy::too_many_arguments,
     reason = "the generator's candidate is these values"
@@ -655,6 +690,7 @@ fn self_pass_safe(
     cache: &mut skills::ReachCache,
     cfg: &SimConfig,
     me: usize,
+    offside: f64,
     n_turn: u32,
     n_dash: u32,
     ball: Vec2,
@@ -664,16 +700,15 @@ fn self_pass_safe(
     let s = if p.id.side == Side::Left { 1.0 } else { -1.0 };
     let own_recv = recv * s;
     let self_step = 1 + n_turn + n_dash;
-    let along = Vec2::from_angle(-(recv - ball).angle());
+    let along = AlongPass::new(ball, recv);
     let in_penalty_area = own_recv.x > 36.0 && own_recv.y.abs() < 20.16;
-    let offside = crate::agents::npcs::basic_move::offside_line(state, me);
     for (i, o) in state.players.iter().enumerate() {
         if o.id.side == p.id.side {
             continue;
         }
         let age = i64::from(ages.get(i).copied().unwrap_or(0));
-        let rel = (o.pos - ball).rotate(along);
-        if rel.x < -4.0 {
+        let d = o.pos - ball;
+        if along.beyond(d, -4.0, false) {
             continue;
         }
         let oty = &cfg.player_types[o.player_type];
@@ -716,7 +751,7 @@ fn self_pass_safe(
         if o.tackle_cycles > 0 {
             bonus = -5;
         }
-        if rel.x > 0.8 {
+        if along.beyond(d, 0.8, true) {
             bonus += 1 + (age - 1).clamp(0, 8);
         } else {
             let penalty = i64::from(own_recv.x > offside || own_recv.x > 35.0);
@@ -727,6 +762,54 @@ fn self_pass_safe(
         }
     }
     true
+}
+
+/// The along-the-pass coordinate of [`self_pass_safe`]'s opponent tests:
+/// `(d.rotate(Vec2::from_angle(−(recv − ball).angle()))).x` compared with a threshold, without
+/// the atan2 and sin/cos where the answer is clear. That exact coordinate and the projection of `d`
+/// on the unit vector `(recv − ball)/|recv − ball|` are the same number up to rounding (a few ulps
+/// of |d|, below 10⁻¹² m on the pitch), so wherever the projection is more than
+/// [`AlongPass::GUARD`] from the threshold the comparison has the same outcome; only nearer (or
+/// for a zero-length pass) the exact coordinate is computed, once per pass.
+struct AlongPass {
+    w: Vec2,
+    unit: Option<Vec2>,
+    exact: std::cell::Cell<Option<Vec2>>,
+}
+
+impl AlongPass {
+    /// Projections this close to a threshold are decided on the exact coordinate, m.
+    const GUARD: f64 = 1e-6;
+
+    fn new(ball: Vec2, recv: Vec2) -> AlongPass {
+        let w = recv - ball;
+        let n = w.length();
+        AlongPass {
+            w,
+            unit: (n > 1e-6).then(|| w / n),
+            exact: std::cell::Cell::new(None),
+        }
+    }
+
+    /// `rel.x > thr` (`above`) or `rel.x < thr` (not `above`) for `rel` the exact coordinate.
+    fn beyond(&self, d: Vec2, thr: f64, above: bool) -> bool {
+        if let Some(u) = self.unit {
+            let x = d.dot(u);
+            if (x - thr).abs() > Self::GUARD {
+                return if above { x > thr } else { x < thr };
+            }
+        }
+        let along = match self.exact.get() {
+            Some(a) => a,
+            None => {
+                let a = Vec2::from_angle(-self.w.angle());
+                self.exact.set(Some(a));
+                a
+            }
+        };
+        let x = d.rotate(along).x;
+        if above { x > thr } else { x < thr }
+    }
 }
 
 /// `StrictCheckPassGenerator::predictReceiverReachStep` (`use_penalty` with zero penalty: the
@@ -1007,8 +1090,13 @@ fn best_pass(
         if nearest(point) != j {
             return Screen::EndLine;
         }
+        // The upper bound skips the shot test for the points that lose even with it.
+        let beaten = |v: f64| best.is_some_and(|b| v <= b.value);
+        if beaten(evaluate_state_bound(state, cfg, me, point, point, false)) {
+            return Screen::Next;
+        }
         let value = evaluate_state(state, cfg, me, point, point, false);
-        if best.is_some_and(|b| value <= b.value) {
+        if beaten(value) {
             Screen::Next
         } else {
             Screen::Try(value)
@@ -1032,8 +1120,13 @@ fn best_pass(
         {
             continue;
         }
+        // The upper bound skips the shot test for the points that lose even with it.
+        let beaten = |v: f64| best.is_some_and(|b| v <= b.value);
+        if beaten(evaluate_state_bound(state, cfg, me, point, point, false)) {
+            continue;
+        }
         let value = evaluate_state(state, cfg, me, point, point, false);
-        if best.is_some_and(|b| value <= b.value) {
+        if beaten(value) {
             continue;
         }
         let start = 3u32.max(ball_steps(speed_max, dist, decay));
@@ -1229,11 +1322,16 @@ struct SelfPassPlan {
 /// the speed that brings it there in the same cycles (≤ 3.0 m/cycle, within the kick's
 /// acceleration), and no opponent may reach the ball's path by then
 /// ([`opponents_reach_step`], a simplified `checkOpponent`). Scored by `SampleFieldEvaluator`.
+///
+/// Candidates worth at most `floor` are not kept (`chain_action` passes the best value the self
+/// pass must beat to be chosen, so the choice is unchanged); the result is then `None` or a
+/// plan worth more than `floor`.
 fn best_self_pass(
     state: &MatchState,
     ages: &[u32],
     cfg: &SimConfig,
     me: usize,
+    floor: f64,
 ) -> Option<SelfPassPlan> {
     let p = &state.players[me];
     let ty = &cfg.player_types[p.player_type];
@@ -1262,6 +1360,11 @@ fn best_self_pass(
     let accel =
         (cfg.dash.max_dash_power * p.effort * ty.dash_power_rate).min(cfg.player.player_accel_max);
     let own_goal = Vec2::new(-52.5 * s, 0.0);
+    // The offside line depends on the state only: once per call, not per candidate.
+    let offside = crate::agents::npcs::basic_move::offside_line(state, me);
+    // `bd.powi(total)` for the candidates' cycle counts (1 + at most 1 turn + at most 20 dashes),
+    // once per call (the same powers, tabulated).
+    let bd_pow: [f64; 23] = std::array::from_fn(|k| bd.powi(k as i32));
     let mut cache = skills::ReachCache::new();
     let mut best: Option<SelfPassPlan> = None;
     for a in 0..60 {
@@ -1305,16 +1408,37 @@ fn best_self_pass(
                 && recv.distance(own_goal) >= 18.0;
             if ok_area {
                 let dist = recv.distance(b0);
-                let first = dist * (1.0 - bd) / (1.0 - bd.powi(total as i32));
+                let bd_total = bd_pow
+                    .get(total as usize)
+                    .copied()
+                    .unwrap_or_else(|| bd.powi(total as i32));
+                let first = dist * (1.0 - bd) / (1.0 - bd_total);
                 let v0 = (recv - b0) * (first / dist.max(1e-9));
                 let kick = v0 - state.ball.vel;
-                if first <= cfg.ball.speed_max
-                    && kick.length() <= max_accel
-                    && self_pass_safe(state, ages, &mut cache, cfg, me, n_turn, n_dash, b0, recv)
-                {
+                if first <= cfg.ball.speed_max && kick.length() <= max_accel {
+                    // The opponent check decides two things: whether the candidate may become the
+                    // best (its value, which depends on `recv` only, must beat the best so far and
+                    // `floor`) and whether it counts toward this direction's limit of 10. When
+                    // even an upper bound of the value cannot win and the limit cannot be reached
+                    // in this direction any more (the count plus the candidates left is at most
+                    // 10, so the loop runs to its end whatever the check says), the check cannot
+                    // change the result: skipped.
+                    let wins = |v: f64| v > floor && best.is_none_or(|b| v > b.value);
+                    if !wins(evaluate_state_bound(state, cfg, me, recv, recv, true))
+                        && count + self_pass_candidates_left(n_dash) <= 10
+                    {
+                        n_dash -= step_down;
+                        continue;
+                    }
+                    if !self_pass_safe(
+                        state, ages, &mut cache, cfg, me, offside, n_turn, n_dash, b0, recv,
+                    ) {
+                        n_dash -= step_down;
+                        continue;
+                    }
                     count += 1;
                     let value = evaluate_state(state, cfg, me, recv, recv, true);
-                    if best.is_none_or(|b| value > b.value) {
+                    if wins(value) {
                         let power = (kick.length() / rate).min(cfg.kick.max_power);
                         best = Some(SelfPassPlan {
                             kick: Command::Kick {
@@ -1333,6 +1457,16 @@ fn best_self_pass(
         }
     }
     best
+}
+
+/// The self-pass candidates of one direction from `n_dash` dashes on (down to 5, by 2 above 10).
+fn self_pass_candidates_left(n_dash: u32) -> u32 {
+    let (mut n, mut k) = (n_dash, 0);
+    while n >= 5 {
+        k += 1;
+        n -= if n > 10 { 2 } else { 1 };
+    }
+    k
 }
 
 /// agent2d's `Bhv_ChainAction` for an offense NPC with the ball (HFO `src/chain_action/`), one
@@ -1380,7 +1514,9 @@ fn chain_action(
     };
     let dv = dribble.map_or(f64::NEG_INFINITY, |d| d.value);
     let pv = pass.map_or(f64::NEG_INFINITY, |q| q.value);
-    let self_pass = best_self_pass(state, ages, cfg, me);
+    // A self pass is chosen only above `current`, `pv` and `dv`.
+    let floor = current.max(pv).max(dv);
+    let self_pass = best_self_pass(state, ages, cfg, me, floor);
     let sv = self_pass.map_or(f64::NEG_INFINITY, |q| q.value);
     if sv > current
         && sv > pv
