@@ -116,27 +116,24 @@ impl ReachCache {
         }
     }
 
-    /// The estimates of player type `player_type` (an out-of-range type uses type 0's).
-    pub fn get(&mut self, cfg: &SimConfig, player_type: usize) -> ReachEstimate {
+    /// The estimates of player type `player_type` (an out-of-range type uses type 0's), by
+    /// reference (they are a few hundred bytes; the hot opponent checks read a field or two).
+    /// A fifth type replaces the last slot's: an estimate depends on `cfg` and the type only, so
+    /// rebuilding one gives the same values.
+    pub fn get(&mut self, cfg: &SimConfig, player_type: usize) -> &ReachEstimate {
         let t = if player_type < cfg.player_types.len() {
             player_type
         } else {
             0
         };
-        for k in 0..self.ty.len() {
-            if self.ty[k] == t
-                && let Some(e) = self.est[k]
-            {
-                return e;
-            }
-            if self.est[k].is_none() {
-                let e = ReachEstimate::new(cfg, &cfg.player_types[t]);
-                self.ty[k] = t;
-                self.est[k] = Some(e);
-                return e;
-            }
+        let k = (0..self.ty.len())
+            .find(|&k| self.ty[k] == t || self.est[k].is_none())
+            .unwrap_or(self.ty.len() - 1);
+        if self.ty[k] != t {
+            self.ty[k] = t;
+            self.est[k] = None;
         }
-        ReachEstimate::new(cfg, &cfg.player_types[t])
+        self.est[k].get_or_insert_with(|| ReachEstimate::new(cfg, &cfg.player_types[t]))
     }
 }
 
@@ -370,14 +367,7 @@ impl InterceptTable {
             } else if dist - r > a_full * g[n] + 1e-12 {
                 None
             } else {
-                let mode = Mode {
-                    n,
-                    w,
-                    dist,
-                    r,
-                    g: &g,
-                    cum_turn: &cum_turn,
-                };
+                let mode = Mode::new(n, w, dist, r, &g, &cum_turn);
                 let mut best: Option<(u32, u32, InterceptStep)> = None;
                 let mut consider = |cand: Option<InterceptStep>, rank: u32| {
                     if let Some(c) = cand {
@@ -460,14 +450,40 @@ impl InterceptTable {
 /// One cycle's geometry for the intercept modes.
 struct Mode<'a> {
     n: usize,
-    w: Vec2,
     dist: f64,
     r: f64,
     g: &'a [f64; INTERCEPT_MAX_CYCLE + 1],
     cum_turn: &'a [f64; 9],
+    /// `w.angle()`, the direction to the ball point.
+    w_angle: f64,
+    /// `asin(min(1, r / dist))`, the heading tolerance.
+    tol: f64,
 }
 
-impl Mode<'_> {
+impl<'a> Mode<'a> {
+    /// The geometry of cycle `n`. The direction to the ball point and the heading tolerance
+    /// depend on `w`, `dist` and `r` only, not on the dash mode, so they are computed here once
+    /// for the up to five modes [`Mode::plan`] tries (the same expressions as before, so the
+    /// same values).
+    fn new(
+        n: usize,
+        w: Vec2,
+        dist: f64,
+        r: f64,
+        g: &'a [f64; INTERCEPT_MAX_CYCLE + 1],
+        cum_turn: &'a [f64; 9],
+    ) -> Mode<'a> {
+        Mode {
+            n,
+            dist,
+            r,
+            g,
+            cum_turn,
+            w_angle: w.angle(),
+            tol: (r / dist).min(1.0).asin(),
+        }
+    }
+
     /// Dashing with heading `heading` (after optional turns toward the ball point), with full-power
     /// acceleration `a_full` and acceleration `per_power` per power unit.
     #[expect(
@@ -487,8 +503,8 @@ impl Mode<'_> {
         if a_full <= 0.0 {
             return None;
         }
-        let phi = normalize_angle(self.w.angle() - heading).abs();
-        let tol = (self.r / self.dist).min(1.0).asin();
+        let phi = normalize_angle(self.w_angle - heading).abs();
+        let tol = self.tol;
         let turns = if phi <= tol {
             0
         } else if !allow_turn {
@@ -536,9 +552,9 @@ impl Mode<'_> {
         let face = if turns == 0 {
             normalize_angle(heading - if back { PI } else { 0.0 } - dash_dir * DEG)
         } else if back {
-            normalize_angle(self.w.angle() + PI)
+            normalize_angle(self.w_angle + PI)
         } else {
-            self.w.angle()
+            self.w_angle
         };
         Some(InterceptStep {
             cycle: self.n as u32,
@@ -626,14 +642,7 @@ pub fn goalie_best_intercept(b: Body<'_>, opp_min: u32) -> Option<Command> {
         let cmd = if dist <= r {
             Some(Command::Turn { moment: 0.0 })
         } else {
-            let mode = Mode {
-                n,
-                w,
-                dist,
-                r,
-                g: &g,
-                cum_turn: &cum_turn,
-            };
+            let mode = Mode::new(n, w, dist, r, &g, &cum_turn);
             let fwd = mode
                 .plan(p.body, a_full, per_power, 0.0, false, false, bp)
                 .map(|e| (e, false));
