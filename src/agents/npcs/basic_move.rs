@@ -26,7 +26,6 @@
 //! `WorldModel::updateOurDefenseLine` without the velocity adjustments.
 
 use crate::agents::npcs::formation;
-use crate::agents::npcs::goalie::reach_ball;
 use crate::sim::Command;
 use crate::sim::Vec2Ext;
 use crate::sim::config::SimConfig;
@@ -532,6 +531,76 @@ pub fn force_kick(state: &MatchState, cfg: &SimConfig, me: usize) -> Option<Comm
     let target = Vec2::new(goal_x * s, 0.0);
     let dir = (target - state.ball.pos).normalize_or_zero();
     Some(skills::kick_for_velocity(b, dir * cfg.ball.speed_max).0)
+}
+
+/// First cycle (≤ 30) at which a player can have the ball within `r`, turning (each turn at most
+/// 180/(1 + 5·speed) degrees) then dashing at full speed from its current motion; 1000 if never.
+pub fn reach_ball(
+    pos: Vec2,
+    vel: Vec2,
+    body: f64,
+    ball: Vec2,
+    ball_vel: Vec2,
+    r: f64,
+    cfg: &SimConfig,
+) -> u32 {
+    let ty = &cfg.player_types[0];
+    let decay = ty.player_decay;
+    let u_inf = 100.0 * ty.dash_power_rate / (1.0 - decay);
+    // Distance covered by k full dashes from rest, k = 0..=30 (built as the loop goes).
+    let mut covered = [0.0f64; 31];
+    let mut decay_k = 1.0;
+    let (mut b, mut bv) = (ball, ball_vel);
+    let (mut me, mut mv) = (pos, vel);
+    let speed0 = vel.length();
+    let ball_at_rest = ball_vel == Vec2::ZERO;
+    let mut need_at_rest: Option<f64> = None;
+    for n in 0..=30u32 {
+        if n > 0 {
+            b += bv;
+            bv *= 0.94;
+            me += mv;
+            mv *= decay;
+            decay_k *= decay;
+        }
+        covered[n as usize] = u_inf * (n as f64 - decay * (1.0 - decay_k) / (1.0 - decay));
+        let d = me.distance(b);
+        if d <= r {
+            return n;
+        }
+        // Turning first only shortens the dash: if n dashes cannot cover the gap, nothing can.
+        if covered[n as usize] < d - r {
+            continue;
+        }
+        // At most 3 turns are counted below, so if n − 3 dashes cover the gap the answer is n
+        // whatever the angle (the same result, without the trigonometry).
+        if n >= 3 && covered[(n - 3) as usize] >= d - r {
+            return n;
+        }
+        // A ball at rest stays where it is, so its bearing from `pos` is computed once.
+        let need = if ball_at_rest {
+            *need_at_rest
+                .get_or_insert_with(|| normalize_angle((b - pos).angle() - body).abs().to_degrees())
+        } else {
+            normalize_angle((b - pos).angle() - body).abs().to_degrees()
+        };
+        let thr = 15f64.max((r / d).min(1.0).asin().to_degrees());
+        let mut turns = 0;
+        let mut left = need;
+        let mut speed = speed0;
+        while left > thr && turns < 3 {
+            left -= 180.0 / (1.0 + ty.inertia_moment * speed);
+            speed *= decay;
+            turns += 1;
+        }
+        if turns > n {
+            continue;
+        }
+        if covered[(n - turns) as usize] >= d - r {
+            return n;
+        }
+    }
+    1000
 }
 
 #[cfg(test)]
