@@ -48,6 +48,17 @@ pub struct Reach {
 }
 
 impl Reach {
+    /// Nobody reaches the ball (1000 cycles) and nobody can kick it: the start of a table.
+    pub fn nobody() -> Reach {
+        Reach {
+            self_min: 1000,
+            mate_min: 1000,
+            opp_min: 1000,
+            mate_kickable: false,
+            opp_kickable: false,
+        }
+    }
+
     /// The table for player `me`.
     ///
     /// Only the minima of the teammates' and the opponents' [`reach_ball`] matter, so each team
@@ -58,13 +69,7 @@ impl Reach {
         let side = state.players[me].id.side;
         let ball = state.ball.pos;
         let bv = state.ball.vel;
-        let mut r = Reach {
-            self_min: 1000,
-            mate_min: 1000,
-            opp_min: 1000,
-            mate_kickable: false,
-            opp_kickable: false,
-        };
+        let mut r = Reach::nobody();
         let ka_of = |o: &crate::sim::state::PlayerState| {
             cfg.kickable_area(&cfg.player_types[o.player_type])
         };
@@ -612,13 +617,7 @@ mod tests {
     fn reach_plain(state: &MatchState, cfg: &SimConfig, me: usize) -> Reach {
         let side = state.players[me].id.side;
         let (ball, bv) = (state.ball.pos, state.ball.vel);
-        let mut r = Reach {
-            self_min: 1000,
-            mate_min: 1000,
-            opp_min: 1000,
-            mate_kickable: false,
-            opp_kickable: false,
-        };
+        let mut r = Reach::nobody();
         for (i, o) in state.players.iter().enumerate() {
             let ka = cfg.kickable_area(&cfg.player_types[o.player_type]);
             if i == me {
