@@ -278,6 +278,25 @@ pub struct MatchState {
 }
 
 impl MatchState {
+    /// A test fixture: play on at time 0 with these players and this ball (the referee's
+    /// previous ball where the ball is).
+    #[cfg(test)]
+    pub(crate) fn play_on(players: Vec<PlayerState>, ball: Vec2, ball_vel: Vec2) -> MatchState {
+        MatchState {
+            time: 0,
+            play_mode: PlayMode::PlayOn,
+            ball: BallState {
+                pos: ball,
+                vel: ball_vel,
+            },
+            players,
+            referee: RefereeState {
+                prev_ball: ball,
+                ..RefereeState::default()
+            },
+        }
+    }
+
     /// Index of a player in [`MatchState::players`].
     pub fn index_of(&self, id: PlayerId) -> Option<usize> {
         self.players.iter().position(|p| p.id == id)

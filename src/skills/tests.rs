@@ -5,7 +5,7 @@ use super::*;
 use crate::hfo::actions::{Action, to_command};
 use crate::seed::{Rng, Seed};
 use crate::sim::Vec2Ext;
-use crate::sim::state::{BallState, PlayMode, PlayerId, RefereeState};
+use crate::sim::state::PlayerId;
 use crate::sim::{Match, SimConfig};
 
 fn cfg() -> SimConfig {
@@ -27,19 +27,7 @@ fn goalie(pos: Vec2, body: f64) -> PlayerState {
 }
 
 fn state(players: Vec<PlayerState>, ball: Vec2, ball_vel: Vec2) -> MatchState {
-    MatchState {
-        time: 0,
-        play_mode: PlayMode::PlayOn,
-        ball: BallState {
-            pos: ball,
-            vel: ball_vel,
-        },
-        players,
-        referee: RefereeState {
-            prev_ball: ball,
-            ..RefereeState::default()
-        },
-    }
+    MatchState::play_on(players, ball, ball_vel)
 }
 
 fn turn_moment(c: Command) -> f64 {

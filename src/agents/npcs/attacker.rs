@@ -944,8 +944,6 @@ impl PassCtx<'_> {
     ) {
         let decay = self.cfg.ball.decay;
         let dist = point.distance(self.from);
-        let one_kick =
-            skills::one_kick_speed(skills::Body::new(self.state, self.cfg, self.me), point);
         for step in range.min_step..=range.max_step {
             let first = dist * (1.0 - decay) / (1.0 - decay.powi(step as i32));
             if first < range.min_first {
@@ -961,6 +959,9 @@ impl PassCtx<'_> {
             if recv_speed > range.max_recv {
                 continue;
             }
+            // Reached at most once: every path below ends the loop.
+            let one_kick =
+                skills::one_kick_speed(skills::Body::new(self.state, self.cfg, self.me), point);
             let kicks = if one_kick >= first {
                 1
             } else if first > 2.5 {
@@ -1606,7 +1607,7 @@ impl Policy for Attacker {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::sim::state::{BallState, PlayMode, PlayerId, PlayerState, RefereeState};
+    use crate::sim::state::{PlayerId, PlayerState};
 
     fn player(side: Side, unum: u8, goalie: bool, pos: Vec2, vel: Vec2) -> PlayerState {
         let cfg = SimConfig::deterministic();
@@ -1626,19 +1627,7 @@ mod tests {
             player(Side::Right, 2, false, Vec2::new(45.0, 30.0), Vec2::ZERO),
         ];
         let ball = Vec2::new(15.0, 0.0);
-        MatchState {
-            time: 0,
-            play_mode: PlayMode::PlayOn,
-            ball: BallState {
-                pos: ball,
-                vel: Vec2::ZERO,
-            },
-            players,
-            referee: RefereeState {
-                prev_ball: ball,
-                ..RefereeState::default()
-            },
-        }
+        MatchState::play_on(players, ball, Vec2::ZERO)
     }
 
     #[test]

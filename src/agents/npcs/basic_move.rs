@@ -611,7 +611,7 @@ pub fn reach_ball(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::sim::state::{BallState, PlayMode, PlayerId, PlayerState, RefereeState};
+    use crate::sim::state::{PlayerId, PlayerState};
 
     /// [`Reach::of`] as it was written before the bound: every player's `reach_ball`.
     fn reach_plain(state: &MatchState, cfg: &SimConfig, me: usize) -> Reach {
@@ -673,19 +673,7 @@ mod tests {
                     p
                 })
                 .collect();
-            let state = MatchState {
-                time: 0,
-                play_mode: PlayMode::PlayOn,
-                ball: BallState {
-                    pos: ball,
-                    vel: ball_vel,
-                },
-                players,
-                referee: RefereeState {
-                    prev_ball: ball,
-                    ..RefereeState::default()
-                },
-            };
+            let state = MatchState::play_on(players, ball, ball_vel);
             for me in 0..8 {
                 let fast = Reach::of(&state, &cfg, me);
                 assert_eq!(fast, reach_plain(&state, &cfg, me), "case {case}, me {me}");

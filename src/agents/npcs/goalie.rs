@@ -266,9 +266,6 @@ impl Goalie {
                 }
             }
         }
-        // The goalie's own reach comes from its self-intercept table (librcsc
-        // `SelfInterceptV13`: turn + forward or backward dashes, goalie mode in its box), as
-        // `interceptTable().selfStep()` does; 1000 when no cycle within the horizon works.
         // `InterceptTable::predictOpponent` / `predictTeammate`: a kickable one reaches at 0.
         if opp_kickable {
             opp_min = 0;
@@ -276,6 +273,9 @@ impl Goalie {
         if mates_kickable {
             mate_min = 0;
         }
+        // The goalie's own reach comes from its self-intercept table (librcsc
+        // `SelfInterceptV13`: turn + forward or backward dashes, goalie mode in its box), as
+        // `interceptTable().selfStep()` does; 1000 when no cycle within the horizon works.
         let self_min = if ka >= pos.distance(ball) {
             0
         } else {
@@ -450,8 +450,8 @@ impl Goalie {
         let ty = &cfg.player_types[state.players[me].player_type];
         let fin = skills::inertia_final_point(v.pos, v.vel, ty.player_decay);
         if fin.distance(x) < (0.2 + 0.1 * v.ball_dist).max(0.5) {
-            let p = &state.players[me];
-            let c = stop_dash(p.vel, p.body, p.effort, ty.dash_power_rate, &cfg.dash)
+            let gp = &state.players[me];
+            let c = stop_dash(gp.vel, gp.body, gp.effort, ty.dash_power_rate, &cfg.dash)
                 .unwrap_or(Command::Turn { moment: 0.0 });
             return (GoalieDecision::ChaseCatchPoint(x), c);
         }
@@ -919,7 +919,9 @@ pub fn ball_cache(pos: Vec2, vel: Vec2, decay: f64, out: &mut [Vec2; 31]) -> usi
 /// point, is more than max(12°, asin(control / distance)) off its body, or off its back within
 /// 5 m) and then needs `cyclesToReachDistance` of the distance left from its inertia point.
 /// Beyond the cache, `predictFinal`: the ball's resting point, reached after the cache's length
-/// at the earliest (an opponent's distance shrunk by 3 % of its distance `from_observer`).
+/// at the earliest (an opponent's dash shortened by 3 % of `opponent_dist`, its distance from the
+/// observer). `p` gives the player's type, goalie flag and tackle; `pos`, `vel` and `body` are
+/// in the observer's frame.
 #[expect(
     clippy::too_many_arguments,
     reason = "PlayerIntercept::predict reads these of the player"
