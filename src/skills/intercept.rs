@@ -6,7 +6,7 @@ use crate::sim::Vec2Ext;
 
 /// Cumulative full-power dash distances from rest of one player type (`PlayerType`'s dash
 /// distance table), for `cyclesToReachDistance`.
-#[derive(Clone, Copy)]
+#[derive(Clone, Copy, Debug)]
 pub(super) struct DashTable {
     cum: [f64; 33],
     vmax: f64,
@@ -55,7 +55,7 @@ impl DashTable {
 /// librcsc's reach estimate for one player type, as agent2d's action generators use it to
 /// check opponents: `PlayerType::cyclesToReachDistance` (full-power dashes from rest) and
 /// `realSpeedMax` (the turns are [`predict_turn_cycles`]).
-#[derive(Clone, Copy)]
+#[derive(Clone, Copy, Debug)]
 pub struct ReachEstimate {
     pub(super) table: DashTable,
     /// `PlayerType::realSpeedMax`, m/cycle.
@@ -94,10 +94,14 @@ impl ReachEstimate {
     }
 }
 
-/// The [`ReachEstimate`]s of the player types met during one generator call (HFO uses type 0
-/// only), so that per-candidate opponent checks do not rebuild them.
+/// The [`ReachEstimate`]s of the player types met, so that per-candidate opponent checks (and a
+/// player's decisions cycle after cycle) do not rebuild them (HFO uses type 0 only). Each slot
+/// is keyed by everything an estimate is computed from (the type's dash power rate, maximum
+/// effort, speed maximum and decay, and the config's maximum dash power and acceleration), so a
+/// cache kept across calls with another config or type list rebuilds rather than answers stale.
+#[derive(Clone, Copy, Debug)]
 pub struct ReachCache {
-    ty: [usize; 4],
+    key: [[u64; 6]; 4],
     est: [Option<ReachEstimate>; 4],
 }
 
@@ -111,29 +115,38 @@ impl ReachCache {
     /// An empty cache.
     pub fn new() -> ReachCache {
         ReachCache {
-            ty: [usize::MAX; 4],
+            key: [[0; 6]; 4],
             est: [None; 4],
         }
     }
 
     /// The estimates of player type `player_type` (an out-of-range type uses type 0's), by
     /// reference (they are a few hundred bytes; the hot opponent checks read a field or two).
-    /// A fifth type replaces the last slot's: an estimate depends on `cfg` and the type only, so
-    /// rebuilding one gives the same values.
+    /// A fifth kind replaces the last slot's.
     pub fn get(&mut self, cfg: &SimConfig, player_type: usize) -> &ReachEstimate {
         let t = if player_type < cfg.player_types.len() {
             player_type
         } else {
             0
         };
-        let k = (0..self.ty.len())
-            .find(|&k| self.ty[k] == t || self.est[k].is_none())
-            .unwrap_or(self.ty.len() - 1);
-        if self.ty[k] != t {
-            self.ty[k] = t;
+        let ty = &cfg.player_types[t];
+        let key = [
+            ty.dash_power_rate,
+            ty.effort_max,
+            ty.player_speed_max,
+            ty.player_decay,
+            cfg.dash.max_dash_power,
+            cfg.player.player_accel_max,
+        ]
+        .map(f64::to_bits);
+        let k = (0..self.key.len())
+            .find(|&k| self.est[k].is_none() || self.key[k] == key)
+            .unwrap_or(self.key.len() - 1);
+        if self.key[k] != key {
+            self.key[k] = key;
             self.est[k] = None;
         }
-        self.est[k].get_or_insert_with(|| ReachEstimate::new(cfg, &cfg.player_types[t]))
+        self.est[k].get_or_insert_with(|| ReachEstimate::new(cfg, ty))
     }
 }
 
@@ -271,159 +284,31 @@ impl InterceptTable {
     /// candidate choice (`getBestIntercept`) is approximated by the first field-radius entry,
     /// which reproduces HFO's goalie in oracle trace L.
     pub fn compute_with(b: Body<'_>, full: bool, goalie_mode: bool) -> InterceptTable {
-        let Body { state, cfg, me } = b;
-        let use_goalie_mode = goalie_mode;
         let mut t = InterceptTable {
             steps: [None; INTERCEPT_MAX_CYCLE + 1],
             computed: 0,
             first: None,
         };
-        let p = &state.players[me];
-        let ty = ptype(cfg, p);
-        let d = ty.player_decay;
-        let bd = cfg.ball.decay;
-        let r_field = cfg.kickable_area(ty) - KICKABLE_BUFFER - INTERCEPT_BUFFER;
-        // librcsc's goalie mode (`SelfInterceptV13`): a goalie after an opponent's touch, for a
-        // ball point inside its own penalty area, controls the ball within the catchable area
-        // (1.30) less a 0.15 buffer.
-        let r_goalie = catchable_area(cfg) - 0.15;
-        let own = -side_sign(p.id.side);
-        let goalie_mode = |b: Vec2| {
-            use_goalie_mode
-                && p.goalie
-                && own * b.x >= HALF_LENGTH - PENALTY_AREA_LENGTH
-                && b.y.abs() <= PENALTY_AREA_WIDTH * 0.5
-                && match state.referee.holder {
-                    crate::sim::state::Holder::Player(id) => id.side != p.id.side,
-                    crate::sim::state::Holder::Nobody => true,
-                }
-        };
-        let per_power = p.effort * ty.dash_power_rate;
-        let a_full = (cfg.dash.max_dash_power * per_power).min(cfg.player.player_accel_max);
-        // Cumulative turn capacity (degrees) after k turn cycles.
-        let mut cum_turn = [0.0; 9];
-        let mut sp = p.vel.length();
-        for k in 1..cum_turn.len() {
-            cum_turn[k] = cum_turn[k - 1] + max_turn_deg(cfg, ty, sp);
-            sp *= d;
-        }
-        // librcsc `SelfInterceptV13::canBackDashChase`: a backward dash is considered when the
-        // ball point lies 100° or more off the body, within 5 cycles, or, for a goalie chasing an
-        // opponent's ball, within 15 cycles while the ball point is within 21 m of its goal; and
-        // only while the stamina after that many full back dashes (2 × 100 each) and recoveries
-        // stays 205 above the recovery threshold.
-        let goal_x = -side_sign(p.id.side) * HALF_LENGTH;
-        let opp_ball = match state.referee.holder {
-            crate::sim::state::Holder::Player(id) => id.side != p.id.side,
-            crate::sim::state::Holder::Nobody => true,
-        };
-        let inc = ty.stamina_inc_max * p.recovery;
-        let back_chase = |n: usize, w: Vec2, bp: Vec2| -> bool {
-            if normalize_angle(w.angle() - p.body).abs() < 100.0 * DEG {
-                return false;
+        t.computed = scan(b, goalie_mode, |n, s| {
+            t.steps[n] = Some(s);
+            if t.first.is_none() {
+                t.first = Some(n);
+                return full;
             }
-            if n >= 5 {
-                if !(p.goalie && opp_ball) || n >= 15 {
-                    return false;
-                }
-                if bp.distance(Vec2::new(goal_x, 0.0)) > 21.0 {
-                    return false;
-                }
-            }
-            let left =
-                p.stamina + cfg.dash.min_dash_power * 2.0 * n as f64 + inc * (n as f64 - 1.0);
-            left >= recover_thr_value(cfg) + 205.0
-        };
-        // g[m] = Σ_{q=1..m} (1 − dᵠ)/(1 − d): displacement of m full dashes ending at cycle n.
-        let mut g = [0.0; INTERCEPT_MAX_CYCLE + 1];
-        let mut dk = 1.0;
-        let (mut bp, mut bv) = (state.ball.pos, state.ball.vel);
-        let (mut cp, mut cv) = (p.pos, p.vel);
-        for n in 1..=INTERCEPT_MAX_CYCLE {
-            bp += bv;
-            bv *= bd;
-            cp += cv;
-            cv *= d;
-            dk *= d;
-            g[n] = g[n - 1] + (1.0 - dk) / (1.0 - d);
-            t.computed = n;
-            if bp.x.abs() > HALF_LENGTH + 5.0 || bp.y.abs() > crate::sim::field::HALF_WIDTH + 5.0 {
-                break;
-            }
-            let r = if goalie_mode(bp) { r_goalie } else { r_field };
-            let w = bp - cp;
-            let dist = w.length();
-            let step = if dist <= r {
-                Some(InterceptStep {
-                    cycle: n as u32,
-                    turns: 0,
-                    dashes: 0,
-                    dash_dir: 0.0,
-                    back: false,
-                    power: 0.0,
-                    face: p.body,
-                    ball: bp,
-                })
-            } else if dist - r > a_full * g[n] + 1e-12 {
-                None
-            } else {
-                let mode = Mode::new(n, w, dist, r, &g, &cum_turn);
-                let mut best: Option<(u32, u32, InterceptStep)> = None;
-                let mut consider = |cand: Option<InterceptStep>, rank: u32| {
-                    if let Some(c) = cand {
-                        let key = (c.steps(), rank);
-                        let better = best.is_none_or(|(s, k, b)| {
-                            key < (s, k) || (key == (s, k) && c.power < b.power - 1e-9)
-                        });
-                        if better {
-                            best = Some((key.0, key.1, c));
-                        }
-                    }
-                };
-                // librcsc plans either the backward chase (when allowed) or the forward one.
-                let back = back_chase(n, w, bp);
-                if !back {
-                    consider(
-                        mode.plan(p.body, a_full, per_power, 0.0, true, false, bp),
-                        0,
-                    );
-                }
-                if n <= 3 {
-                    for dir in [45.0, -45.0, 90.0, -90.0] {
-                        let rate = dash_dir_rate(cfg, dir);
-                        consider(
-                            mode.plan(
-                                p.body + dir * DEG,
-                                a_full * rate,
-                                per_power * rate,
-                                dir,
-                                false,
-                                false,
-                                bp,
-                            ),
-                            1,
-                        );
-                    }
-                }
-                if back {
-                    consider(
-                        mode.plan(p.body + PI, a_full, per_power, 0.0, true, true, bp),
-                        2,
-                    );
-                }
-                best.map(|(_, _, s)| s)
-            };
-            if let Some(s) = step {
-                t.steps[n] = Some(s);
-                if t.first.is_none() {
-                    t.first = Some(n);
-                    if !full {
-                        break;
-                    }
-                }
-            }
-        }
+            true
+        });
         t
+    }
+
+    /// The fastest entry alone, as `compute_with(b, false, goalie_mode).first()` gives it, without
+    /// building the table (the goalie's `selfStep()` every cycle).
+    pub fn first_step(b: Body<'_>, goalie_mode: bool) -> Option<InterceptStep> {
+        let mut first = None;
+        scan(b, goalie_mode, |_, s| {
+            first = Some(s);
+            false
+        });
+        first
     }
 
     /// The entry for cycle `n` (1..=100), `None` if unreachable or not computed.
@@ -445,6 +330,171 @@ impl InterceptTable {
     pub fn is_empty(&self) -> bool {
         self.computed == 0
     }
+}
+
+/// The self-intercept table's scan (see [`InterceptTable`]): each reachable cycle `n` with its
+/// entry goes to `on_step`, which returns whether to go on; the value is the number of cycles
+/// computed.
+fn scan(
+    b: Body<'_>,
+    goalie_mode: bool,
+    mut on_step: impl FnMut(usize, InterceptStep) -> bool,
+) -> usize {
+    let Body { state, cfg, me } = b;
+    let use_goalie_mode = goalie_mode;
+    let mut computed = 0;
+    let p = &state.players[me];
+    let ty = ptype(cfg, p);
+    let d = ty.player_decay;
+    let bd = cfg.ball.decay;
+    let r_field = cfg.kickable_area(ty) - KICKABLE_BUFFER - INTERCEPT_BUFFER;
+    // librcsc's goalie mode (`SelfInterceptV13`): a goalie after an opponent's touch, for a
+    // ball point inside its own penalty area, controls the ball within the catchable area
+    // (1.30) less a 0.15 buffer.
+    let r_goalie = catchable_area(cfg) - 0.15;
+    let own = -side_sign(p.id.side);
+    let goalie_mode = |b: Vec2| {
+        use_goalie_mode
+            && p.goalie
+            && own * b.x >= HALF_LENGTH - PENALTY_AREA_LENGTH
+            && b.y.abs() <= PENALTY_AREA_WIDTH * 0.5
+            && match state.referee.holder {
+                crate::sim::state::Holder::Player(id) => id.side != p.id.side,
+                crate::sim::state::Holder::Nobody => true,
+            }
+    };
+    let r_max = if use_goalie_mode && p.goalie {
+        r_field.max(r_goalie)
+    } else {
+        r_field
+    };
+    let per_power = p.effort * ty.dash_power_rate;
+    let a_full = (cfg.dash.max_dash_power * per_power).min(cfg.player.player_accel_max);
+    // Cumulative turn capacity (degrees) after k turn cycles.
+    let mut cum_turn = [0.0; 9];
+    let mut sp = p.vel.length();
+    for k in 1..cum_turn.len() {
+        cum_turn[k] = cum_turn[k - 1] + max_turn_deg(cfg, ty, sp);
+        sp *= d;
+    }
+    // librcsc `SelfInterceptV13::canBackDashChase`: a backward dash is considered when the
+    // ball point lies 100° or more off the body, within 5 cycles, or, for a goalie chasing an
+    // opponent's ball, within 15 cycles while the ball point is within 21 m of its goal; and
+    // only while the stamina after that many full back dashes (2 × 100 each) and recoveries
+    // stays 205 above the recovery threshold.
+    let goal_x = -side_sign(p.id.side) * HALF_LENGTH;
+    let opp_ball = match state.referee.holder {
+        crate::sim::state::Holder::Player(id) => id.side != p.id.side,
+        crate::sim::state::Holder::Nobody => true,
+    };
+    let inc = ty.stamina_inc_max * p.recovery;
+    let back_chase = |n: usize, w: Vec2, bp: Vec2| -> bool {
+        if normalize_angle(w.angle() - p.body).abs() < 100.0 * DEG {
+            return false;
+        }
+        if n >= 5 {
+            if !(p.goalie && opp_ball) || n >= 15 {
+                return false;
+            }
+            if bp.distance(Vec2::new(goal_x, 0.0)) > 21.0 {
+                return false;
+            }
+        }
+        let left = p.stamina + cfg.dash.min_dash_power * 2.0 * n as f64 + inc * (n as f64 - 1.0);
+        left >= recover_thr_value(cfg) + 205.0
+    };
+    // g[m] = Σ_{q=1..m} (1 − dᵠ)/(1 − d): displacement of m full dashes ending at cycle n.
+    let mut g = [0.0; INTERCEPT_MAX_CYCLE + 1];
+    let mut dk = 1.0;
+    let (mut bp, mut bv) = (state.ball.pos, state.ball.vel);
+    let (mut cp, mut cv) = (p.pos, p.vel);
+    for n in 1..=INTERCEPT_MAX_CYCLE {
+        bp += bv;
+        bv *= bd;
+        cp += cv;
+        cv *= d;
+        dk *= d;
+        g[n] = g[n - 1] + (1.0 - dk) / (1.0 - d);
+        computed = n;
+        if bp.x.abs() > HALF_LENGTH + 5.0 || bp.y.abs() > crate::sim::field::HALF_WIDTH + 5.0 {
+            break;
+        }
+        let w = bp - cp;
+        // Out of reach even with the larger radius: the same `None` as below, decided on the
+        // squared distance (with a margin, so that edge cases take the exact test).
+        let far = a_full * g[n] + 1e-12 + r_max;
+        if w.length_squared() > far * far * (1.0 + 1e-9) {
+            continue;
+        }
+        let r = if goalie_mode(bp) { r_goalie } else { r_field };
+        let dist = w.length();
+        let step = if dist <= r {
+            Some(InterceptStep {
+                cycle: n as u32,
+                turns: 0,
+                dashes: 0,
+                dash_dir: 0.0,
+                back: false,
+                power: 0.0,
+                face: p.body,
+                ball: bp,
+            })
+        } else if dist - r > a_full * g[n] + 1e-12 {
+            None
+        } else {
+            let mode = Mode::new(n, w, dist, r, &g, &cum_turn);
+            let mut best: Option<(u32, u32, InterceptStep)> = None;
+            let mut consider = |cand: Option<InterceptStep>, rank: u32| {
+                if let Some(c) = cand {
+                    let key = (c.steps(), rank);
+                    let better = best.is_none_or(|(s, k, b)| {
+                        key < (s, k) || (key == (s, k) && c.power < b.power - 1e-9)
+                    });
+                    if better {
+                        best = Some((key.0, key.1, c));
+                    }
+                }
+            };
+            // librcsc plans either the backward chase (when allowed) or the forward one.
+            let back = back_chase(n, w, bp);
+            if !back {
+                consider(
+                    mode.plan(p.body, a_full, per_power, 0.0, true, false, bp),
+                    0,
+                );
+            }
+            if n <= 3 {
+                for dir in [45.0, -45.0, 90.0, -90.0] {
+                    let rate = dash_dir_rate(cfg, dir);
+                    consider(
+                        mode.plan(
+                            p.body + dir * DEG,
+                            a_full * rate,
+                            per_power * rate,
+                            dir,
+                            false,
+                            false,
+                            bp,
+                        ),
+                        1,
+                    );
+                }
+            }
+            if back {
+                consider(
+                    mode.plan(p.body + PI, a_full, per_power, 0.0, true, true, bp),
+                    2,
+                );
+            }
+            best.map(|(_, _, s)| s)
+        };
+        if let Some(s) = step
+            && !on_step(n, s)
+        {
+            break;
+        }
+    }
+    computed
 }
 
 /// One cycle's geometry for the intercept modes.

@@ -112,6 +112,10 @@ pub struct Goalie {
     pub noop_count: u64,
     /// Cycles played since construction.
     pub cycles: u64,
+    /// The reach estimates of the other players' types, kept from cycle to cycle (derived data,
+    /// rebuilt when absent or when the config's values differ, so not saved).
+    #[serde(skip)]
+    reach: skills::ReachCache,
 }
 
 const CATCHABLE: f64 = 1.30;
@@ -144,6 +148,7 @@ impl Goalie {
             last: None,
             noop_count: 0,
             cycles: 0,
+            reach: skills::ReachCache::new(),
         }
     }
 
@@ -199,7 +204,7 @@ impl Goalie {
         }
     }
 
-    fn view(&self, state: &MatchState, cfg: &SimConfig, me: usize, rng: &mut Rng) -> View {
+    fn view(&mut self, state: &MatchState, cfg: &SimConfig, me: usize, rng: &mut Rng) -> View {
         let p = &state.players[me];
         let flip = p.id.side == Side::Right;
         let f = |v: Vec2| if flip { -v } else { v };
@@ -220,7 +225,6 @@ impl Goalie {
         let (mut opp_min, mut mate_min) = (1000u32, 1000u32);
         let mut balls = [Vec2::ZERO; 31];
         let n_balls = ball_cache(ball, ball_vel, cfg.ball.decay, &mut balls);
-        let mut cache = skills::ReachCache::new();
         for (i, o) in state.players.iter().enumerate() {
             if i == me {
                 continue;
@@ -241,7 +245,7 @@ impl Goalie {
             // librcsc's intercept table (`PlayerIntercept::predict`).
             let reach = player_reach_cycle(
                 cfg,
-                cache.get(cfg, o.player_type),
+                self.reach.get(cfg, o.player_type),
                 o,
                 op,
                 f(o.vel),
@@ -279,8 +283,7 @@ impl Goalie {
         let self_min = if ka >= pos.distance(ball) {
             0
         } else {
-            skills::InterceptTable::compute_with(Body::new(state, cfg, me), false, true)
-                .first()
+            skills::InterceptTable::first_step(Body::new(state, cfg, me), true)
                 .map_or(1000, |e| e.cycle)
         };
         View {
