@@ -72,6 +72,9 @@ fn main() {
     let mut last: Option<Kick> = None;
     // The defense's last tackle or kick (cycle, kind): which endings follow a defense touch.
     let mut last_def: Option<(u64, &'static str)> = None;
+    // The offense's last shot of the episode: its distance to the goal centre and the goalie's
+    // distance from the ball at the kick, m.
+    let mut last_shot: Option<(f64, Option<f64>)> = None;
     let mut prev: Option<MatchState> = None;
     let verbose: u64 = std::env::var("VERBOSE")
         .ok()
@@ -130,6 +133,16 @@ fn main() {
                 {
                     k.kind = kick_kind(p, &c.state_before, k.kicker);
                     bump(format!("kick {}", k.kind));
+                    if k.kind == "shot" {
+                        let d = p.ball.pos.distance(halffield::sim::Vec2::new(52.5, 0.0));
+                        last_shot = Some((
+                            d,
+                            p.players
+                                .iter()
+                                .find(|q| q.goalie)
+                                .map(|g| g.pos.distance(p.ball.pos)),
+                        ));
+                    }
                 }
             }
             if v.done() {
@@ -176,6 +189,19 @@ fn main() {
                     }
                 }
                 hist.clear();
+                if let Some((d, g)) = last_shot.take() {
+                    let band = |x: f64| {
+                        format!(
+                            "{:02}-{:02}",
+                            (x / 4.0).floor() as u32 * 4,
+                            (x / 4.0).floor() as u32 * 4 + 4
+                        )
+                    };
+                    bump(format!("end {s:?} last shot from {} m", band(d)));
+                    if let Some(g) = g {
+                        bump(format!("end {s:?} last shot goalie at {} m", band(g)));
+                    }
+                }
                 if let Some((t, kind)) = last_def
                     && last.is_none_or(|k| k.cycle < t)
                 {

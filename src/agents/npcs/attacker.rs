@@ -4,7 +4,10 @@
 //! # How it works
 //! HFO's offense NPCs are agent2d field roles (unums 11, 7, 8, 9, …: CenterForward, OffensiveHalf,
 //! OffensiveHalf, SideForward; `bin/Teams.py`), which all play this way (HFO `src/role_*.cpp`,
-//! `SamplePlayer::doPreprocess` first, then the role):
+//! `SamplePlayer::doPreprocess` first, then the role), on librcsc's world model: when the
+//! opponent nearest the ball can kick it (with the observer's error margins,
+//! [`exist_kickable_opponent`]) and this player cannot, the ball is taken to be at rest for every
+//! decision and intercept time of the cycle ([`opponent_control_effect`]):
 //! 1. **`doShoot`, the strict shot** (`Bhv_StrictCheckShoot` on agent2d's `ShootGenerator`,
 //!    [`skills::best_shot_course_on_beliefs`], shared with HFO's SHOOT action), with the
 //!    ball kickable and the player within `shoot_range` (30 m) of the goal centre: 25 targets
@@ -16,8 +19,8 @@
 //!    a dribble or self-pass kick, the planned turns and full-power dashes after the ball, until
 //!    the queue ends, the ball is kickable again, a teammate has it, an opponent closes in, or a
 //!    dash would lose the ball.
-//! 3. **`doForceKick`** ([`force_kick`]): the ball kickable by an opponent too — kick it at once
-//!    toward the goal at full speed.
+//! 3. **`doForceKick`** ([`force_kick`]): the ball kickable by an opponent too (the same
+//!    world-model test) — kick it at once toward the goal at full speed.
 //! 4. **Without the ball** (or with a kickable teammate nearer to it): `Bhv_BasicMove`
 //!    ([`BasicMove`]: tackle, intercept, or the formation's home position clipped by the offside
 //!    line).
@@ -31,6 +34,8 @@
 //! nearer, and the pass generator ignores one unseen for more than 10 cycles.
 //!
 //! [`force_kick`]: crate::agents::npcs::basic_move::force_kick
+//! [`exist_kickable_opponent`]: crate::agents::npcs::basic_move::exist_kickable_opponent
+//! [`opponent_control_effect`]: crate::agents::npcs::basic_move::opponent_control_effect
 //!
 //! The same logic is both an [`Npc`] (the teammates of NvM tasks) and a [`crate::agents::Policy`]
 //! (`halffield eval --policy handcoded`), the latter through [`command_to_action`].
@@ -227,6 +232,11 @@ impl Attacker {
         cfg: &SimConfig,
         me: usize,
     ) -> Command {
+        // librcsc's world model rests the ball when an opponent controls it (the decisions and
+        // the intercept table all see that).
+        let controlled =
+            crate::agents::npcs::basic_move::opponent_control_effect(state, ages, cfg, me);
+        let state = controlled.as_ref().unwrap_or(state);
         let p = &state.players[me];
         let side = p.id.side;
         let goal = Vec2::new(if side == Side::Left { 52.5 } else { -52.5 }, 0.0);
@@ -258,7 +268,7 @@ impl Attacker {
             self.intention = Some(q);
             return c;
         }
-        if let Some(c) = crate::agents::npcs::basic_move::force_kick(state, cfg, me) {
+        if let Some(c) = crate::agents::npcs::basic_move::force_kick(state, ages, cfg, me) {
             return c;
         }
         if !kickable || mate_nearer {

@@ -508,22 +508,73 @@ pub(crate) fn charge_kickable_opponent(
     )
 }
 
+/// librcsc's `WorldModel::existKickableOpponent` (`updatePlayerStateCache`, HFO's fork): the
+/// opponent nearest the ball — skipping tackling ones and those seen more than one cycle after
+/// the ball (`posCount > ball posCount + 1`; the ball's count is taken as 0, so an opponent last
+/// seen two or more cycles ago, `ages`) — can kick it, with the observer's errors as a margin:
+/// its distance from the ball is below its kickable area plus min(0.25, 0.02 · the ball's
+/// distance from `me`) plus min(0.25, 0.02 · its own distance from `me`). Only that nearest one
+/// is checked. `ages` as in [`crate::agents::npcs::Attacker::command_on_beliefs`].
+pub fn exist_kickable_opponent(
+    state: &MatchState,
+    ages: &[u32],
+    cfg: &SimConfig,
+    me: usize,
+) -> bool {
+    let p = &state.players[me];
+    let ball = state.ball.pos;
+    let nearest = state
+        .players
+        .iter()
+        .enumerate()
+        .filter(|&(i, o)| {
+            o.id.side != p.id.side && o.tackle_cycles == 0 && ages.get(i).copied().unwrap_or(0) <= 1
+        })
+        .map(|(_, o)| o)
+        .min_by(|a, b| a.pos.distance(ball).total_cmp(&b.pos.distance(ball)));
+    nearest.is_some_and(|o| {
+        let ka = cfg.kickable_area(&cfg.player_types[o.player_type]);
+        let margin =
+            (0.02 * ball.distance(p.pos)).min(0.25) + (0.02 * o.pos.distance(p.pos)).min(0.25);
+        o.pos.distance(ball) < ka + margin
+    })
+}
+
+/// librcsc's opponent control effect (`WorldModel::updateJustBeforeDecision`, "2008-04-18"):
+/// when an opponent can kick the ball ([`exist_kickable_opponent`]) and `me` cannot, the world
+/// model sets the ball's velocity to zero before the intercept table and every decision of the
+/// cycle. Returns that state (a copy with the ball at rest), or `None` when nothing changes.
+pub fn opponent_control_effect(
+    state: &MatchState,
+    ages: &[u32],
+    cfg: &SimConfig,
+    me: usize,
+) -> Option<MatchState> {
+    if state.ball.vel == Vec2::ZERO
+        || skills::is_kickable(skills::Body::new(state, cfg, me))
+        || !exist_kickable_opponent(state, ages, cfg, me)
+    {
+        return None;
+    }
+    let mut s = state.clone();
+    s.ball.vel = Vec2::ZERO;
+    Some(s)
+}
+
 /// agent2d's `SamplePlayer::doForceKick` (HFO `src/sample_player.cpp`), checked in `doPreprocess`
 /// before the role decides: a field player with the ball kickable while an opponent can kick it
 /// too kicks it away at once, one kick (`Body_KickOneStep`) toward the opponents' goal centre at
 /// `ball_speed_max` — toward (45, 0) in its own frame when it stands beyond x = 36 wide of
-/// |y| = 10. `None` otherwise (play not on, a goalie, the ball not contested).
-pub fn force_kick(state: &MatchState, cfg: &SimConfig, me: usize) -> Option<Command> {
+/// |y| = 10. `None` otherwise (play not on, a goalie, the ball not contested). "An opponent can
+/// kick it" is the world model's [`exist_kickable_opponent`] (`ages` as there).
+pub fn force_kick(state: &MatchState, ages: &[u32], cfg: &SimConfig, me: usize) -> Option<Command> {
     let b = skills::Body::new(state, cfg, me);
     let p = b.player();
-    if !state.play_mode.is_live() || p.goalie || !skills::is_kickable(b) {
-        return None;
-    }
-    let contested = state
-        .players
-        .iter()
-        .any(|o| o.id.side != p.id.side && skills::ball_kickable(o, state.ball.pos, cfg));
-    if !contested {
+    if !state.play_mode.is_live()
+        || p.goalie
+        || !skills::is_kickable(b)
+        || !exist_kickable_opponent(state, ages, cfg, me)
+    {
         return None;
     }
     let s = frame(p.id.side);
@@ -684,5 +735,60 @@ mod tests {
             }
         }
         assert!(skipped_any, "the bound never skips a player");
+    }
+
+    /// One attacker (`me`, left) 10 m from the ball and two defenders near it.
+    fn contest(near: f64, far: f64) -> MatchState {
+        let cfg = SimConfig::default();
+        let ball = Vec2::new(30.0, 0.0);
+        let at =
+            |side, unum, pos| PlayerState::new(PlayerId { side, unum }, false, pos, &cfg.stamina);
+        let players = vec![
+            at(Side::Left, 1, Vec2::new(20.0, 0.0)),
+            at(Side::Right, 2, ball + Vec2::new(0.0, near)),
+            at(Side::Right, 3, ball + Vec2::new(0.0, -far)),
+        ];
+        MatchState::play_on(players, ball, Vec2::new(1.0, 0.5))
+    }
+
+    /// librcsc's kickable-opponent test: kickable area 1.085 plus min(0.25, 0.02 · 10 m) for the
+    /// ball's distance from the observer and min(0.25, 0.02 · d) for the opponent's, so an
+    /// opponent 1.25 m from the ball (≈ 10.08 m from the observer: margin 0.2 + 0.2016) counts,
+    /// one 1.5 m away does not; only the nearest opponent is tested, and a tackling one is
+    /// skipped (then the next nearest decides), as is one seen two cycles after the ball.
+    #[test]
+    fn the_kickable_opponent_test_has_the_observers_margins_and_checks_the_nearest() {
+        let cfg = SimConfig::default();
+        assert!(exist_kickable_opponent(&contest(1.25, 5.0), &[], &cfg, 0));
+        assert!(!exist_kickable_opponent(&contest(1.5, 5.0), &[], &cfg, 0));
+        let mut s = contest(1.25, 1.3);
+        s.players[1].tackle_cycles = 3;
+        assert!(
+            exist_kickable_opponent(&s, &[], &cfg, 0),
+            "the next nearest (1.3 m) counts"
+        );
+        s.players[2].pos = s.ball.pos + Vec2::new(0.0, -2.0);
+        assert!(!exist_kickable_opponent(&s, &[], &cfg, 0));
+        assert!(!exist_kickable_opponent(
+            &contest(1.25, 5.0),
+            &[0, 2, 0],
+            &cfg,
+            0
+        ));
+    }
+
+    /// The control effect rests the ball for a player that cannot kick it, and changes nothing
+    /// for one that can or when no opponent can.
+    #[test]
+    fn an_opponent_on_the_ball_rests_it_in_the_world_model() {
+        let cfg = SimConfig::default();
+        let s = contest(1.0, 5.0);
+        let rested = opponent_control_effect(&s, &[], &cfg, 0).expect("rested");
+        assert_eq!(rested.ball.vel, Vec2::ZERO);
+        assert_eq!(rested.ball.pos, s.ball.pos);
+        assert!(opponent_control_effect(&contest(3.0, 5.0), &[], &cfg, 0).is_none());
+        let mut mine = s.clone();
+        mine.players[0].pos = s.ball.pos + Vec2::new(-0.8, 0.0);
+        assert!(opponent_control_effect(&mine, &[], &cfg, 0).is_none());
     }
 }

@@ -21,7 +21,11 @@
 //!
 //! Intercept times: its own from its self-intercept table (librcsc `SelfInterceptV13`), the
 //! other players' from librcsc's intercept table ([`player_reach_cycle`], HFO's fork's
-//! `PlayerIntercept::predict` over [`ball_cache`]; a kickable player reaches at 0).
+//! `PlayerIntercept::predict` over [`ball_cache`]; a kickable player reaches at 0). Before any of
+//! it, librcsc's world model rests the ball when the opponent nearest it can kick it and the
+//! goalie cannot (`basic_move::opponent_control_effect`, the test with the observer's error
+//! margins `basic_move::exist_kickable_opponent`): every intercept time and decision of that
+//! cycle sees the ball at rest.
 //!
 //! **Perception.** The goalie decides on the state it is handed. With the task's `fullstate` on
 //! (HFO's `--fullstate`) that is the exact state; off, the env hands it what HFO's goalie would
@@ -173,6 +177,10 @@ impl Goalie {
                 },
             );
         }
+        // librcsc's world model rests the ball while an opponent controls it (the goalie's
+        // intercept table and every decision below see that).
+        let controlled = basic_move::opponent_control_effect(state, &[], cfg, me);
+        let state = controlled.as_ref().unwrap_or(state);
         let v = self.view(state, cfg, me, rng);
         let gp = &state.players[me];
         // 1. Catch.
@@ -221,7 +229,6 @@ impl Goalie {
         let mut opps = [(Vec2::ZERO, Vec2::ZERO, 0.0); 11];
         let mut n_opps = 0;
         let mut mates_kickable = false;
-        let mut opp_kickable = false;
         let (mut opp_min, mut mate_min) = (1000u32, 1000u32);
         let mut balls = [Vec2::ZERO; 31];
         let n_balls = ball_cache(ball, ball_vel, cfg.ball.decay, &mut balls);
@@ -232,16 +239,9 @@ impl Goalie {
             let op = f(o.pos);
             let mate = o.id.side == p.id.side;
             let d_ball = op.distance(ball);
-            // librcsc `WorldModel::updateKickablePlayers`: a teammate is kickable strictly
-            // inside its kickable area; an opponent (within 5 m of the ball) with a buffer that
-            // grows with the distances from the observer, min(0.5, 0.02·(its distance + the
-            // ball's distance)), so an attacker that has just kicked still counts for a cycle.
-            let kick = if mate {
-                d_ball < ka
-            } else {
-                d_ball <= 5.0
-                    && d_ball < ka + (0.02 * (op.distance(pos) + pos.distance(ball))).min(0.5)
-            };
+            // librcsc `WorldModel::updatePlayerStateCache`: a teammate is kickable strictly
+            // inside its kickable area (the opponents' test is `exist_kickable_opponent`).
+            let kick = mate && d_ball < ka;
             // librcsc's intercept table (`PlayerIntercept::predict`).
             let reach = player_reach_cycle(
                 cfg,
@@ -258,7 +258,6 @@ impl Goalie {
                 mates_kickable |= kick;
                 mate_min = mate_min.min(reach);
             } else {
-                opp_kickable |= kick;
                 opp_min = opp_min.min(reach);
                 if n_opps < 11 {
                     opps[n_opps] = (
@@ -270,6 +269,8 @@ impl Goalie {
                 }
             }
         }
+        // The opponent nearest the ball, with the observer's error margins (HFO's fork).
+        let opp_kickable = basic_move::exist_kickable_opponent(state, &[], cfg, me);
         // `InterceptTable::predictOpponent` / `predictTeammate`: a kickable one reaches at 0.
         if opp_kickable {
             opp_min = 0;
