@@ -207,20 +207,30 @@ mod tests {
         assert_eq!(check_seal("plain = 1\n"), Ok(false));
     }
 
+    /// A fresh temporary directory and the path `name` inside it (gone with the directory).
+    fn temp_path(name: &str) -> (tempfile::TempDir, PathBuf) {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join(name);
+        (dir, p)
+    }
+
+    /// `p` holds exactly `want` and no partial file is left beside it.
+    fn assert_holds(p: &Path, want: &[u8]) {
+        assert_eq!(std::fs::read(p).unwrap(), want);
+        assert!(!partial_path(p).exists());
+    }
+
     #[test]
     fn writes_whole_files_and_leaves_no_partial_file() {
-        let dir = tempfile::tempdir().unwrap();
-        let p = dir.path().join("a.txt");
+        let (_dir, p) = temp_path("a.txt");
         write_atomic(&p, b"one").unwrap();
         write_atomic(&p, b"two").unwrap();
-        assert_eq!(std::fs::read(&p).unwrap(), b"two");
-        assert!(!partial_path(&p).exists());
+        assert_holds(&p, b"two");
     }
 
     #[test]
     fn a_failing_body_keeps_the_old_file_and_removes_the_partial_one() {
-        let dir = tempfile::tempdir().unwrap();
-        let p = dir.path().join("a.txt");
+        let (_dir, p) = temp_path("a.txt");
         write_atomic(&p, b"old").unwrap();
         let e = write_with(&p, |w| {
             w.write_all(b"new")?;
@@ -229,14 +239,12 @@ mod tests {
         .unwrap_err();
         assert_eq!(e.what, "cannot write");
         assert!(e.to_string().contains("a.txt"), "{e}");
-        assert_eq!(std::fs::read(&p).unwrap(), b"old");
-        assert!(!partial_path(&p).exists());
+        assert_holds(&p, b"old");
     }
 
     #[test]
     fn a_missing_directory_is_an_error_naming_the_path() {
-        let dir = tempfile::tempdir().unwrap();
-        let p = dir.path().join("no/such/dir/a.txt");
+        let (_dir, p) = temp_path("no/such/dir/a.txt");
         let e = write_atomic(&p, b"x").unwrap_err();
         assert!(e.to_string().contains("no/such/dir/a.txt"), "{e}");
     }

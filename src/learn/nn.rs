@@ -176,7 +176,25 @@ pub struct Grads {
     pub layers: Vec<(Vec<f32>, Vec<f32>)>,
 }
 
+/// One parameter of an [`Mlp`] (or its entry in a [`Grads`]): entry `index` of layer `layer`'s
+/// weights, or of its biases when `bias`. The gradient tests nudge one at a time.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ParamAt {
+    /// Layer.
+    pub layer: usize,
+    /// A bias (else a weight).
+    pub bias: bool,
+    /// Index into the layer's weights `[out][inp]` or biases `[out]`.
+    pub index: usize,
+}
+
 impl Grads {
+    /// The entry of parameter `p`.
+    pub fn at(&self, p: ParamAt) -> f32 {
+        let (w, b) = &self.layers[p.layer];
+        if p.bias { b[p.index] } else { w[p.index] }
+    }
+
     /// Sum of squares of every entry.
     pub fn sq_norm(&self) -> f64 {
         let sq = |v: &[f32]| -> f64 {
@@ -229,6 +247,42 @@ impl Mlp {
     /// Output width.
     pub fn out(&self) -> usize {
         self.layers.last().map(|l| l.out).unwrap_or(0)
+    }
+
+    /// Parameter `p`, to nudge.
+    pub fn at_mut(&mut self, p: ParamAt) -> &mut f32 {
+        let l = &mut self.layers[p.layer];
+        if p.bias {
+            &mut l.b[p.index]
+        } else {
+            &mut l.w[p.index]
+        }
+    }
+
+    /// A copy with parameter `p` moved by `delta` (one side of a finite difference).
+    pub fn nudged(&self, p: ParamAt, delta: f32) -> Mlp {
+        let mut m = self.clone();
+        *m.at_mut(p) += delta;
+        m
+    }
+
+    /// The gradient tests' probes: the first, a middle and the last weight, then the first and
+    /// the last bias, of every layer in order.
+    pub fn probes(&self) -> Vec<ParamAt> {
+        let mut v = Vec::with_capacity(5 * self.layers.len());
+        for (layer, l) in self.layers.iter().enumerate() {
+            let (nw, nb) = (l.w.len(), l.b.len());
+            for (bias, index) in [
+                (false, 0),
+                (false, nw / 2),
+                (false, nw - 1),
+                (true, 0),
+                (true, nb - 1),
+            ] {
+                v.push(ParamAt { layer, bias, index });
+            }
+        }
+        v
     }
 
     /// Zero gradients of this network's shapes.

@@ -14,7 +14,7 @@ use halffield::hfo::spec::ActionSpec;
 use halffield::learn::agent::Agent;
 use halffield::learn::dist::ParamDist;
 use halffield::learn::loss::{BatchColumns, assembled_loss};
-use halffield::learn::nn::{Adam, Cache, Grads, Mlp, clip_global_norm, gaussian};
+use halffield::learn::nn::{Adam, Cache, Grads, Mlp, ParamAt, clip_global_norm, gaussian};
 use halffield::learn::{Algo, Config, PappoClip, ValueLoss};
 use halffield::seed::{Rng, Seed, Stream};
 
@@ -113,27 +113,19 @@ fn net(a: &mut Agent, which: usize) -> &mut Mlp {
     }
 }
 
-/// One parameter of one network: network `which` (0 π^d, 1 π^c, 2 V), layer `li`, entry `j` of
-/// its weights or (`bias`) its biases.
-#[derive(Clone, Copy)]
-struct Probe {
+/// The central difference `(L(θ + h) − L(θ − h)) / 2h` of the assembled loss in parameter `at`
+/// of network `which` (0 π^d, 1 π^c, 2 V).
+fn central_difference(
+    agent: &Agent,
+    c: &Config,
+    data: &BatchColumns,
     which: usize,
-    li: usize,
-    bias: bool,
-    j: usize,
-}
-
-/// The central difference `(L(θ + h) − L(θ − h)) / 2h` of the assembled loss in one parameter.
-fn central_difference(agent: &Agent, c: &Config, data: &BatchColumns, p: Probe) -> f64 {
+    at: ParamAt,
+) -> f64 {
     let h = 2e-3f32;
     let f = |delta: f32| {
         let mut a = agent.clone();
-        let l = &mut net(&mut a, p.which).layers[p.li];
-        if p.bias {
-            l.b[p.j] += delta;
-        } else {
-            l.w[p.j] += delta;
-        }
+        *net(&mut a, which).at_mut(at) += delta;
         assembled_loss(&a, c, &data.whole()).0
     };
     (f(h) - f(-h)) / (2.0 * h as f64)
@@ -146,33 +138,21 @@ fn check(algo: Algo, clip: PappoClip) {
     let (agent, data) = setup(&c, 11);
     let (_, g) = assembled_loss(&agent, &c, &data.whole());
     let mut checked = 0;
+    let nets = [&agent.pol_d, &agent.pol_c, &agent.val];
     for (which, gw) in g.iter().enumerate() {
         let mut nonzero = 0;
-        for li in 0..agent.pol_d.layers.len() {
-            let nw = gw.layers[li].0.len();
-            let nb = gw.layers[li].1.len();
-            let probes = [
-                (false, 0),
-                (false, nw / 2),
-                (false, nw - 1),
-                (true, 0),
-                (true, nb - 1),
-            ];
-            for (bias, j) in probes {
-                let fd = central_difference(&agent, &c, &data, Probe { which, li, bias, j });
-                let an = if bias {
-                    gw.layers[li].1[j]
-                } else {
-                    gw.layers[li].0[j]
-                } as f64;
-                assert!(
-                    (fd - an).abs() <= 1e-3 + 0.02 * an.abs().max(fd.abs()),
-                    "{algo:?} {clip:?} net {which} layer {li} {} {j}: finite difference {fd}, analytic {an}",
-                    if bias { "bias" } else { "weight" },
-                );
-                nonzero += usize::from(an.abs() > 1e-4);
-                checked += 1;
-            }
+        for at in nets[which].probes() {
+            let fd = central_difference(&agent, &c, &data, which, at);
+            let an = gw.at(at) as f64;
+            assert!(
+                (fd - an).abs() <= 1e-3 + 0.02 * an.abs().max(fd.abs()),
+                "{algo:?} {clip:?} net {which} layer {} {} {}: finite difference {fd}, analytic {an}",
+                at.layer,
+                if at.bias { "bias" } else { "weight" },
+                at.index,
+            );
+            nonzero += usize::from(an.abs() > 1e-4);
+            checked += 1;
         }
         // The probes must see real gradient (a check of zeros against zeros proves little).
         assert!(
@@ -212,26 +192,13 @@ fn value_clipping_and_huber_losses_match_finite_differences() {
         let (_, g) = assembled_loss(&agent, &c, &data.whole());
         let last = agent.val.layers.len() - 1;
         // The V output's bias (every sample's value term) and a hidden weight.
-        for (li, bias, j) in [(last, true, 0usize), (0, false, 3)] {
-            let fd = central_difference(
-                &agent,
-                &c,
-                &data,
-                Probe {
-                    which: 2,
-                    li,
-                    bias,
-                    j,
-                },
-            );
-            let an = if bias {
-                g[2].layers[li].1[j]
-            } else {
-                g[2].layers[li].0[j]
-            } as f64;
+        for (layer, bias, index) in [(last, true, 0usize), (0, false, 3)] {
+            let at = ParamAt { layer, bias, index };
+            let fd = central_difference(&agent, &c, &data, 2, at);
+            let an = g[2].at(at) as f64;
             assert!(
                 (fd - an).abs() <= 1e-3 + 0.02 * an.abs(),
-                "{vl:?} layer {li}: {fd} vs {an}"
+                "{vl:?} layer {layer}: {fd} vs {an}"
             );
         }
     }

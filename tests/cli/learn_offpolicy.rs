@@ -8,7 +8,7 @@ use halffield::agents::PolicyInput;
 use halffield::hfo::{Env, TaskConfig};
 use halffield::learn::dqn::DqnAgent;
 use halffield::learn::invert::invert_gradients;
-use halffield::learn::nn::{Cache, Mlp, gaussian};
+use halffield::learn::nn::{Cache, Grads, Mlp, gaussian};
 use halffield::learn::offpolicy::{OffTrainer, Saved, high_level_actions, train_off};
 use halffield::learn::pdqn::PdqnAgent;
 use halffield::learn::replay::Sample;
@@ -47,63 +47,45 @@ fn sample(n: usize, d: usize, k: usize, p: usize, r: &mut Rng) -> Sample {
 }
 
 /// Central differences of `loss` in a few weights and biases of every layer of `net` (the
-/// network `pick` selects inside a clone of `base`) against the analytic gradient `g`. A
+/// network `pick` selects inside a clone of `base`) against the analytic gradient `grads` writes
+/// into zeroed gradients of that network. A
 /// coordinate whose differences at steps h and h/4 disagree sits on a kink (a ReLU or the
 /// Huber threshold crossed inside the step) and is skipped; at most one in five may be.
 fn fd_check<A: Clone>(
     base: &A,
     pick: fn(&mut A) -> &mut Mlp,
-    g: &halffield::learn::nn::Grads,
+    grads: impl Fn(&A, &mut Grads),
     loss: impl Fn(&A) -> f64,
     what: &str,
 ) {
     let h = 1e-3f32;
     let mut probe = base.clone();
-    let layers = pick(&mut probe).layers.len();
+    let mut g = pick(&mut probe).zero_grads();
+    grads(base, &mut g);
     let (mut checked, mut skipped) = (0, 0);
-    for li in 0..layers {
-        let (nw, nb) = {
-            let l = &pick(&mut probe).layers[li];
-            (l.w.len(), l.b.len())
+    for at in pick(&mut probe).probes() {
+        let diff = |h: f32| {
+            let mut p = base.clone();
+            let mut m = base.clone();
+            *pick(&mut p).at_mut(at) += h;
+            *pick(&mut m).at_mut(at) -= h;
+            (loss(&p) - loss(&m)) / (2.0 * h as f64)
         };
-        for (is_w, idx) in [
-            (true, 0),
-            (true, nw / 2),
-            (true, nw - 1),
-            (false, 0),
-            (false, nb - 1),
-        ] {
-            let diff = |h: f32| {
-                let mut p = base.clone();
-                let mut m = base.clone();
-                let (pp, mm) = (pick(&mut p), pick(&mut m));
-                if is_w {
-                    pp.layers[li].w[idx] += h;
-                    mm.layers[li].w[idx] -= h;
-                } else {
-                    pp.layers[li].b[idx] += h;
-                    mm.layers[li].b[idx] -= h;
-                }
-                (loss(&p) - loss(&m)) / (2.0 * h as f64)
-            };
-            let (fd, fd4) = (diff(h), diff(h / 4.0));
-            if (fd - fd4).abs() > 2e-3 + 1e-2 * fd.abs() {
-                skipped += 1;
-                continue;
-            }
-            let an = if is_w {
-                g.layers[li].0[idx]
-            } else {
-                g.layers[li].1[idx]
-            } as f64;
-            let tol = 2e-3 + 2e-2 * an.abs().max(fd.abs());
-            assert!(
-                (fd - an).abs() <= tol,
-                "{what}: layer {li} {} [{idx}]: finite difference {fd:.6} vs analytic {an:.6}",
-                if is_w { "w" } else { "b" }
-            );
-            checked += 1;
+        let (fd, fd4) = (diff(h), diff(h / 4.0));
+        if (fd - fd4).abs() > 2e-3 + 1e-2 * fd.abs() {
+            skipped += 1;
+            continue;
         }
+        let an = g.at(at) as f64;
+        let tol = 2e-3 + 2e-2 * an.abs().max(fd.abs());
+        assert!(
+            (fd - an).abs() <= tol,
+            "{what}: layer {} {} [{}]: finite difference {fd:.6} vs analytic {an:.6}",
+            at.layer,
+            if at.bias { "b" } else { "w" },
+            at.index
+        );
+        checked += 1;
     }
     assert!(
         checked >= 10 && skipped * 5 <= checked + skipped,
@@ -119,12 +101,12 @@ fn dqn_family_td_loss_gradients_match_finite_differences() {
             let a = DqnAgent::new(6, 4, &[8, 7], double, dueling, &mut r);
             let s = sample(10, 6, 4, 0, &mut r);
             let y = a.targets(&s);
-            let mut g = a.q.zero_grads();
-            a.loss_grads(&s, &y, kappa, &mut g);
             fd_check(
                 &a,
                 |a: &mut DqnAgent| &mut a.q,
-                &g,
+                |a, g| {
+                    a.loss_grads(&s, &y, kappa, g);
+                },
                 |a| a.loss(&s, &y, kappa),
                 &format!("dqn double={double} dueling={dueling} kappa={kappa}"),
             );
@@ -223,24 +205,24 @@ fn pdqn_and_mpdqn_loss_gradients_match_finite_differences() {
         let s = sample(9, 6, 3, 5, &mut r);
         let y = a.targets(&s);
         for kappa in [1.0f32, 0.0] {
-            let mut g = a.q.zero_grads();
-            a.q_loss_grads(&s, &y, kappa, &mut g);
             fd_check(
                 &a,
                 |a: &mut PdqnAgent| &mut a.q,
-                &g,
+                |a, g| {
+                    a.q_loss_grads(&s, &y, kappa, g);
+                },
                 |a| a.q_loss(&s, &y, kappa),
                 &format!("Q loss multipass={multipass} kappa={kappa}"),
             );
         }
         // The parameter loss −(1/n) Σ_i Σ_k Q(s_i, k, x(s_i)) through the Q network's input
         // gradient (without inverting gradients, the exact gradient).
-        let mut g = a.x.zero_grads();
-        a.actor_loss_grads(&s.obs, s.n, false, &mut g);
         fd_check(
             &a,
             |a: &mut PdqnAgent| &mut a.x,
-            &g,
+            |a, g| {
+                a.actor_loss_grads(&s.obs, s.n, false, g);
+            },
             |a| a.actor_loss(&s.obs, s.n),
             &format!("parameter loss multipass={multipass}"),
         );

@@ -5,9 +5,9 @@
 //! (`CI` set), where a missing adapter fails the test, so CI can never pass by skipping.
 #![cfg(feature = "render")]
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
-use crate::common::known_state;
+use crate::common::{cli, known_state, run_cli};
 use halffield::hfo::TaskConfig;
 use halffield::logs::recording::{Recording, RecordingError, record, run_episodes};
 use halffield::render::heatmap::{Entity, Heatmap};
@@ -461,8 +461,19 @@ fn recordings_reproduce_and_bad_recordings_are_rejected() {
     assert!(shows[0].contains("((b) ") && shows[0].contains("((l "));
 }
 
-fn bin() -> PathBuf {
-    PathBuf::from(env!("CARGO_BIN_EXE_halffield"))
+/// Whether a run of the binary succeeded, and what it printed (stdout, then stderr).
+fn said(o: &std::process::Output) -> (bool, String) {
+    (
+        o.status.success(),
+        String::from_utf8_lossy(&o.stdout).into_owned() + &String::from_utf8_lossy(&o.stderr),
+    )
+}
+
+/// `halffield CMD --recording REC --out OUT EXTRA…`, as [`said`].
+fn on_recording(cmd: &str, rec: &Path, out: &Path, extra: &[&str]) -> (bool, String) {
+    let mut c = cli();
+    c.args([cmd, "--recording"]).arg(rec).arg("--out").arg(out);
+    said(&c.args(extra).output().unwrap())
 }
 
 #[test]
@@ -472,18 +483,8 @@ fn cli_record_render_export_heatmap() {
     }
     let dir = tmpdir();
     let d = dir.path();
-    let run = |args: &[&str]| {
-        let o = std::process::Command::new(bin())
-            .args(args)
-            .output()
-            .unwrap();
-        (
-            o.status.success(),
-            String::from_utf8_lossy(&o.stdout).into_owned() + &String::from_utf8_lossy(&o.stderr),
-        )
-    };
     let rec = d.join("r.jsonl");
-    let (ok, out) = run(&[
+    let (ok, out) = said(&run_cli([
         "record",
         "--task",
         "empty-goal",
@@ -495,20 +496,15 @@ fn cli_record_render_export_heatmap() {
         "1",
         "--out",
         rec.to_str().unwrap(),
-    ]);
+    ]));
     assert!(ok, "{out}");
     let frames = d.join("frames");
-    let (ok, out) = run(&[
+    let (ok, out) = on_recording(
         "render",
-        "--recording",
-        rec.to_str().unwrap(),
-        "--out",
-        frames.to_str().unwrap(),
-        "--width",
-        "128",
-        "--height",
-        "96",
-    ]);
+        &rec,
+        &frames,
+        &["--width", "128", "--height", "96"],
+    );
     assert!(ok, "{out}");
     let n = std::fs::read_dir(&frames).unwrap().count();
     let cycles: usize = Recording::read_jsonl(&rec)
@@ -518,60 +514,31 @@ fn cli_record_render_export_heatmap() {
         .map(|e| e.cycles.len())
         .sum();
     assert_eq!(n, cycles);
-    let (ok, out) = run(&[
-        "render",
-        "--recording",
-        rec.to_str().unwrap(),
-        "--out",
-        d.join("x.webm").to_str().unwrap(),
-    ]);
+    let (ok, out) = on_recording("render", &rec, &d.join("x.webm"), &[]);
     assert!(!ok && out.contains("unknown output extension"), "{out}");
-    let (ok, out) = run(&[
+    let (ok, out) = said(&run_cli([
         "render",
         "--episodes",
         "0",
         "--out",
         d.join("y").to_str().unwrap(),
-    ]);
+    ]));
     assert!(!ok && out.contains("at least 1"), "{out}");
     let rcg = d.join("game.rcg");
-    let (ok, out) = run(&[
-        "export",
-        "--recording",
-        rec.to_str().unwrap(),
-        "--out",
-        rcg.to_str().unwrap(),
-    ]);
+    let (ok, out) = on_recording("export", &rec, &rcg, &[]);
     assert!(
         ok && std::fs::read_to_string(&rcg).unwrap().starts_with("ULG5\n"),
         "{out}"
     );
     let png = d.join("heat.png");
-    let (ok, out) = run(&[
-        "heatmap",
-        "--recording",
-        rec.to_str().unwrap(),
-        "--entity",
-        "ball",
-        "--out",
-        png.to_str().unwrap(),
-        "--width",
-        "400",
-        "--height",
-        "320",
-    ]);
+    let heat = ["--entity", "ball", "--width", "400", "--height", "320"];
+    let (ok, out) = on_recording("heatmap", &rec, &png, &heat);
     assert!(
         ok && png.exists() && png.with_extension("csv").exists(),
         "{out}"
     );
     std::fs::write(d.join("bad.jsonl"), "{\"garbage\": 1}\n").unwrap();
-    let (ok, out) = run(&[
-        "export",
-        "--recording",
-        d.join("bad.jsonl").to_str().unwrap(),
-        "--out",
-        d.join("b.rcg").to_str().unwrap(),
-    ]);
+    let (ok, out) = on_recording("export", &d.join("bad.jsonl"), &d.join("b.rcg"), &[]);
     assert!(!ok && out.contains("corrupt recording"), "{out}");
     assert!(!d.join("b.rcg").exists());
 }

@@ -419,15 +419,15 @@ impl BlockMut<'_> {
                 let k = k0 + j;
                 let pending = &mut out.pending[k];
                 let r = catch_env(self.first + k, || {
-                    let (actions, obs, rewards, info) = (
-                        &self.actions[k * a..(k + 1) * a],
-                        &mut out.obs[k * ope..(k + 1) * ope],
-                        &mut rew[j * a..(j + 1) * a],
-                        &mut out.infos[k],
-                    );
+                    let actions = &self.actions[k * a..(k + 1) * a];
+                    let slots = EnvOut {
+                        obs: &mut out.obs[k * ope..(k + 1) * ope],
+                        rewards: &mut rew[j * a..(j + 1) * a],
+                        info: &mut out.infos[k],
+                    };
                     match mode {
-                        Autoreset::SameStep => step_one(env, actions, obs, rewards, info),
-                        Autoreset::NextStep => step_next(env, actions, obs, rewards, info, pending),
+                        Autoreset::SameStep => step_one(env, actions, slots),
+                        Autoreset::NextStep => step_next(env, actions, slots, pending),
                     }
                 });
                 ok[j] = r.is_ok();
@@ -464,15 +464,25 @@ fn catch_env<T>(env: usize, f: impl FnOnce() -> Result<T, EnvError>) -> Result<T
     })
 }
 
+/// One env's slots of a step's outputs: its observation, its agents' rewards (staged) and its info.
+struct EnvOut<'a> {
+    obs: &'a mut [f32],
+    rewards: &'a mut [f32],
+    info: &'a mut StepInfo,
+}
+
+impl EnvOut<'_> {
+    /// Copies a step's outputs into the slots.
+    fn write(self, obs: &[f32], rewards: &[f32], info: &StepInfo) {
+        self.obs.copy_from_slice(obs);
+        self.rewards.copy_from_slice(rewards);
+        self.info.clone_from(info);
+    }
+}
+
 /// One env's step with the `clean`-mode autoreset. Writes the outputs only once nothing can fail
 /// any more, so a failing env's outputs stay as they were. Returns (terminated, truncated).
-fn step_one(
-    env: &mut Env,
-    actions: &[Action],
-    obs: &mut [f32],
-    rewards: &mut [f32],
-    info: &mut StepInfo,
-) -> Result<(bool, bool), EnvError> {
+fn step_one(env: &mut Env, actions: &[Action], out: EnvOut<'_>) -> Result<(bool, bool), EnvError> {
     let clean = env.task().step_mode == StepMode::Clean;
     let s = env.step(actions)?;
     let (term, trunc) = (s.terminated, s.truncated);
@@ -482,14 +492,12 @@ fn step_one(
         let terminal_rewards = s.rewards.to_vec();
         let mut terminal_info = s.info.clone();
         let (o, _) = env.reset(None)?;
-        obs.copy_from_slice(o);
-        rewards.copy_from_slice(&terminal_rewards);
+        out.obs.copy_from_slice(o);
+        out.rewards.copy_from_slice(&terminal_rewards);
         terminal_info.final_obs = Some(final_obs);
-        *info = terminal_info;
+        *out.info = terminal_info;
     } else {
-        obs.copy_from_slice(s.obs);
-        rewards.copy_from_slice(s.rewards);
-        info.clone_from(s.info);
+        out.write(s.obs, s.rewards, s.info);
     }
     Ok((term, trunc))
 }
@@ -499,25 +507,25 @@ fn step_one(
 fn step_next(
     env: &mut Env,
     actions: &[Action],
-    obs: &mut [f32],
-    rewards: &mut [f32],
-    info: &mut StepInfo,
+    out: EnvOut<'_>,
     pending: &mut bool,
 ) -> Result<(bool, bool), EnvError> {
     if *pending {
         let (o, i) = env.reset(None)?;
-        obs.copy_from_slice(o);
-        rewards.fill(0.0);
-        info.clone_from(i);
+        out.obs.copy_from_slice(o);
+        out.rewards.fill(0.0);
+        out.info.clone_from(i);
         *pending = false;
         return Ok((false, false));
     }
     let s = env.step(actions)?;
     let (term, trunc) = (s.terminated, s.truncated);
     // In `hfo` step mode the returned observation already belongs to the next episode.
-    obs.copy_from_slice(s.info.final_obs.as_deref().unwrap_or(s.obs));
-    rewards.copy_from_slice(s.rewards);
-    info.clone_from(s.info);
+    out.write(
+        s.info.final_obs.as_deref().unwrap_or(s.obs),
+        s.rewards,
+        s.info,
+    );
     *pending = term || trunc;
     Ok((term, trunc))
 }

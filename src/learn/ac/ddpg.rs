@@ -103,6 +103,7 @@ pub(crate) fn update_with(
 #[cfg(test)]
 pub(crate) mod tests {
     use super::*;
+    use crate::learn::nn::ParamAt;
     use crate::seed::Rng;
 
     /// Central finite differences of `f` along `picks` random parameters of `net` against `g`.
@@ -148,27 +149,19 @@ pub(crate) mod tests {
                 net.layers[li].w.len()
             };
             let k = rng.below(len as u64) as usize;
+            let at = ParamAt {
+                layer: li,
+                bias,
+                index: k,
+            };
             let h = 1e-3f32;
-            let mut p = net.clone();
-            let mut m = net.clone();
-            if bias {
-                p.layers[li].b[k] += h;
-                m.layers[li].b[k] -= h;
-            } else {
-                p.layers[li].w[k] += h;
-                m.layers[li].w[k] -= h;
-            }
-            let (fp, fm) = (f(&p), f(&m));
+            let (fp, fm) = (f(&net.nudged(at, h)), f(&net.nudged(at, -h)));
             let (fwd, bwd) = ((fp - f0) / f64::from(h), (f0 - fm) / f64::from(h));
             if (fwd - bwd).abs() > 1e-2 * (1.0 + fwd.abs()) {
                 continue;
             }
             let fd = (fp - fm) / (2.0 * f64::from(h));
-            let an = f64::from(if bias {
-                g.layers[li].1[k]
-            } else {
-                g.layers[li].0[k]
-            });
+            let an = f64::from(g.at(at));
             assert!(
                 (fd - an).abs() <= 2e-3 * (1.0 + fd.abs().max(an.abs())) + 1e-4,
                 "layer {li} {} {k}: finite difference {fd} vs analytic {an}",
