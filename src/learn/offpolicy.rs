@@ -47,8 +47,8 @@ use crate::learn::explore::LinearSchedule;
 use crate::learn::pdqn::PdqnAgent;
 use crate::learn::replay::{NStep, ReplayBuffer, Sample};
 use crate::learn::run::{
-    EnvEpisodes, EvalSchedule, LearnError, Metrics, MetricsFiles, Result, RowTrainer,
-    RunCheckpoints, RunSummary, evaluate_checkpoint, one_learning_agent, run_rows, start_run_dir,
+    EnvEpisodes, LearnError, Metrics, MetricsFiles, Result, RowTrainer, RunCheckpoints, RunClock,
+    RunSummary, evaluate_checkpoint, one_learning_agent, run_rows, start_run_dir, training_envs,
     write_file,
 };
 use crate::learn::td::{UpdateParams, UpdateStats};
@@ -464,9 +464,7 @@ pub struct OffTrainer {
     refill_until: u64,
     eps: EnvEpisodes,
     acc: (UpdateStats, u64),
-    t0: Instant,
-    steps_at_start: u64,
-    evals: EvalSchedule,
+    clock: RunClock,
     last_row_at: Instant,
 }
 
@@ -520,15 +518,7 @@ impl OffTrainer {
         state: OffTrainState,
     ) -> Result<OffTrainer> {
         let b = cfg.num_envs;
-        let mut venv = VecEnv::new(&task, b, cfg.env_threads.max(cfg.threads))?;
-        if venv.obs_per_env() != agent.obs_dim() {
-            return Err(LearnError::Config(format!(
-                "agent observation width {} does not match task `{}` ({})",
-                agent.obs_dim(),
-                task.name,
-                venv.obs_per_env()
-            )));
-        }
+        let mut venv = training_envs(&cfg, &task, agent.obs_dim(), "agent")?;
         let obs = venv
             .reset(Some(cfg.seed.wrapping_add(state.rows.wrapping_mul(7919))))?
             .to_vec();
@@ -544,7 +534,7 @@ impl OffTrainer {
             0
         };
         Ok(OffTrainer {
-            steps_at_start: state.steps,
+            clock: RunClock::new(state.steps),
             cfg,
             task,
             agent,
@@ -558,8 +548,6 @@ impl OffTrainer {
             refill_until,
             eps: EnvEpisodes::new(b),
             acc: (UpdateStats::default(), 0),
-            t0: Instant::now(),
-            evals: EvalSchedule::default(),
             last_row_at: Instant::now(),
         })
     }
@@ -678,7 +666,7 @@ impl OffTrainer {
     /// episodes, the greedy ones with the Q-value tracking.
     fn periodic_eval(&mut self, m: &mut Metrics) -> Result<()> {
         let steps = self.state.steps;
-        let Some(due) = self.evals.due(&self.cfg, self.steps_at_start, steps) else {
+        let Some(due) = self.clock.eval_due(&self.cfg, steps) else {
             return Ok(());
         };
         let ck = OffCheckpoint {
@@ -691,7 +679,7 @@ impl OffTrainer {
         m.set_eval(&sto, &gre);
         m.eval_max_q = Some(q.0);
         m.eval_disc_return = Some(q.1);
-        self.evals.done(&self.cfg, steps, due);
+        self.clock.eval_done(&self.cfg, steps, due);
         Ok(())
     }
 
@@ -725,7 +713,7 @@ impl RowTrainer for OffTrainer {
         self.state.rows += 1;
         let (a, n) = std::mem::take(&mut self.acc);
         let nf = n.max(1) as f64;
-        let secs = self.t0.elapsed().as_secs_f64();
+        let secs = self.clock.secs();
         let row_secs = self.last_row_at.elapsed().as_secs_f64();
         self.last_row_at = Instant::now();
         let mut m = Metrics {
@@ -736,8 +724,7 @@ impl RowTrainer for OffTrainer {
             value_loss: a.q_loss / nf,
             grad_norm: a.grad_norm / nf,
             lr: self.cfg.lr as f64,
-            steps_per_sec: (self.state.steps - self.steps_at_start) as f64
-                / (secs - self.evals.secs()).max(1e-9),
+            steps_per_sec: self.clock.steps_per_sec(self.state.steps, secs),
             secs,
             learn_secs: row_secs,
             epsilon: if self.state.steps < self.cfg.off.learning_starts {
@@ -751,7 +738,7 @@ impl RowTrainer for OffTrainer {
         };
         self.eps.window.fill(&mut m);
         self.periodic_eval(&mut m)?;
-        m.eval_secs = self.evals.secs();
+        m.eval_secs = self.clock.eval_secs();
         Ok(m)
     }
 

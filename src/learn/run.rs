@@ -27,7 +27,7 @@ use std::time::Instant;
 use serde::{Deserialize, Serialize};
 
 use crate::agents::{EvalReport, Policy, evaluate};
-use crate::hfo::{Env, EnvError, TaskConfig};
+use crate::hfo::{Env, EnvError, TaskConfig, VecEnv};
 use crate::learn::Config;
 use crate::learn::checkpoint::CheckpointError;
 
@@ -330,6 +330,72 @@ impl EnvEpisodes {
         }
         done
     }
+}
+
+/// A trainer's clock: the wall time since it was built, the env step it started at (a resumed run
+/// measures its speed from there and continues its evaluation schedule) and the periodic
+/// evaluations ([`EvalSchedule`]), whose time the speed leaves out.
+#[derive(Clone, Debug)]
+pub(crate) struct RunClock {
+    t0: Instant,
+    steps_at_start: u64,
+    evals: EvalSchedule,
+}
+
+impl RunClock {
+    /// Starts now, at env step `steps_at_start`.
+    pub(crate) fn new(steps_at_start: u64) -> RunClock {
+        RunClock {
+            t0: Instant::now(),
+            steps_at_start,
+            evals: EvalSchedule::default(),
+        }
+    }
+
+    /// Wall seconds since the start.
+    pub(crate) fn secs(&self) -> f64 {
+        self.t0.elapsed().as_secs_f64()
+    }
+
+    /// Wall seconds spent in periodic evaluations so far.
+    pub(crate) fn eval_secs(&self) -> f64 {
+        self.evals.secs()
+    }
+
+    /// Env steps per second from the start to env step `steps` at `secs`, evaluations left out.
+    pub(crate) fn steps_per_sec(&self, steps: u64, secs: f64) -> f64 {
+        (steps - self.steps_at_start) as f64 / (secs - self.evals.secs()).max(1e-9)
+    }
+
+    /// [`EvalSchedule::due`] from where this trainer started.
+    pub(crate) fn eval_due(&mut self, cfg: &Config, steps: u64) -> Option<DueEval> {
+        self.evals.due(cfg, self.steps_at_start, steps)
+    }
+
+    /// [`EvalSchedule::done`].
+    pub(crate) fn eval_done(&mut self, cfg: &Config, steps: u64, e: DueEval) {
+        self.evals.done(cfg, steps, e);
+    }
+}
+
+/// The trainer's envs for an agent whose observations are `obs_dim` wide: `num_envs` copies of
+/// `task` on `max(env_threads, threads)` threads; an error when the task's observations have
+/// another width (`whose` names the agent's side in the message: "agent", "checkpoint").
+pub(crate) fn training_envs(
+    cfg: &Config,
+    task: &TaskConfig,
+    obs_dim: usize,
+    whose: &str,
+) -> Result<VecEnv> {
+    let venv = VecEnv::new(task, cfg.num_envs, cfg.env_threads.max(cfg.threads))?;
+    if venv.obs_per_env() != obs_dim {
+        return Err(LearnError::Config(format!(
+            "{whose} observation width {obs_dim} does not match task `{}` ({})",
+            task.name,
+            venv.obs_per_env()
+        )));
+    }
+    Ok(venv)
 }
 
 /// When the periodic evaluations (`eval_every` env steps; none when 0) fall due: on the first

@@ -32,8 +32,8 @@ use crate::learn::loss::{
 use crate::learn::nn::{Adam, Grads, clip_global_norm};
 use crate::learn::offpolicy::Saved;
 use crate::learn::run::{
-    EnvEpisodes, EpisodeWindow, EvalSchedule, MetricsFiles, RunCheckpoints, RunSummary, io_err,
-    one_learning_agent, run_rows,
+    EnvEpisodes, EpisodeWindow, MetricsFiles, RunCheckpoints, RunClock, RunSummary, io_err,
+    one_learning_agent, run_rows, training_envs,
 };
 pub use crate::learn::run::{LearnError, Metrics, Result, RowTrainer};
 use crate::learn::{Algo, Config, happo};
@@ -89,9 +89,7 @@ pub struct Trainer {
     buf: RolloutBuffer,
     eps: EnvEpisodes,
     episodes: u64,
-    t0: Instant,
-    steps_at_start: u64,
-    evals: EvalSchedule,
+    clock: RunClock,
     best_rate: f64,
 }
 
@@ -137,19 +135,7 @@ impl Trainer {
         let state = ck.train.ok_or_else(|| {
             LearnError::Config("checkpoint has no training state to resume".into())
         })?;
-        let venv = VecEnv::new(
-            &ck.task,
-            ck.config.num_envs,
-            ck.config.env_threads.max(ck.config.threads),
-        )?;
-        if venv.obs_per_env() != ck.agent.obs_dim() {
-            return Err(LearnError::Config(format!(
-                "checkpoint observation width {} does not match task `{}` ({})",
-                ck.agent.obs_dim(),
-                ck.task.name,
-                venv.obs_per_env()
-            )));
-        }
+        let venv = training_envs(&ck.config, &ck.task, ck.agent.obs_dim(), "checkpoint")?;
         Trainer::assemble(ck.config, ck.task, ck.agent, state, venv)
     }
 
@@ -182,7 +168,7 @@ impl Trainer {
         }
         let buf = RolloutBuffer::new(cfg.horizon, b, agent.obs_dim(), agent.n_params());
         Ok(Trainer {
-            steps_at_start: state.steps,
+            clock: RunClock::new(state.steps),
             cfg,
             task,
             agent,
@@ -196,8 +182,6 @@ impl Trainer {
                 window: EpisodeWindow::from_episodes(tally.window),
             },
             episodes: tally.episodes,
-            t0: Instant::now(),
-            evals: EvalSchedule::default(),
             best_rate: if fresh { -1.0 } else { tally.best_rate },
         })
     }
@@ -314,7 +298,7 @@ impl Trainer {
     /// trains the same networks with or without it).
     fn periodic_eval(&mut self, m: &mut Metrics) -> Result<()> {
         let steps = self.state.steps;
-        let Some(due) = self.evals.due(&self.cfg, self.steps_at_start, steps) else {
+        let Some(due) = self.clock.eval_due(&self.cfg, steps) else {
             return Ok(());
         };
         let ck = Saved::OnPolicy(Checkpoint {
@@ -328,7 +312,7 @@ impl Trainer {
         let sto = ck.evaluate_on(ck.task(), n, seed, false, |_| {})?;
         let gre = ck.evaluate_on(ck.task(), n, seed, true, |_| {})?;
         m.set_eval(&sto, &gre);
-        self.evals.done(&self.cfg, steps, due);
+        self.clock.eval_done(&self.cfg, steps, due);
         Ok(())
     }
 
@@ -479,10 +463,9 @@ impl RowTrainer for Trainer {
         self.eps.window.fill(&mut m);
         m.lr = lr as f64;
         self.periodic_eval(&mut m)?;
-        m.eval_secs = self.evals.secs();
-        m.secs = self.t0.elapsed().as_secs_f64();
-        m.steps_per_sec =
-            (self.state.steps - self.steps_at_start) as f64 / (m.secs - m.eval_secs).max(1e-9);
+        m.eval_secs = self.clock.eval_secs();
+        m.secs = self.clock.secs();
+        m.steps_per_sec = self.clock.steps_per_sec(self.state.steps, m.secs);
         Ok(m)
     }
 
