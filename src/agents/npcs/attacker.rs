@@ -272,7 +272,7 @@ impl Attacker {
             return c;
         }
         if !kickable || mate_nearer {
-            return self.basic_move.command(state, cfg, me);
+            return self.basic_move.command(state, ages, cfg, me);
         }
         let (c, q) = chain_action(state, ages, cfg, me, self.config.through_pass);
         self.intention = q;

@@ -19,8 +19,10 @@
 //!    `Body_GoToPoint` at `Strategy::get_normal_dash_power` with threshold max(1, 0.1 · ball
 //!    distance), else `Body_TurnToBall`.
 //!
-//! Reach cycles are the intercept-table stand-ins of `npc.md` §2.11 ([`reach_ball`]; the own one
-//! with the self-intercept table's 0.1 m buffer). librcsc's line estimates keep memory between
+//! Reach cycles are librcsc's intercept table ([`Reach::of`], HFO's fork): the player's own
+//! from its self-intercept table, the others' from `PlayerIntercept::predict`
+//! ([`player_reach_cycle`]), after the world model's opponent control effect
+//! ([`opponent_control_effect`]). librcsc's line estimates keep memory between
 //! cycles (the offside line moves at most 1 m a cycle back): ours are recomputed each cycle from
 //! the positions (approximated); the defense line keeps the formula of
 //! `WorldModel::updateOurDefenseLine` without the velocity adjustments.
@@ -37,7 +39,8 @@ use crate::skills;
 pub struct Reach {
     /// This player's reach cycles.
     pub self_min: u32,
-    /// The fastest teammate's (goalie included).
+    /// The fastest teammate's (for a field player its goalie is not counted, as librcsc keeps
+    /// the goalie's apart; 0 when a teammate can kick the ball).
     pub mate_min: u32,
     /// The fastest opponent's.
     pub opp_min: u32,
@@ -59,136 +62,75 @@ impl Reach {
         }
     }
 
-    /// The table for player `me`.
+    /// librcsc's intercept table for player `me` (HFO's fork, `InterceptTable::update`), on
+    /// the state as `me` believes it (`ages[i]`: player `i` last seen that many cycles ago, as
+    /// in [`exist_kickable_opponent`]; empty for the full state):
+    /// - `predictSelf`: 0 when the ball is kickable, else the first reachable cycle of the
+    ///   self-intercept table ([`skills::InterceptTable::first_step`], goalie mode for a goalie);
+    /// - `predictTeammate`: 0 when a teammate can kick the ball ([`exist_kickable_teammate`]),
+    ///   else the fastest of [`player_reach_cycle`] over the teammates seen within 10 cycles,
+    ///   the goalie left out (librcsc keeps its cycle apart);
+    /// - `predictOpponent`: 0 when an opponent can kick it ([`exist_kickable_opponent`]), else
+    ///   the fastest over the opponents seen within 15 cycles (each with its distance from `me`).
     ///
-    /// Only the minima of the teammates' and the opponents' [`reach_ball`] matter, so each team
-    /// is tried nearest to the ball first, and a player whose lower bound (`ReachBound`) shows
-    /// it cannot beat the team's minimum so far is not computed (the minima are those of all
-    /// players).
-    pub fn of(state: &MatchState, cfg: &SimConfig, me: usize) -> Reach {
-        let side = state.players[me].id.side;
-        let ball = state.ball.pos;
-        let bv = state.ball.vel;
+    /// The reach cycles are computed over the ball cache ([`ball_cache`]); `reach` keeps the
+    /// player types' estimates between calls.
+    pub fn of(
+        state: &MatchState,
+        ages: &[u32],
+        cfg: &SimConfig,
+        me: usize,
+        reach: &mut skills::ReachCache,
+    ) -> Reach {
+        let p = &state.players[me];
+        let (ball, bv) = (state.ball.pos, state.ball.vel);
+        let age = |i: usize| ages.get(i).copied().unwrap_or(0);
+        let b = skills::Body::new(state, cfg, me);
         let mut r = Reach::nobody();
-        let ka_of = |o: &crate::sim::state::PlayerState| {
-            cfg.kickable_area(&cfg.player_types[o.player_type])
+        r.mate_kickable = exist_kickable_teammate(state, ages, cfg, me);
+        r.opp_kickable = exist_kickable_opponent(state, ages, cfg, me);
+        r.self_min = if skills::is_kickable(b) {
+            0
+        } else {
+            skills::InterceptTable::first_step(b, p.goalie).map_or(1000, |e| e.cycle)
         };
-        let reach_of = |o: &crate::sim::state::PlayerState| {
-            reach_ball(o.pos, o.vel, o.body, ball, bv, ka_of(o), cfg)
-        };
-        // (distance to the ball, player index) of each team's others; a twelfth is computed at
-        // once (a team has at most 11 players).
-        let mut mates = [(0.0f64, 0usize); 11];
-        let mut opps = [(0.0f64, 0usize); 11];
-        let (mut n_mates, mut n_opps) = (0, 0);
+        let mut balls = [Vec2::ZERO; 31];
+        let n_balls = ball_cache(ball, bv, cfg.ball.decay, &mut balls);
         for (i, o) in state.players.iter().enumerate() {
-            let ka = ka_of(o);
-            if i == me {
-                r.self_min = reach_ball(o.pos, o.vel, o.body, ball, bv, ka - 0.1, cfg);
+            let mate = o.id.side == p.id.side;
+            let skip = if mate {
+                r.mate_kickable || o.goalie || age(i) >= 10
+            } else {
+                r.opp_kickable || age(i) >= 15
+            };
+            if i == me || skip {
                 continue;
             }
-            let d0 = o.pos.distance(ball);
-            let kickable = d0 <= ka;
-            if o.id.side == side {
-                r.mate_kickable |= kickable;
-                if n_mates < mates.len() {
-                    mates[n_mates] = (d0, i);
-                    n_mates += 1;
-                } else {
-                    r.mate_min = r.mate_min.min(reach_of(o));
-                }
+            let n = player_reach_cycle(
+                cfg,
+                reach.get(cfg, o.player_type),
+                o,
+                o.pos,
+                o.vel,
+                o.body,
+                &balls[..n_balls],
+                bv,
+                (!mate).then(|| o.pos.distance(p.pos)),
+                age(i),
+            );
+            if mate {
+                r.mate_min = r.mate_min.min(n);
             } else {
-                r.opp_kickable |= kickable;
-                if n_opps < opps.len() {
-                    opps[n_opps] = (d0, i);
-                    n_opps += 1;
-                } else {
-                    r.opp_min = r.opp_min.min(reach_of(o));
-                }
+                r.opp_min = r.opp_min.min(n);
             }
         }
-        let bound = ReachBound::new(cfg, ball, bv);
-        for (list, min) in [
-            (&mut mates[..n_mates], &mut r.mate_min),
-            (&mut opps[..n_opps], &mut r.opp_min),
-        ] {
-            list.sort_by(|a, b| a.0.total_cmp(&b.0));
-            for &(_, i) in list.iter() {
-                let o = &state.players[i];
-                if bound.reaches_before(o.pos, o.vel, ka_of(o), *min) {
-                    *min = (*min).min(reach_of(o));
-                }
-            }
+        if r.mate_kickable {
+            r.mate_min = 0;
+        }
+        if r.opp_kickable {
+            r.opp_min = 0;
         }
         r
-    }
-}
-
-/// A lower bound of [`reach_ball`] for one ball (at `ball`, velocity `ball_vel`), to skip
-/// players that cannot beat a known minimum.
-///
-/// `reach_ball` returns a cycle `n ≤ 30` only if the gap `d_n` between the player's coasting
-/// position and the ball at `n` is at most `r` or at most `r` plus `covered[n]`, the distance
-/// of `n` full dashes of the default type from rest (its own test, `covered[n] < d − r` goes on
-/// to the next cycle); otherwise it returns 1000. For `n ≤ k`, the ball lies on the segment from
-/// `ball` to its position at `k` (it moves in a straight line), the player's coasting position
-/// within `|vel|/(1 − decay)` of `pos`, and `covered[n] ≤ covered[k]` (it grows with `n`), so
-/// `d_n ≥ dist(pos, segment) − |vel|/(1 − decay)`. When that exceeds `covered[k] + r` (plus a
-/// 10⁻⁶ m margin for rounding), no cycle up to `k` is returned. This depends on `reach_ball`'s
-/// model (default type, ball decay 0.94); `reach_bound_keeps_the_minima` checks it.
-struct ReachBound {
-    ball: Vec2,
-    /// The ball's displacement after `k` cycles, k = 0..=30.
-    travel: [Vec2; 31],
-    /// `reach_ball`'s `covered[k]`, k = 0..=30.
-    covered: [f64; 31],
-    /// `1 / (1 − player_decay)` of the default type.
-    drift: f64,
-}
-
-impl ReachBound {
-    fn new(cfg: &SimConfig, ball: Vec2, ball_vel: Vec2) -> ReachBound {
-        let ty = &cfg.player_types[0];
-        let decay = ty.player_decay;
-        let u_inf = 100.0 * ty.dash_power_rate / (1.0 - decay);
-        let mut travel = [Vec2::ZERO; 31];
-        let mut covered = [0.0; 31];
-        let (mut t, mut v, mut dk) = (Vec2::ZERO, ball_vel, 1.0);
-        for k in 0..31 {
-            if k > 0 {
-                t += v;
-                v *= 0.94;
-                dk *= decay;
-            }
-            travel[k] = t;
-            covered[k] = u_inf * (k as f64 - decay * (1.0 - dk) / (1.0 - decay));
-        }
-        ReachBound {
-            ball,
-            travel,
-            covered,
-            drift: 1.0 / (1.0 - decay),
-        }
-    }
-
-    /// `false` only when `reach_ball` for a player at `pos` with velocity `vel` and control
-    /// radius `r` is certainly at least `min` (then it cannot lower the minimum).
-    fn reaches_before(&self, pos: Vec2, vel: Vec2, r: f64, min: u32) -> bool {
-        if min == 0 {
-            return false;
-        }
-        let k = (min.min(31) - 1) as usize;
-        let seg = self.travel[k];
-        let rel = pos - self.ball;
-        let len2 = seg.length_squared();
-        let t = if len2 > 1e-12 {
-            (rel.dot(seg) / len2).clamp(0.0, 1.0)
-        } else {
-            0.0
-        };
-        let gap = (rel - seg * t).length() - vel.length() * self.drift;
-        // Not `gap <= …`: a NaN computes the player.
-        !(gap > self.covered[k] + r + 1e-6)
     }
 }
 
@@ -202,12 +144,22 @@ fn frame(side: Side) -> f64 {
 #[derive(Clone, Copy, Debug, Default, serde::Serialize, serde::Deserialize)]
 pub struct BasicMove {
     recover_mode: bool,
+    /// The reach estimates of the players' types (derived from the config, not saved).
+    #[serde(skip)]
+    reach: skills::ReachCache,
 }
 
 impl BasicMove {
-    /// The command for this cycle (the player does not have the ball).
-    pub fn command(&mut self, state: &MatchState, cfg: &SimConfig, me: usize) -> Command {
-        let r = Reach::of(state, cfg, me);
+    /// The command for this cycle (the player does not have the ball); `ages` as in
+    /// [`Reach::of`].
+    pub fn command(
+        &mut self,
+        state: &MatchState,
+        ages: &[u32],
+        cfg: &SimConfig,
+        me: usize,
+    ) -> Command {
+        let r = Reach::of(state, ages, cfg, me, &mut self.reach);
         if let Some(c) = basic_tackle(state, cfg, me, &r) {
             return c;
         }
@@ -217,7 +169,13 @@ impl BasicMove {
             if let Some(c) = charge_kickable_opponent(state, cfg, me, &r) {
                 return c;
             }
-            if let Some(c) = skills::intercept(skills::Body::new(state, cfg, me)) {
+            let body = skills::Body::new(state, cfg, me);
+            let mut balls = [Vec2::ZERO; 31];
+            let n_balls = ball_cache(state.ball.pos, state.ball.vel, cfg.ball.decay, &mut balls);
+            let max_cycle = n_balls.min(30);
+            if let Some(c) =
+                skills::intercept_best(body, r.opp_min, offside_line(state, me), max_cycle)
+            {
                 return c;
             }
         }
@@ -508,6 +466,135 @@ pub(crate) fn charge_kickable_opponent(
     )
 }
 
+/// librcsc's `InterceptTable::createBallCache` (HFO's fork): the ball now and after each cycle of
+/// free motion, up to 30, stopping once it has (nearly) stopped after 5 cycles or left the pitch
+/// by 5 m. Returns the number of points written to `out`.
+pub fn ball_cache(pos: Vec2, vel: Vec2, decay: f64, out: &mut [Vec2; 31]) -> usize {
+    let (mut b, mut v) = (pos, vel);
+    out[0] = b;
+    let mut n = 1;
+    for i in 1..=30 {
+        b += v;
+        v *= decay;
+        out[n] = b;
+        n += 1;
+        if (i >= 5 && v.length_squared() < 0.01 * 0.01) || b.x.abs() > 57.5 || b.y.abs() > 39.0 {
+            break;
+        }
+    }
+    n
+}
+
+/// librcsc's `PlayerIntercept::predict` (HFO's fork, `rcsc/player/player_intercept.cpp`): the
+/// first cycle of the ball cache `balls` at which
+/// the player at `pos` (velocity `vel`, body `body`) can have the ball within its control area
+/// (the catchable area for a goalie with the ball in its penalty area, else the kickable area).
+/// It starts at the player's distance from the ball's line over `realSpeedMax` (plus a tackle's
+/// remaining cycles − 2); each cycle it turns at most once (when the ball, seen from its inertia
+/// point, is more than max(12°, asin(control / distance)) off its body, or off its back within
+/// 5 m) and then needs `cyclesToReachDistance` of the distance left from its inertia point.
+/// Beyond the cache, `predictFinal`: the ball's resting point, reached after the cache's length
+/// at the earliest (an opponent's dash shortened by 3 % of `opponent_dist`, its distance from the
+/// observer). `p` gives the player's type, goalie flag and tackle; `pos`, `vel` and `body` are
+/// in the observer's frame. A player last seen `pos_count` cycles ago may be that much nearer:
+/// its first cycle and its top-speed cut move by `pos_count`, and its dashes are cut by
+/// `pos_count` less its turn, at most 1 for an opponent (librcsc's min(6, ball seen count + 1)
+/// with the ball seen this cycle) and 0 for a teammate (min(1, ball seen count)), beyond the
+/// cache at most 10 and 1.
+#[expect(
+    clippy::too_many_arguments,
+    reason = "PlayerIntercept::predict reads these of the player"
+)]
+pub fn player_reach_cycle(
+    cfg: &SimConfig,
+    est: &skills::ReachEstimate,
+    p: &crate::sim::state::PlayerState,
+    pos: Vec2,
+    vel: Vec2,
+    body: f64,
+    balls: &[Vec2],
+    ball_vel: Vec2,
+    opponent_dist: Option<f64>,
+    pos_count: u32,
+) -> u32 {
+    let ty = &cfg.player_types[p.player_type];
+    let decay = ty.player_decay;
+    let rsm = est.real_speed_max;
+    let tackle_penalty = p.tackle_cycles.saturating_sub(2);
+    let control_at = |b: Vec2| {
+        if p.goalie
+            && b.x.abs() > 52.5 - 16.5
+            && b.y.abs() < crate::sim::field::PENALTY_AREA_WIDTH * 0.5
+        {
+            skills::catchable_area(cfg)
+        } else {
+            cfg.kickable_area(ty)
+        }
+    };
+    let turns = |n: u32, b: Vec2, control: f64| -> u32 {
+        let rel = b - skills::inertia_point(pos, vel, decay, n);
+        let dist = rel.length();
+        let margin = if control < dist {
+            (control / dist).asin().to_degrees()
+        } else {
+            180.0
+        }
+        .max(12.0);
+        let mut diff = normalize_angle(rel.y.atan2(rel.x) - body)
+            .abs()
+            .to_degrees();
+        if dist < 5.0 && diff > 90.0 {
+            diff = 180.0 - diff;
+        }
+        u32::from(diff > margin)
+    };
+    let along = Vec2::from_angle(-ball_vel.y.atan2(ball_vel.x));
+    let rel = (pos - balls[0]).rotate(along);
+    let min_cycle = ((rel.y.abs() / rsm).floor() as u32 + tackle_penalty).saturating_sub(pos_count);
+    let (near_cap, final_cap) = if opponent_dist.is_some() {
+        (1, 10)
+    } else {
+        (0, 1)
+    };
+    let unseen = |n_turn: u32, cap: u32| pos_count.saturating_sub(n_turn).min(cap);
+    for (n, &b) in balls.iter().enumerate().skip(min_cycle as usize) {
+        let n = n as u32;
+        let control = control_at(b);
+        if control + rsm * f64::from(n + pos_count) + 0.5 < pos.distance(b) {
+            continue;
+        }
+        let n_turn = turns(n, b, control);
+        if n < n_turn {
+            continue;
+        }
+        let left = b.distance(skills::inertia_point(pos, vel, decay, n)) - control;
+        if left < 0.0 {
+            return n;
+        }
+        if (est.dash_cycles(left) + tackle_penalty).saturating_sub(unseen(n_turn, near_cap))
+            <= n - n_turn
+        {
+            return n;
+        }
+    }
+    // `predictFinal`.
+    let b = *balls.last().unwrap_or(&pos);
+    let ball_step = balls.len() as u32;
+    let control = control_at(b);
+    let n_turn = turns(100, b, control);
+    let mut dash = skills::inertia_point(pos, vel, decay, 100).distance(b) - control;
+    if let Some(d) = opponent_dist {
+        dash -= d * 0.03;
+    }
+    if dash < 0.0 {
+        return ball_step;
+    }
+    let n_dash = est
+        .dash_cycles(dash)
+        .saturating_sub(unseen(n_turn, final_cap));
+    ball_step.max(n_turn + n_dash.max(1))
+}
+
 /// librcsc's `WorldModel::existKickableOpponent` (`updatePlayerStateCache`, HFO's fork): the
 /// opponent nearest the ball — skipping tackling ones and those seen more than one cycle after
 /// the ball (`posCount > ball posCount + 1`; the ball's count is taken as 0, so an opponent last
@@ -538,6 +625,32 @@ pub fn exist_kickable_opponent(
             (0.02 * ball.distance(p.pos)).min(0.25) + (0.02 * o.pos.distance(p.pos)).min(0.25);
         o.pos.distance(ball) < ka + margin
     })
+}
+
+/// librcsc's `WorldModel::existKickableTeammate` (`updatePlayerStateCache`): the teammate nearest
+/// the ball — skipping tackling ones and those seen two or more cycles ago (`ages`) — has it
+/// strictly within its kickable area (no margin for teammates).
+pub fn exist_kickable_teammate(
+    state: &MatchState,
+    ages: &[u32],
+    cfg: &SimConfig,
+    me: usize,
+) -> bool {
+    let p = &state.players[me];
+    let ball = state.ball.pos;
+    state
+        .players
+        .iter()
+        .enumerate()
+        .filter(|&(i, o)| {
+            i != me
+                && o.id.side == p.id.side
+                && o.tackle_cycles == 0
+                && ages.get(i).copied().unwrap_or(0) <= 1
+        })
+        .map(|(_, o)| o)
+        .min_by(|a, b| a.pos.distance(ball).total_cmp(&b.pos.distance(ball)))
+        .is_some_and(|o| o.pos.distance(ball) < cfg.kickable_area(&cfg.player_types[o.player_type]))
 }
 
 /// librcsc's opponent control effect (`WorldModel::updateJustBeforeDecision`, "2008-04-18"):
@@ -663,79 +776,6 @@ pub fn reach_ball(
 mod tests {
     use super::*;
     use crate::sim::state::{PlayerId, PlayerState};
-
-    /// [`Reach::of`] as it was written before the bound: every player's `reach_ball`.
-    fn reach_plain(state: &MatchState, cfg: &SimConfig, me: usize) -> Reach {
-        let side = state.players[me].id.side;
-        let (ball, bv) = (state.ball.pos, state.ball.vel);
-        let mut r = Reach::nobody();
-        for (i, o) in state.players.iter().enumerate() {
-            let ka = cfg.kickable_area(&cfg.player_types[o.player_type]);
-            if i == me {
-                r.self_min = reach_ball(o.pos, o.vel, o.body, ball, bv, ka - 0.1, cfg);
-                continue;
-            }
-            let kickable = o.pos.distance(ball) <= ka;
-            let n = reach_ball(o.pos, o.vel, o.body, ball, bv, ka, cfg);
-            if o.id.side == side {
-                r.mate_min = r.mate_min.min(n);
-                r.mate_kickable |= kickable;
-            } else {
-                r.opp_min = r.opp_min.min(n);
-                r.opp_kickable |= kickable;
-            }
-        }
-        r
-    }
-
-    /// Skipping the players whose [`ReachBound`] cannot beat the minimum keeps the minima: random
-    /// 4-against-4 states (positions over the pitch and clustered near the ball, speeds up to
-    /// the players' and the ball's maxima) give the same table as computing every player.
-    #[test]
-    fn reach_bound_keeps_the_minima() {
-        let cfg = SimConfig::default();
-        let mut seed: u64 = 0x9e37_79b9_7f4a_7c15;
-        let mut next = move || {
-            seed = seed
-                .wrapping_mul(6_364_136_223_846_793_005)
-                .wrapping_add(1_442_695_040_888_963_407);
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
-        let mut skipped_any = false;
-        for case in 0..3000 {
-            let ball = Vec2::new(next() * 105.0 - 52.5, next() * 68.0 - 34.0);
-            let ball_vel = Vec2::from_angle(next() * 6.3) * (next() * 3.0);
-            let spread = if case % 2 == 0 { 60.0 } else { 8.0 };
-            let players = (0..8)
-                .map(|k| {
-                    let side = if k < 4 { Side::Left } else { Side::Right };
-                    let pos = ball + Vec2::new(next() - 0.5, next() - 0.5) * spread;
-                    let mut p = PlayerState::new(
-                        PlayerId {
-                            side,
-                            unum: (k % 4 + 1) as u8,
-                        },
-                        k % 4 == 0,
-                        pos,
-                        &cfg.stamina,
-                    );
-                    p.vel = Vec2::from_angle(next() * 6.3) * (next() * 1.05);
-                    p.body = next() * 6.3 - 3.15;
-                    p
-                })
-                .collect();
-            let state = MatchState::play_on(players, ball, ball_vel);
-            for me in 0..8 {
-                let fast = Reach::of(&state, &cfg, me);
-                assert_eq!(fast, reach_plain(&state, &cfg, me), "case {case}, me {me}");
-                let bound = ReachBound::new(&cfg, ball, ball_vel);
-                skipped_any |= state.players.iter().any(|o| {
-                    !bound.reaches_before(o.pos, o.vel, cfg.kickable_area(&cfg.player_types[0]), 5)
-                });
-            }
-        }
-        assert!(skipped_any, "the bound never skips a player");
-    }
 
     /// One attacker (`me`, left) 10 m from the ball and two defenders near it.
     fn contest(near: f64, far: f64) -> MatchState {

@@ -20,8 +20,8 @@
 //!    state, correct x, correct body to ±90°, sideways y-move, turn 0) with the dash-power table.
 //!
 //! Intercept times: its own from its self-intercept table (librcsc `SelfInterceptV13`), the
-//! other players' from librcsc's intercept table ([`player_reach_cycle`], HFO's fork's
-//! `PlayerIntercept::predict` over [`ball_cache`]; a kickable player reaches at 0). Before any of
+//! other players' from librcsc's intercept table ([`basic_move::player_reach_cycle`], HFO's fork's
+//! `PlayerIntercept::predict` over [`basic_move::ball_cache`]; a kickable player reaches at 0). Before any of
 //! it, librcsc's world model rests the ball when the opponent nearest it can kick it and the
 //! goalie cannot (`basic_move::opponent_control_effect`, the test with the observer's error
 //! margins `basic_move::exist_kickable_opponent`): every intercept time and decision of that
@@ -225,68 +225,21 @@ impl Goalie {
         let ball_vel = f(state.ball.vel);
         let pos = f(p.pos);
         let body = normalize_angle(p.body + if flip { PI } else { 0.0 });
-        let ka = cfg.kickable_area(&cfg.player_types[p.player_type]);
         let mut opps = [(Vec2::ZERO, Vec2::ZERO, 0.0); 11];
         let mut n_opps = 0;
-        let mut mates_kickable = false;
-        let (mut opp_min, mut mate_min) = (1000u32, 1000u32);
-        let mut balls = [Vec2::ZERO; 31];
-        let n_balls = ball_cache(ball, ball_vel, cfg.ball.decay, &mut balls);
-        for (i, o) in state.players.iter().enumerate() {
-            if i == me {
-                continue;
-            }
-            let op = f(o.pos);
-            let mate = o.id.side == p.id.side;
-            let d_ball = op.distance(ball);
-            // librcsc `WorldModel::updatePlayerStateCache`: a teammate is kickable strictly
-            // inside its kickable area (the opponents' test is `exist_kickable_opponent`).
-            let kick = mate && d_ball < ka;
-            // librcsc's intercept table (`PlayerIntercept::predict`).
-            let reach = player_reach_cycle(
-                cfg,
-                self.reach.get(cfg, o.player_type),
-                o,
-                op,
-                f(o.vel),
-                normalize_angle(o.body + if flip { PI } else { 0.0 }),
-                &balls[..n_balls],
-                ball_vel,
-                (!mate).then(|| op.distance(pos)),
-            );
-            if mate {
-                mates_kickable |= kick;
-                mate_min = mate_min.min(reach);
-            } else {
-                opp_min = opp_min.min(reach);
-                if n_opps < 11 {
-                    opps[n_opps] = (
-                        op,
-                        f(o.vel),
-                        normalize_angle(o.body + if flip { PI } else { 0.0 }),
-                    );
-                    n_opps += 1;
-                }
+        for o in state.players.iter().filter(|o| o.id.side != p.id.side) {
+            if n_opps < opps.len() {
+                opps[n_opps] = (
+                    f(o.pos),
+                    f(o.vel),
+                    normalize_angle(o.body + if flip { PI } else { 0.0 }),
+                );
+                n_opps += 1;
             }
         }
-        // The opponent nearest the ball, with the observer's error margins (HFO's fork).
-        let opp_kickable = basic_move::exist_kickable_opponent(state, &[], cfg, me);
-        // `InterceptTable::predictOpponent` / `predictTeammate`: a kickable one reaches at 0.
-        if opp_kickable {
-            opp_min = 0;
-        }
-        if mates_kickable {
-            mate_min = 0;
-        }
-        // The goalie's own reach comes from its self-intercept table (librcsc
-        // `SelfInterceptV13`: turn + forward or backward dashes, goalie mode in its box), as
-        // `interceptTable().selfStep()` does; 1000 when no cycle within the horizon works.
-        let self_min = if ka >= pos.distance(ball) {
-            0
-        } else {
-            skills::InterceptTable::first_step(Body::new(state, cfg, me), true)
-                .map_or(1000, |e| e.cycle)
-        };
+        // librcsc's intercept table, its own reach from its self-intercept table in goalie mode
+        // (`interceptTable().selfStep()`).
+        let r = basic_move::Reach::of(state, &[], cfg, me, &mut self.reach);
         View {
             pos,
             vel: f(p.vel),
@@ -296,11 +249,11 @@ impl Goalie {
             ball_dist: pos.distance(ball),
             opps,
             n_opps,
-            mates_kickable,
-            opp_kickable,
-            self_min,
-            opp_min,
-            mate_min,
+            mates_kickable: r.mate_kickable,
+            opp_kickable: r.opp_kickable,
+            self_min: r.self_min,
+            opp_min: r.opp_min,
+            mate_min: r.mate_min,
         }
     }
 
@@ -893,116 +846,6 @@ impl Npc for Goalie {
 /// The ball after `n` cycles of free motion (decay 0.94).
 pub fn ball_at(pos: Vec2, vel: Vec2, n: u32) -> Vec2 {
     skills::inertia_point(pos, vel, 0.94, n)
-}
-
-/// librcsc's `InterceptTable::createBallCache` (HFO's fork): the ball now and after each cycle of
-/// free motion, up to 30, stopping once it has (nearly) stopped after 5 cycles or left the pitch
-/// by 5 m. Returns the number of points written to `out`.
-pub fn ball_cache(pos: Vec2, vel: Vec2, decay: f64, out: &mut [Vec2; 31]) -> usize {
-    let (mut b, mut v) = (pos, vel);
-    out[0] = b;
-    let mut n = 1;
-    for i in 1..=30 {
-        b += v;
-        v *= decay;
-        out[n] = b;
-        n += 1;
-        if (i >= 5 && v.length_squared() < 0.01 * 0.01) || b.x.abs() > 57.5 || b.y.abs() > 39.0 {
-            break;
-        }
-    }
-    n
-}
-
-/// librcsc's `PlayerIntercept::predict` (HFO's fork, `rcsc/player/player_intercept.cpp`), for
-/// a player known exactly (position count 0): the first cycle of the ball cache `balls` at which
-/// the player at `pos` (velocity `vel`, body `body`) can have the ball within its control area
-/// (the catchable area for a goalie with the ball in its penalty area, else the kickable area).
-/// It starts at the player's distance from the ball's line over `realSpeedMax` (plus a tackle's
-/// remaining cycles − 2); each cycle it turns at most once (when the ball, seen from its inertia
-/// point, is more than max(12°, asin(control / distance)) off its body, or off its back within
-/// 5 m) and then needs `cyclesToReachDistance` of the distance left from its inertia point.
-/// Beyond the cache, `predictFinal`: the ball's resting point, reached after the cache's length
-/// at the earliest (an opponent's dash shortened by 3 % of `opponent_dist`, its distance from the
-/// observer). `p` gives the player's type, goalie flag and tackle; `pos`, `vel` and `body` are
-/// in the observer's frame.
-#[expect(
-    clippy::too_many_arguments,
-    reason = "PlayerIntercept::predict reads these of the player"
-)]
-pub fn player_reach_cycle(
-    cfg: &SimConfig,
-    est: &skills::ReachEstimate,
-    p: &crate::sim::state::PlayerState,
-    pos: Vec2,
-    vel: Vec2,
-    body: f64,
-    balls: &[Vec2],
-    ball_vel: Vec2,
-    opponent_dist: Option<f64>,
-) -> u32 {
-    let ty = &cfg.player_types[p.player_type];
-    let decay = ty.player_decay;
-    let rsm = est.real_speed_max;
-    let tackle_penalty = p.tackle_cycles.saturating_sub(2);
-    let control_at = |b: Vec2| {
-        if p.goalie && b.x.abs() > 52.5 - 16.5 && b.y.abs() < PENALTY_Y {
-            skills::catchable_area(cfg)
-        } else {
-            cfg.kickable_area(ty)
-        }
-    };
-    let turns = |n: u32, b: Vec2, control: f64| -> u32 {
-        let rel = b - skills::inertia_point(pos, vel, decay, n);
-        let dist = rel.length();
-        let margin = if control < dist {
-            (control / dist).asin().to_degrees()
-        } else {
-            180.0
-        }
-        .max(12.0);
-        let mut diff = normalize_angle(rel.y.atan2(rel.x) - body)
-            .abs()
-            .to_degrees();
-        if dist < 5.0 && diff > 90.0 {
-            diff = 180.0 - diff;
-        }
-        u32::from(diff > margin)
-    };
-    let along = Vec2::from_angle(-ball_vel.y.atan2(ball_vel.x));
-    let rel = (pos - balls[0]).rotate(along);
-    let min_cycle = (rel.y.abs() / rsm).floor() as u32 + tackle_penalty;
-    for (n, &b) in balls.iter().enumerate().skip(min_cycle as usize) {
-        let n = n as u32;
-        let control = control_at(b);
-        if control + rsm * f64::from(n) + 0.5 < pos.distance(b) {
-            continue;
-        }
-        let n_turn = turns(n, b, control);
-        if n < n_turn {
-            continue;
-        }
-        let left = b.distance(skills::inertia_point(pos, vel, decay, n)) - control;
-        if left < 0.0 {
-            return n;
-        }
-        if est.dash_cycles(left) + tackle_penalty <= n - n_turn {
-            return n;
-        }
-    }
-    // `predictFinal`.
-    let b = *balls.last().unwrap_or(&pos);
-    let ball_step = balls.len() as u32;
-    let control = control_at(b);
-    let n_turn = turns(100, b, control);
-    let mut dash = skills::inertia_point(pos, vel, decay, 100).distance(b) - control;
-    if let Some(d) = opponent_dist {
-        dash -= d * 0.03;
-    }
-    if dash < 0.0 {
-        return ball_step;
-    }
-    ball_step.max(n_turn + est.dash_cycles(dash).max(1))
 }
 
 /// `Body_StopDash`: the dash (over the 45° dash directions) that best cancels the velocity;
