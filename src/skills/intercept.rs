@@ -280,9 +280,9 @@ impl InterceptTable {
     /// As [`InterceptTable::compute`]; with `goalie_mode`, a goalie's ball points inside its own
     /// penalty area after an opponent's touch count as reached within the catchable area less
     /// 0.15 (librcsc's goalie mode, what `interceptTable().selfStep()` reports to the goalie's
-    /// decisions). [`intercept`] executes on the table without it: librcsc's `Body_Intercept`
-    /// candidate choice (`getBestIntercept`) is approximated by the first field-radius entry,
-    /// which reproduces HFO's goalie in oracle trace L.
+    /// decisions). [`intercept`] executes the first entry of the table without it;
+    /// [`intercept_best`] chooses as librcsc's `getBestIntercept` does, over the table in goalie
+    /// mode for a goalie ([`InterceptTable::compute_window`]).
     pub fn compute_with(b: Body<'_>, full: bool, goalie_mode: bool) -> InterceptTable {
         let mut t = InterceptTable {
             steps: [None; INTERCEPT_MAX_CYCLE + 1],
@@ -304,14 +304,15 @@ impl InterceptTable {
     /// (`SelfInterceptV13::predictLongStep`): the cycles below `max_cycle` (librcsc's
     /// min(30, ball cache length)) up to 9 after the first reachable one; when no cycle below
     /// `max_cycle` is reachable, the first reachable one alone (standing in for librcsc's
-    /// `predictFinal`, the ball's resting point).
+    /// `predictFinal`, the ball's resting point). A goalie's table is in goalie mode.
     pub fn compute_window(b: Body<'_>, max_cycle: usize) -> InterceptTable {
         let mut t = InterceptTable {
             steps: [None; INTERCEPT_MAX_CYCLE + 1],
             computed: 0,
             first: None,
         };
-        t.computed = scan(b, false, |n, s| {
+        let goalie = b.state.players[b.me].goalie;
+        t.computed = scan(b, goalie, |n, s| {
             t.steps[n] = Some(s);
             let first = *t.first.get_or_insert(n);
             n + 1 < max_cycle.min(first + 10)
