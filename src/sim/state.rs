@@ -262,7 +262,7 @@ impl Default for RefereeState {
 }
 
 /// Everything that evolves in a match.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, PartialEq, Serialize, Deserialize)]
 pub struct MatchState {
     /// Server cycle (rcssserver's `time`).
     pub time: u64,
@@ -275,6 +275,28 @@ pub struct MatchState {
     pub players: Vec<PlayerState>,
     /// The HFO referee's bookkeeping.
     pub referee: RefereeState,
+}
+
+impl Clone for MatchState {
+    fn clone(&self) -> Self {
+        MatchState {
+            time: self.time,
+            play_mode: self.play_mode,
+            ball: self.ball.clone(),
+            players: self.players.clone(),
+            referee: self.referee.clone(),
+        }
+    }
+
+    /// Field by field, so that the players' buffer is reused (no allocation once it is large
+    /// enough: the scripted players' scratch copies rely on this).
+    fn clone_from(&mut self, source: &Self) {
+        self.time = source.time;
+        self.play_mode = source.play_mode;
+        self.ball = source.ball.clone();
+        self.players.clone_from(&source.players);
+        self.referee = source.referee.clone();
+    }
 }
 
 impl MatchState {

@@ -826,17 +826,15 @@ pub fn best_intercept_entry(
     let goal = Vec2::new(65.0, 0.0);
     let self_at = |n: u32| own(inertia_point(p.pos, p.vel, d, n));
     let ball_vel_at = |n: u32| own(state.ball.vel) * bd.powi(n as i32);
-    let entries: Vec<InterceptStep> = (1..=table.len())
-        .filter_map(|n| table.at(n).copied())
-        .collect();
-    let fastest = *entries.first()?;
+    let entries = || (1..=table.len()).filter_map(|n| table.at(n));
+    let fastest = *entries().next()?;
     let (mut attacker, mut noturn, mut forward, mut nearest) = (
         None::<(f64, InterceptStep)>,
         None::<InterceptStep>,
         None::<(f64, InterceptStep)>,
         None::<(f64, InterceptStep)>,
     );
-    for e in &entries {
+    for e in entries() {
         let bp = own(e.ball);
         let bv = ball_vel_at(e.cycle);
         if bp.x.abs() > HALF_LENGTH - 1.0 || bp.y.abs() > crate::sim::field::HALF_WIDTH - 1.0 {

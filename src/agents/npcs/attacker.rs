@@ -79,7 +79,7 @@ impl Default for AttackerConfig {
 }
 
 /// The hand-coded attacker.
-#[derive(Clone, Copy, Debug, Default, serde::Serialize, serde::Deserialize)]
+#[derive(Clone, Debug, Default, serde::Serialize, serde::Deserialize)]
 pub struct Attacker {
     /// Settings.
     pub config: AttackerConfig,
@@ -88,6 +88,10 @@ pub struct Attacker {
     /// The queued dribble of its last dribble or self-pass kick (`IntentionNormalDribble`).
     #[serde(default)]
     intention: Option<DribbleIntention>,
+    /// The buffer of the world model's rested-ball copy ([`opponent_control_effect`]; scratch
+    /// space, not saved).
+    #[serde(skip)]
+    scratch: Option<MatchState>,
 }
 
 /// agent2d's `IntentionNormalDribble` (HFO `src/chain_action/bhv_normal_dribble.cpp`): after the
@@ -234,9 +238,13 @@ impl Attacker {
     ) -> Command {
         // librcsc's world model rests the ball when an opponent controls it (the decisions and
         // the intercept table all see that).
-        let controlled =
-            crate::agents::npcs::basic_move::opponent_control_effect(state, ages, cfg, me);
-        let state = controlled.as_ref().unwrap_or(state);
+        let state = crate::agents::npcs::basic_move::opponent_control_effect(
+            state,
+            ages,
+            cfg,
+            me,
+            &mut self.scratch,
+        );
         let p = &state.players[me];
         let side = p.id.side;
         let goal = Vec2::new(if side == Side::Left { 52.5 } else { -52.5 }, 0.0);

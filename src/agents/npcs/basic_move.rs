@@ -656,22 +656,30 @@ pub fn exist_kickable_teammate(
 /// librcsc's opponent control effect (`WorldModel::updateJustBeforeDecision`, "2008-04-18"):
 /// when an opponent can kick the ball ([`exist_kickable_opponent`]) and `me` cannot, the world
 /// model sets the ball's velocity to zero before the intercept table and every decision of the
-/// cycle. Returns that state (a copy with the ball at rest), or `None` when nothing changes.
-pub fn opponent_control_effect(
-    state: &MatchState,
+/// cycle. Returns the state to decide on: `state` itself, or a copy with the ball at rest made
+/// in `scratch` (reused from cycle to cycle, so no allocation once it has held a state).
+pub fn opponent_control_effect<'a>(
+    state: &'a MatchState,
     ages: &[u32],
     cfg: &SimConfig,
     me: usize,
-) -> Option<MatchState> {
+    scratch: &'a mut Option<MatchState>,
+) -> &'a MatchState {
     if state.ball.vel == Vec2::ZERO
         || skills::is_kickable(skills::Body::new(state, cfg, me))
         || !exist_kickable_opponent(state, ages, cfg, me)
     {
-        return None;
+        return state;
     }
-    let mut s = state.clone();
+    let s = match scratch {
+        Some(s) => {
+            s.clone_from(state);
+            s
+        }
+        None => scratch.insert(state.clone()),
+    };
     s.ball.vel = Vec2::ZERO;
-    Some(s)
+    s
 }
 
 /// agent2d's `SamplePlayer::doForceKick` (HFO `src/sample_player.cpp`), checked in `doPreprocess`
@@ -823,12 +831,21 @@ mod tests {
     fn an_opponent_on_the_ball_rests_it_in_the_world_model() {
         let cfg = SimConfig::default();
         let s = contest(1.0, 5.0);
-        let rested = opponent_control_effect(&s, &[], &cfg, 0).expect("rested");
+        let mut scratch = None;
+        let rested = opponent_control_effect(&s, &[], &cfg, 0, &mut scratch).clone();
         assert_eq!(rested.ball.vel, Vec2::ZERO);
         assert_eq!(rested.ball.pos, s.ball.pos);
-        assert!(opponent_control_effect(&contest(3.0, 5.0), &[], &cfg, 0).is_none());
+        assert_eq!(rested.players, s.players);
+        let free = contest(3.0, 5.0);
+        assert_eq!(
+            *opponent_control_effect(&free, &[], &cfg, 0, &mut scratch),
+            free
+        );
         let mut mine = s.clone();
         mine.players[0].pos = s.ball.pos + Vec2::new(-0.8, 0.0);
-        assert!(opponent_control_effect(&mine, &[], &cfg, 0).is_none());
+        assert_eq!(
+            *opponent_control_effect(&mine, &[], &cfg, 0, &mut scratch),
+            mine
+        );
     }
 }

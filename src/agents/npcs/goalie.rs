@@ -120,6 +120,10 @@ pub struct Goalie {
     /// rebuilt when absent or when the config's values differ, so not saved).
     #[serde(skip)]
     reach: skills::ReachCache,
+    /// The buffer of the world model's rested-ball copy (`basic_move::opponent_control_effect`;
+    /// scratch space, not saved).
+    #[serde(skip)]
+    scratch: Option<MatchState>,
 }
 
 const CATCHABLE: f64 = 1.30;
@@ -153,6 +157,7 @@ impl Goalie {
             noop_count: 0,
             cycles: 0,
             reach: skills::ReachCache::new(),
+            scratch: None,
         }
     }
 
@@ -179,8 +184,21 @@ impl Goalie {
         }
         // librcsc's world model rests the ball while an opponent controls it (the goalie's
         // intercept table and every decision below see that).
-        let controlled = basic_move::opponent_control_effect(state, &[], cfg, me);
-        let state = controlled.as_ref().unwrap_or(state);
+        let mut scratch = self.scratch.take();
+        let state = basic_move::opponent_control_effect(state, &[], cfg, me, &mut scratch);
+        let out = self.decide_on(state, cfg, me, rng);
+        self.scratch = scratch;
+        out
+    }
+
+    /// Steps 1–4 of [`Goalie::decide`] on the state as the goalie's world model has it.
+    fn decide_on(
+        &mut self,
+        state: &MatchState,
+        cfg: &SimConfig,
+        me: usize,
+        rng: &mut Rng,
+    ) -> (GoalieDecision, Command) {
         let v = self.view(state, cfg, me, rng);
         let gp = &state.players[me];
         // 1. Catch.
