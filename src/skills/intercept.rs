@@ -280,9 +280,9 @@ impl InterceptTable {
     /// As [`InterceptTable::compute`]; with `goalie_mode`, a goalie's ball points inside its own
     /// penalty area after an opponent's touch count as reached within the catchable area less
     /// 0.15 (librcsc's goalie mode, what `interceptTable().selfStep()` reports to the goalie's
-    /// decisions). [`intercept`] executes the first entry of the table without it;
-    /// [`intercept_best`] chooses as librcsc's `getBestIntercept` does, over the table in goalie
-    /// mode for a goalie ([`InterceptTable::compute_window`]).
+    /// decisions). [`intercept`] executes on the table without it: librcsc's `Body_Intercept`
+    /// candidate choice (`getBestIntercept`) is approximated by the first field-radius entry,
+    /// which reproduces HFO's goalie in oracle trace L.
     pub fn compute_with(b: Body<'_>, full: bool, goalie_mode: bool) -> InterceptTable {
         let mut t = InterceptTable {
             steps: [None; INTERCEPT_MAX_CYCLE + 1],
@@ -296,26 +296,6 @@ impl InterceptTable {
                 return full;
             }
             true
-        });
-        t
-    }
-
-    /// The table as librcsc's self-intercept keeps it for `getBestIntercept`
-    /// (`SelfInterceptV13::predictLongStep`): the cycles below `max_cycle` (librcsc's
-    /// min(30, ball cache length)) up to 9 after the first reachable one; when no cycle below
-    /// `max_cycle` is reachable, the first reachable one alone (standing in for librcsc's
-    /// `predictFinal`, the ball's resting point). A goalie's table is in goalie mode.
-    pub fn compute_window(b: Body<'_>, max_cycle: usize) -> InterceptTable {
-        let mut t = InterceptTable {
-            steps: [None; INTERCEPT_MAX_CYCLE + 1],
-            computed: 0,
-            first: None,
-        };
-        let goalie = b.state.players[b.me].goalie;
-        t.computed = scan(b, goalie, |n, s| {
-            t.steps[n] = Some(s);
-            let first = *t.first.get_or_insert(n);
-            n + 1 < max_cycle.min(first + 10)
         });
         t
     }
@@ -761,180 +741,14 @@ pub fn goalie_best_intercept(b: Body<'_>, opp_min: u32) -> Option<Command> {
 /// * Otherwise dash with the entry's power and direction, limited so that stamina stays above the
 ///   recovery threshold (a `turn 0` when nothing is left).
 pub fn intercept(b: Body<'_>) -> Option<Command> {
+    let Body { state, cfg, me } = b;
     if is_kickable(b) {
         return None;
     }
-    intercept_entry(b, InterceptTable::compute(b, false).first())
-}
-
-/// `Body_Intercept2009::execute` with `getBestIntercept`'s field-player choice
-/// ([`best_intercept_entry`]) over the self-intercept table as librcsc keeps it
-/// ([`InterceptTable::compute_window`] with `max_cycle`, librcsc's min(30, ball cache
-/// length)). `opp_min` is the opponents' reach cycle and `offside_x` the offside line in the
-/// own frame (librcsc `offsideLineX`).
-/// `None` when the ball is already kickable.
-pub fn intercept_best(
-    b: Body<'_>,
-    opp_min: u32,
-    offside_x: f64,
-    max_cycle: usize,
-) -> Option<Command> {
-    if is_kickable(b) {
-        return None;
-    }
-    let table = InterceptTable::compute_window(b, max_cycle);
-    intercept_entry(
-        b,
-        best_intercept_entry(b, &table, opp_min, offside_x).as_ref(),
-    )
-}
-
-/// librcsc's `Body_Intercept2009::getBestIntercept` for a field player, over `table` (one entry
-/// per cycle, not librcsc's several; entries that need the ball outside the pitch less 1 m
-/// skipped). Each entry the fastest opponent does not reach first (its cycle below 0.7 of
-/// `opp_min`, 0.95 for an "attacker" entry) is scored in the own frame:
-/// - *attacker*: the ball still moving upfield (x speed > 0.5, speed above 0.9·realSpeedMax), a
-///   forward dash, the point short of x = 47 and beyond x = 35 or the offside line: the one
-///   nearest (65, 0) weighed by exp(−(47 − x)²/200) wins at once;
-/// - *no turn*: the earliest entry without turns;
-/// - *forward*: the ball moving upfield (> 0.1, speed > 0.6) at least 5 cycles before `opp_min`:
-///   the point nearest (65, 0);
-/// - *nearest*: else the point nearest the player's inertia point.
-///
-/// Then: the no-turn entry when the ball is still moving upfield there (x speed > 0.1) and
-/// faster than 0.9·realSpeedMax or not 2 cycles after the forward one, else the forward one;
-/// else the fastest entry when its point is beyond x = −33 or wide of |y| = 20 and it is 10 or
-/// more cycles away or the ball is slower than 1.2 there; else between the no-turn and nearest
-/// entries librcsc's four rules (the nearer end point; the nearest one at most 2 cycles later
-/// when the ball is slower than 0.7 there, or nearly trapped while the no-turn ball runs back,
-/// or within the kickable area at speed); else whichever exists. librcsc's "ball distance at the
-/// end of the plan" is taken from the inertia points (the table does not keep it).
-pub fn best_intercept_entry(
-    b: Body<'_>,
-    table: &InterceptTable,
-    opp_min: u32,
-    offside_x: f64,
-) -> Option<InterceptStep> {
-    let Body { state, cfg, me } = b;
     let p = &state.players[me];
     let ty = ptype(cfg, p);
-    let s = side_sign(p.id.side);
-    let own = |v: Vec2| v * s;
-    let d = ty.player_decay;
-    let bd = cfg.ball.decay;
-    let speed_max = real_speed_max(cfg, ty) * 0.9;
-    let goal = Vec2::new(65.0, 0.0);
-    let self_at = |n: u32| own(inertia_point(p.pos, p.vel, d, n));
-    let ball_vel_at = |n: u32| own(state.ball.vel) * bd.powi(n as i32);
-    let entries = || (1..=table.len()).filter_map(|n| table.at(n));
-    let fastest = *entries().next()?;
-    let (mut attacker, mut noturn, mut forward, mut nearest) = (
-        None::<(f64, InterceptStep)>,
-        None::<InterceptStep>,
-        None::<(f64, InterceptStep)>,
-        None::<(f64, InterceptStep)>,
-    );
-    for e in entries() {
-        let bp = own(e.ball);
-        let bv = ball_vel_at(e.cycle);
-        if bp.x.abs() > HALF_LENGTH - 1.0 || bp.y.abs() > crate::sim::field::HALF_WIDTH - 1.0 {
-            continue;
-        }
-        let is_attacker = bv.x > 0.5
-            && bv.length_squared() > speed_max * speed_max
-            && !e.back
-            && bp.x < 47.0
-            && (bp.x > 35.0 || bp.x > offside_x);
-        let opp_rate = if is_attacker { 0.95 } else { 0.7 };
-        if f64::from(e.cycle) >= f64::from(opp_min) * opp_rate {
-            continue;
-        }
-        if is_attacker {
-            let x_diff = 47.0 - bp.x;
-            let score = (100.0 - bp.distance(goal).min(100.0)) / 100.0
-                * (-(x_diff * x_diff) / (2.0 * 100.0)).exp();
-            if attacker.is_none_or(|(a, _)| score > a) && score > 0.0 {
-                attacker = Some((score, *e));
-            }
-            continue;
-        }
-        if e.turns == 0 {
-            if noturn.is_none() {
-                noturn = Some(*e);
-            }
-            continue;
-        }
-        if bv.x > 0.1 && e.cycle + 5 <= opp_min && bv.length_squared() > 0.6 * 0.6 {
-            let score = 1.0e4 - bp.distance_squared(goal).min(1.0e4);
-            if forward.is_none_or(|(f, _)| score > f) && score > 0.0 {
-                forward = Some((score, *e));
-            }
-            continue;
-        }
-        let dd = self_at(e.cycle).distance_squared(bp);
-        if nearest.is_none_or(|(n, _)| dd < n) && dd < 1.0e4 {
-            nearest = Some((dd, *e));
-        }
-    }
-    if let Some((_, e)) = attacker {
-        return Some(e);
-    }
-    if let (Some(nt), Some((_, fw))) = (noturn, forward) {
-        let v = ball_vel_at(nt.cycle);
-        if v.x > 0.1 && (v.length() > speed_max || nt.cycle <= fw.cycle + 2) {
-            return Some(nt);
-        }
-    }
-    if let Some((_, fw)) = forward {
-        return Some(fw);
-    }
-    let fp = own(fastest.ball);
-    if (fp.x > -33.0 || fp.y.abs() > 20.0)
-        && (fastest.cycle >= 10 || ball_vel_at(fastest.cycle).length() < 1.2)
-    {
-        return Some(fastest);
-    }
-    match (noturn, nearest) {
-        (Some(nt), Some((_, ne))) => {
-            let gap = |e: &InterceptStep| self_at(e.cycle).distance_squared(own(e.ball));
-            if gap(&nt) < gap(&ne) {
-                return Some(nt);
-            }
-            if ne.cycle <= nt.cycle + 2 {
-                let ne_speed = ball_vel_at(ne.cycle).length();
-                if ne_speed < 0.7 {
-                    return Some(ne);
-                }
-                let nt_v = ball_vel_at(nt.cycle);
-                let ka = cfg.kickable_area(ty);
-                let ne_dist = gap(&ne).sqrt();
-                if ne_dist < ka - 0.4
-                    && ne_dist < gap(&nt).sqrt()
-                    && nt_v.x < 0.5
-                    && nt_v.length_squared() > 1.0
-                    && own(nt.ball).x > own(ne.ball).x
-                {
-                    return Some(ne);
-                }
-                if ne_speed > 0.7 && ne_dist < ka {
-                    return Some(ne);
-                }
-            }
-            Some(nt)
-        }
-        (Some(nt), None) => Some(nt),
-        (None, Some((_, ne))) => Some(ne),
-        (None, None) => Some(fastest),
-    }
-}
-
-/// `Body_Intercept2009::execute` on the chosen entry `e` (see [`intercept`]); `None` for `e`
-/// goes to the ball's resting point.
-pub fn intercept_entry(b: Body<'_>, e: Option<&InterceptStep>) -> Option<Command> {
-    let Body { state, cfg, me } = b;
-    let p = &state.players[me];
-    let ty = ptype(cfg, p);
-    let Some(e) = e else {
+    let table = InterceptTable::compute(b, false);
+    let Some(e) = table.first() else {
         let rest = inertia_point(state.ball.pos, state.ball.vel, cfg.ball.decay, 100);
         return Some(go_to_point(b, rest, 2.0, 100.0).unwrap_or(Command::Turn { moment: 0.0 }));
     };

@@ -34,31 +34,29 @@ const HFO_NPC_GAMES: [(&str, f64, f64, f64); 5] = [
 const EPISODES: u64 = 3000;
 
 /// The rates that differ significantly from HFO's today: (task, rate). Why, as far as we know: in
-/// 1v1 the goalie catches too little (0.077 against 0.134, up from 0.06 with librcsc's
-/// `getBestIntercept` choice; its tackle is simplified, see `Goalie::tackle`, issue 12), so goals
-/// are too high, and
-/// the same goalie lets in a few points too many in 2v2, 3v3 and 4v4 (goals 0.666, 0.381, 0.311
-/// against 0.636, 0.321, 0.284; they rose by 0.02–0.05 as librcsc's world model and intercept
-/// table were modelled this session: the ball at rest while an opponent controls it, the
-/// intercept table of HFO's fork with the goalie kept apart, `getBestIntercept`'s choice); 2v2
-/// sends a few balls too few out (0.081 against 0.095, z = −1.96, on the test's edge: it has
-/// moved between 0.076 and 0.087 this session); from
-/// 3v3 on our offense sends about half as many balls out as HFO's, and in 4v4 loses more to the
-/// defenders (captured too high): `Body_HoldBall2008`'s keep-away, the pass messages (the
-/// receiver's `doHeardPassReceive`) and the ball and opponents heard from teammates are left
-/// out, and without the last our perceiving NPCs cannot use the through pass
+/// 1v1 the goalie catches too little (0.06 against 0.134: its intercept of shots it could reach is
+/// simplified — librcsc's `getBestIntercept` chooses among several plans per cycle where our
+/// self-intercept table keeps one — and its tackle is, see `Goalie::tackle`, issue 12), so goals
+/// are too high, and the same goalie lets in a few points too many in 2v2 and 3v3 (goals 0.667
+/// and 0.374 against 0.636 and 0.321; they rose by 0.03–0.04 as librcsc's world model and
+/// intercept table were modelled: the ball at rest while an opponent controls it, HFO's fork's
+/// intercept table with the own goalie kept apart); 2v2 sends a few balls too few out (0.077
+/// against 0.095; it has moved between 0.076 and 0.087 around the test's edge); from 3v3 on our
+/// offense sends about half as many balls out as HFO's, and in 4v4 loses more to the defenders
+/// (captured too high): `Body_HoldBall2008`'s keep-away, the pass messages (the receiver's
+/// `doHeardPassReceive`) and the ball and opponents heard from teammates are left out, and
+/// without the last our perceiving NPCs cannot use the through pass
 /// (`AttackerConfig::through_pass`). (Putting the agent's seat on the NPC's perception too, as in
 /// HFO's NPC-only games, measured before the shot generator was modelled, brought 1v1 nearer —
 /// 0.803 / 0.101 / 0.094 — but 2v2 to 0.396 goals: without the teammates' messages our perceiving
 /// offense loses far more than librcsc's.)
-const KNOWN_GAPS: [(&str, &str); 9] = [
+const KNOWN_GAPS: [(&str, &str); 8] = [
     ("1v1", "goals"),
     ("1v1", "captured"),
     ("2v2", "goals"),
     ("2v2", "out"),
     ("3v3", "goals"),
     ("3v3", "out"),
-    ("4v4", "goals"),
     ("4v4", "captured"),
     ("4v4", "out"),
 ];

@@ -169,13 +169,7 @@ impl BasicMove {
             if let Some(c) = charge_kickable_opponent(state, cfg, me, &r) {
                 return c;
             }
-            let body = skills::Body::new(state, cfg, me);
-            let mut balls = [Vec2::ZERO; 31];
-            let n_balls = ball_cache(state.ball.pos, state.ball.vel, cfg.ball.decay, &mut balls);
-            let max_cycle = n_balls.min(30);
-            if let Some(c) =
-                skills::intercept_best(body, r.opp_min, offside_line(state, me), max_cycle)
-            {
+            if let Some(c) = skills::intercept(skills::Body::new(state, cfg, me)) {
                 return c;
             }
         }

@@ -441,28 +441,19 @@ impl Goalie {
 
     /// The goalie's `Body_Intercept2009::execute`: `doKickableOpponentCheck` first (an opponent
     /// on the ball within 2 m of it and of the goalie, nearer the goal than the goalie will be:
-    /// charge its next position), then the `goalie_best` no-turn candidate, then
-    /// `getBestIntercept`'s other rules over its self-intercept table in goalie mode
-    /// ([`skills::intercept_best`]; its `goalie_aggressive_best`, which needs the ball's distance
-    /// at the end of each plan, is left out).
+    /// charge its next position), then the `goalie_best` no-turn candidate, then the fastest
+    /// entry of the self-intercept table. (librcsc's other `getBestIntercept` rules are left
+    /// out: they choose among several entries per cycle — forward, back and side-dash plans —
+    /// where our table keeps one; applied to it they favour late no-turn entries, and the
+    /// goalie let in 13 % of `penalty`'s straight shots instead of 0.5 %.)
     fn intercept(&self, state: &MatchState, cfg: &SimConfig, me: usize, v: &View) -> Command {
         let r = self.reach(v);
         if let Some(c) = basic_move::charge_kickable_opponent(state, cfg, me, &r) {
             return c;
         }
         let b = Body::new(state, cfg, me);
-        let mut balls = [Vec2::ZERO; 31];
-        let n_balls =
-            basic_move::ball_cache(state.ball.pos, state.ball.vel, cfg.ball.decay, &mut balls);
         skills::goalie_best_intercept(b, v.opp_min)
-            .or_else(|| {
-                skills::intercept_best(
-                    b,
-                    v.opp_min,
-                    basic_move::offside_line(state, me),
-                    n_balls.min(30),
-                )
-            })
+            .or_else(|| skills::intercept(b))
             .unwrap_or(Command::Turn { moment: 0.0 })
     }
 
