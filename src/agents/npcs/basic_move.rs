@@ -96,6 +96,11 @@ impl Reach {
         };
         let mut balls = [Vec2::ZERO; 31];
         let n_balls = ball_cache(ball, bv, cfg.ball.decay, &mut balls);
+        // The others nearest the ball first, and a player whose first possible cycle
+        // ([`player_reach_floor`]) cannot beat its team's minimum so far is not computed (the
+        // minima are those of all players).
+        let mut order = [(0.0f64, 0usize); 22];
+        let mut n_order = 0;
         for (i, o) in state.players.iter().enumerate() {
             let mate = o.id.side == p.id.side;
             let skip = if mate {
@@ -106,9 +111,23 @@ impl Reach {
             if i == me || skip {
                 continue;
             }
+            if n_order < order.len() {
+                order[n_order] = (o.pos.distance(ball), i);
+                n_order += 1;
+            }
+        }
+        order[..n_order].sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        for &(_, i) in &order[..n_order] {
+            let o = &state.players[i];
+            let mate = o.id.side == p.id.side;
+            let min = if mate { r.mate_min } else { r.opp_min };
+            let est = reach.get(cfg, o.player_type);
+            if player_reach_floor(est, o, o.pos, &balls[..n_balls], bv, age(i)) >= min {
+                continue;
+            }
             let n = player_reach_cycle(
                 cfg,
-                reach.get(cfg, o.player_type),
+                est,
                 o,
                 o.pos,
                 o.vel,
@@ -542,9 +561,7 @@ pub fn player_reach_cycle(
         }
         u32::from(diff > margin)
     };
-    let along = Vec2::from_angle(-ball_vel.y.atan2(ball_vel.x));
-    let rel = (pos - balls[0]).rotate(along);
-    let min_cycle = ((rel.y.abs() / rsm).floor() as u32 + tackle_penalty).saturating_sub(pos_count);
+    let min_cycle = first_search_cycle(est, p, pos, balls, ball_vel, pos_count);
     let (near_cap, final_cap) = if opponent_dist.is_some() {
         (1, 10)
     } else {
@@ -587,6 +604,35 @@ pub fn player_reach_cycle(
         .dash_cycles(dash)
         .saturating_sub(unseen(n_turn, final_cap));
     ball_step.max(n_turn + n_dash.max(1))
+}
+
+/// The first cycle [`player_reach_cycle`] examines: the player's distance from the ball's line
+/// over `realSpeedMax`, plus a tackle's remaining cycles − 2, less `pos_count`.
+fn first_search_cycle(
+    est: &skills::ReachEstimate,
+    p: &crate::sim::state::PlayerState,
+    pos: Vec2,
+    balls: &[Vec2],
+    ball_vel: Vec2,
+    pos_count: u32,
+) -> u32 {
+    let along = Vec2::from_angle(-ball_vel.y.atan2(ball_vel.x));
+    let rel = (pos - balls[0]).rotate(along);
+    ((rel.y.abs() / est.real_speed_max).floor() as u32 + p.tackle_cycles.saturating_sub(2))
+        .saturating_sub(pos_count)
+}
+
+/// A floor of [`player_reach_cycle`] with the same inputs: it answers no cycle before
+/// [`first_search_cycle`], and beyond the cache at least the cache's length.
+fn player_reach_floor(
+    est: &skills::ReachEstimate,
+    p: &crate::sim::state::PlayerState,
+    pos: Vec2,
+    balls: &[Vec2],
+    ball_vel: Vec2,
+    pos_count: u32,
+) -> u32 {
+    first_search_cycle(est, p, pos, balls, ball_vel, pos_count).min(balls.len() as u32)
 }
 
 /// librcsc's `WorldModel::existKickableOpponent` (`updatePlayerStateCache`, HFO's fork): the
