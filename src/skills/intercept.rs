@@ -464,20 +464,8 @@ fn scan(
                 );
             }
             if n <= 3 {
-                for dir in [45.0, -45.0, 90.0, -90.0] {
-                    let rate = dash_dir_rate(cfg, dir);
-                    consider(
-                        mode.plan(
-                            p.body + dir * DEG,
-                            a_full * rate,
-                            per_power * rate,
-                            dir,
-                            false,
-                            false,
-                            bp,
-                        ),
-                        1,
-                    );
+                for dir in SIDE_DASH_DIRS {
+                    consider(mode.side_plan(cfg, p.body, a_full, per_power, dir, bp), 1);
                 }
             }
             if back {
@@ -497,6 +485,9 @@ fn scan(
     computed
 }
 
+/// The side-dash directions the short-step plans try without turning, degrees from the body.
+const SIDE_DASH_DIRS: [f64; 4] = [45.0, -45.0, 90.0, -90.0];
+
 /// One cycle's geometry for the intercept modes.
 struct Mode<'a> {
     n: usize,
@@ -511,6 +502,30 @@ struct Mode<'a> {
 }
 
 impl<'a> Mode<'a> {
+    /// A dash `dir` degrees off the body without turning (the power scaled by the server's
+    /// dash direction rate): [`Mode::plan`] along `body + dir`.
+    #[expect(clippy::too_many_arguments, reason = "the plan's inputs")]
+    fn side_plan(
+        &self,
+        cfg: &SimConfig,
+        body: f64,
+        a_full: f64,
+        per_power: f64,
+        dir: f64,
+        bp: Vec2,
+    ) -> Option<InterceptStep> {
+        let rate = dash_dir_rate(cfg, dir);
+        self.plan(
+            body + dir * DEG,
+            a_full * rate,
+            per_power * rate,
+            dir,
+            false,
+            false,
+            bp,
+        )
+    }
+
     /// The geometry of cycle `n`. The direction to the ball point and the heading tolerance
     /// depend on `w`, `dist` and `r` only, not on the dash mode, so they are computed here once
     /// for the up to five modes [`Mode::plan`] tries (the same expressions as before, so the
@@ -703,18 +718,9 @@ pub fn goalie_best_intercept(b: Body<'_>, opp_min: u32) -> Option<Command> {
             let side = || {
                 (n <= 3)
                     .then(|| {
-                        [45.0, -45.0, 90.0, -90.0].into_iter().find_map(|dir| {
-                            let rate = dash_dir_rate(cfg, dir);
-                            mode.plan(
-                                p.body + dir * DEG,
-                                a_full * rate,
-                                per_power * rate,
-                                dir,
-                                false,
-                                false,
-                                bp,
-                            )
-                            .map(|e| (e, false))
+                        SIDE_DASH_DIRS.into_iter().find_map(|dir| {
+                            mode.side_plan(cfg, p.body, a_full, per_power, dir, bp)
+                                .map(|e| (e, false))
                         })
                     })
                     .flatten()

@@ -97,7 +97,7 @@ impl Reach {
         let mut balls = [Vec2::ZERO; 31];
         let n_balls = ball_cache(ball, bv, cfg.ball.decay, &mut balls);
         // The others nearest the ball first, and a player whose first possible cycle
-        // ([`player_reach_floor`]) cannot beat its team's minimum so far is not computed (the
+        // ([`first_search_cycle`], or the cache's length) cannot beat its team's minimum so far is not computed (the
         // minima are those of all players).
         let mut order = [(0.0f64, 0usize); 22];
         let mut n_order = 0;
@@ -122,7 +122,10 @@ impl Reach {
             let mate = o.id.side == p.id.side;
             let min = if mate { r.mate_min } else { r.opp_min };
             let est = reach.get(cfg, o.player_type);
-            if player_reach_floor(est, o, o.pos, &balls[..n_balls], bv, age(i)) >= min {
+            // `player_reach_cycle` answers no cycle before its first searched one, and beyond
+            // the cache at least the cache's length.
+            let floor = first_search_cycle(est, o, o.pos, &balls[..n_balls], bv, age(i));
+            if floor.min(n_balls as u32) >= min {
                 continue;
             }
             let n = player_reach_cycle(
@@ -620,19 +623,6 @@ fn first_search_cycle(
     let rel = (pos - balls[0]).rotate(along);
     ((rel.y.abs() / est.real_speed_max).floor() as u32 + p.tackle_cycles.saturating_sub(2))
         .saturating_sub(pos_count)
-}
-
-/// A floor of [`player_reach_cycle`] with the same inputs: it answers no cycle before
-/// [`first_search_cycle`], and beyond the cache at least the cache's length.
-fn player_reach_floor(
-    est: &skills::ReachEstimate,
-    p: &crate::sim::state::PlayerState,
-    pos: Vec2,
-    balls: &[Vec2],
-    ball_vel: Vec2,
-    pos_count: u32,
-) -> u32 {
-    first_search_cycle(est, p, pos, balls, ball_vel, pos_count).min(balls.len() as u32)
 }
 
 /// librcsc's `WorldModel::existKickableOpponent` (`updatePlayerStateCache`, HFO's fork): the
