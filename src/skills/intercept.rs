@@ -504,7 +504,6 @@ struct Mode<'a> {
 impl<'a> Mode<'a> {
     /// A dash `dir` degrees off the body without turning (the power scaled by the server's
     /// dash direction rate): [`Mode::plan`] along `body + dir`.
-    #[expect(clippy::too_many_arguments, reason = "the plan's inputs")]
     fn side_plan(
         &self,
         cfg: &SimConfig,

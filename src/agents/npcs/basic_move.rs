@@ -640,16 +640,7 @@ pub fn exist_kickable_opponent(
 ) -> bool {
     let p = &state.players[me];
     let ball = state.ball.pos;
-    let nearest = state
-        .players
-        .iter()
-        .enumerate()
-        .filter(|&(i, o)| {
-            o.id.side != p.id.side && o.tackle_cycles == 0 && ages.get(i).copied().unwrap_or(0) <= 1
-        })
-        .map(|(_, o)| o)
-        .min_by(|a, b| a.pos.distance(ball).total_cmp(&b.pos.distance(ball)));
-    nearest.is_some_and(|o| {
+    nearest_to_ball(state, ages, me, false).is_some_and(|o| {
         let ka = cfg.kickable_area(&cfg.player_types[o.player_type]);
         let margin =
             (0.02 * ball.distance(p.pos)).min(0.25) + (0.02 * o.pos.distance(p.pos)).min(0.25);
@@ -666,7 +657,21 @@ pub fn exist_kickable_teammate(
     cfg: &SimConfig,
     me: usize,
 ) -> bool {
-    let p = &state.players[me];
+    let ball = state.ball.pos;
+    nearest_to_ball(state, ages, me, true)
+        .is_some_and(|o| o.pos.distance(ball) < cfg.kickable_area(&cfg.player_types[o.player_type]))
+}
+
+/// The teammate (`mates`) or opponent of `me` nearest the ball that librcsc's kickable tests
+/// look at: not tackling, and seen at most one cycle ago (`ages`, as in
+/// [`exist_kickable_opponent`]).
+fn nearest_to_ball<'a>(
+    state: &'a MatchState,
+    ages: &[u32],
+    me: usize,
+    mates: bool,
+) -> Option<&'a crate::sim::state::PlayerState> {
+    let side = state.players[me].id.side;
     let ball = state.ball.pos;
     state
         .players
@@ -674,13 +679,12 @@ pub fn exist_kickable_teammate(
         .enumerate()
         .filter(|&(i, o)| {
             i != me
-                && o.id.side == p.id.side
+                && (o.id.side == side) == mates
                 && o.tackle_cycles == 0
                 && ages.get(i).copied().unwrap_or(0) <= 1
         })
         .map(|(_, o)| o)
         .min_by(|a, b| a.pos.distance(ball).total_cmp(&b.pos.distance(ball)))
-        .is_some_and(|o| o.pos.distance(ball) < cfg.kickable_area(&cfg.player_types[o.player_type]))
 }
 
 /// librcsc's opponent control effect (`WorldModel::updateJustBeforeDecision`, "2008-04-18"):
