@@ -746,6 +746,8 @@ pub fn force_kick(state: &MatchState, ages: &[u32], cfg: &SimConfig, me: usize) 
 
 /// First cycle (≤ 30) at which a player can have the ball within `r`, turning (each turn at most
 /// 180/(1 + 5·speed) degrees) then dashing at full speed from its current motion; 1000 if never.
+/// A stand-in now used only by the simplified tackle's aim (librcsc's `TackleGenerator` has its
+/// own `predictOpponentReachStep`); the intercept table is [`Reach::of`].
 pub fn reach_ball(
     pos: Vec2,
     vel: Vec2,
