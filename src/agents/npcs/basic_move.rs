@@ -884,4 +884,120 @@ mod tests {
             mine
         );
     }
+
+    /// [`Reach::of`] without its floor: every counted player's [`player_reach_cycle`].
+    fn reach_plain(state: &MatchState, cfg: &SimConfig, me: usize) -> (u32, u32) {
+        let p = &state.players[me];
+        let (ball, bv) = (state.ball.pos, state.ball.vel);
+        let mut balls = [Vec2::ZERO; 31];
+        let n = ball_cache(ball, bv, cfg.ball.decay, &mut balls);
+        let mut est = skills::ReachCache::new();
+        let (mut mate, mut opp) = (1000, 1000);
+        for (i, o) in state.players.iter().enumerate() {
+            let is_mate = o.id.side == p.id.side;
+            if i == me || (is_mate && o.goalie) {
+                continue;
+            }
+            let c = player_reach_cycle(
+                cfg,
+                est.get(cfg, o.player_type),
+                o,
+                o.pos,
+                o.vel,
+                o.body,
+                &balls[..n],
+                bv,
+                (!is_mate).then(|| o.pos.distance(p.pos)),
+                0,
+            );
+            if is_mate {
+                mate = mate.min(c);
+            } else {
+                opp = opp.min(c);
+            }
+        }
+        (
+            if exist_kickable_teammate(state, &[], cfg, me) {
+                0
+            } else {
+                mate
+            },
+            if exist_kickable_opponent(state, &[], cfg, me) {
+                0
+            } else {
+                opp
+            },
+        )
+    }
+
+    /// Skipping the players whose first searchable cycle cannot beat their team's minimum keeps
+    /// the minima, and the own goalie never counts among the teammates: random 4-against-4
+    /// states (goalies at unum 1; positions over the pitch and clustered near the ball, speeds
+    /// up to the players' and the ball's maxima) give the same table as computing every player.
+    #[test]
+    fn reach_of_keeps_the_minima_and_leaves_the_own_goalie_out() {
+        let cfg = SimConfig::default();
+        let mut seed: u64 = 0x9e37_79b9_7f4a_7c15;
+        let mut next = move || {
+            seed = seed
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut cache = skills::ReachCache::new();
+        let mut goalie_fastest = 0;
+        for case in 0..300 {
+            let ball = Vec2::new(next() * 100.0 - 50.0, next() * 60.0 - 30.0);
+            let ball_vel = Vec2::from_angle(next() * 6.3) * (next() * 3.0);
+            let spread = if case % 2 == 0 { 8.0 } else { 60.0 };
+            let players: Vec<PlayerState> = (0..8)
+                .map(|k| {
+                    let side = if k < 4 { Side::Left } else { Side::Right };
+                    let pos = ball + Vec2::new(next() - 0.5, next() - 0.5) * spread;
+                    let mut p = PlayerState::new(
+                        PlayerId {
+                            side,
+                            unum: (k % 4 + 1) as u8,
+                        },
+                        k % 4 == 0,
+                        pos,
+                        &cfg.stamina,
+                    );
+                    p.vel = Vec2::from_angle(next() * 6.3) * (next() * 1.05);
+                    p.body = next() * 6.3 - 3.15;
+                    p
+                })
+                .collect();
+            let state = MatchState::play_on(players, ball, ball_vel);
+            for me in 0..8 {
+                let r = Reach::of(&state, &[], &cfg, me, &mut cache);
+                assert_eq!(
+                    (r.mate_min, r.opp_min),
+                    reach_plain(&state, &cfg, me),
+                    "case {case}, me {me}"
+                );
+            }
+            // With the goalie counted, would it have been the fastest teammate of player 1?
+            let goalie = &state.players[0];
+            let mut balls = [Vec2::ZERO; 31];
+            let n = ball_cache(ball, ball_vel, cfg.ball.decay, &mut balls);
+            let g = player_reach_cycle(
+                &cfg,
+                cache.get(&cfg, 0),
+                goalie,
+                goalie.pos,
+                goalie.vel,
+                goalie.body,
+                &balls[..n],
+                ball_vel,
+                None,
+                0,
+            );
+            goalie_fastest += usize::from(g < Reach::of(&state, &[], &cfg, 1, &mut cache).mate_min);
+        }
+        assert!(
+            goalie_fastest > 0,
+            "no case where leaving the goalie out matters"
+        );
+    }
 }
