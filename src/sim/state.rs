@@ -279,23 +279,38 @@ pub struct MatchState {
 
 impl Clone for MatchState {
     fn clone(&self) -> Self {
+        let MatchState {
+            time,
+            play_mode,
+            ball,
+            players,
+            referee,
+        } = self;
         MatchState {
-            time: self.time,
-            play_mode: self.play_mode,
-            ball: self.ball.clone(),
-            players: self.players.clone(),
-            referee: self.referee.clone(),
+            time: *time,
+            play_mode: *play_mode,
+            ball: ball.clone(),
+            players: players.clone(),
+            referee: referee.clone(),
         }
     }
 
     /// Field by field, so that the players' buffer is reused (no allocation once it is large
-    /// enough: the scripted players' scratch copies rely on this).
+    /// enough: the scripted players' scratch copies rely on this). Both functions destructure
+    /// every field, so a new one cannot be forgotten.
     fn clone_from(&mut self, source: &Self) {
-        self.time = source.time;
-        self.play_mode = source.play_mode;
-        self.ball = source.ball.clone();
-        self.players.clone_from(&source.players);
-        self.referee = source.referee.clone();
+        let MatchState {
+            time,
+            play_mode,
+            ball,
+            players,
+            referee,
+        } = source;
+        self.time = *time;
+        self.play_mode = *play_mode;
+        self.ball = ball.clone();
+        self.players.clone_from(players);
+        self.referee = referee.clone();
     }
 }
 

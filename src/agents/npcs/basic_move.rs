@@ -96,9 +96,8 @@ impl Reach {
         };
         let mut balls = [Vec2::ZERO; 31];
         let n_balls = ball_cache(ball, bv, cfg.ball.decay, &mut balls);
-        // The others nearest the ball first, and a player whose first possible cycle
-        // ([`first_search_cycle`], or the cache's length) cannot beat its team's minimum so far is not computed (the
-        // minima are those of all players).
+        // The others nearest the ball first; a player whose floor (below) cannot beat its
+        // team's minimum so far is not computed, so the minima are those of all players.
         let mut order = [(0.0f64, 0usize); 22];
         let mut n_order = 0;
         for (i, o) in state.players.iter().enumerate() {
@@ -168,7 +167,7 @@ pub struct BasicMove {
     recover_mode: bool,
     /// The reach estimates of the players' types (derived from the config, not saved).
     #[serde(skip)]
-    reach: skills::ReachCache,
+    estimates: skills::ReachCache,
 }
 
 impl BasicMove {
@@ -181,7 +180,7 @@ impl BasicMove {
         cfg: &SimConfig,
         me: usize,
     ) -> Command {
-        let r = Reach::of(state, ages, cfg, me, &mut self.reach);
+        let r = Reach::of(state, ages, cfg, me, &mut self.estimates);
         if let Some(c) = basic_tackle(state, cfg, me, &r) {
             return c;
         }

@@ -119,7 +119,7 @@ pub struct Goalie {
     /// The reach estimates of the other players' types, kept from cycle to cycle (derived data,
     /// rebuilt when absent or when the config's values differ, so not saved).
     #[serde(skip)]
-    reach: skills::ReachCache,
+    estimates: skills::ReachCache,
     /// The buffer of the world model's rested-ball copy (`basic_move::opponent_control_effect`;
     /// scratch space, not saved).
     #[serde(skip)]
@@ -141,11 +141,8 @@ struct View {
     ball_dist: f64,
     opps: [(Vec2, Vec2, f64); 11],
     n_opps: usize,
-    mates_kickable: bool,
-    opp_kickable: bool,
-    self_min: u32,
-    opp_min: u32,
-    mate_min: u32,
+    /// The goalie's intercept table (librcsc's, [`basic_move::Reach::of`]).
+    reach: basic_move::Reach,
 }
 
 impl Goalie {
@@ -156,7 +153,7 @@ impl Goalie {
             last: None,
             noop_count: 0,
             cycles: 0,
-            reach: skills::ReachCache::new(),
+            estimates: skills::ReachCache::new(),
             scratch: None,
         }
     }
@@ -257,7 +254,6 @@ impl Goalie {
         }
         // librcsc's intercept table, its own reach from its self-intercept table in goalie mode
         // (`interceptTable().selfStep()`).
-        let r = basic_move::Reach::of(state, &[], cfg, me, &mut self.reach);
         View {
             pos,
             vel: f(p.vel),
@@ -267,11 +263,7 @@ impl Goalie {
             ball_dist: pos.distance(ball),
             opps,
             n_opps,
-            mates_kickable: r.mate_kickable,
-            opp_kickable: r.opp_kickable,
-            self_min: r.self_min,
-            opp_min: r.opp_min,
-            mate_min: r.mate_min,
+            reach: basic_move::Reach::of(state, &[], cfg, me, &mut self.estimates),
         }
     }
 
@@ -304,29 +296,29 @@ impl Goalie {
     fn chase_situation(&self, v: &View) -> bool {
         let next = v.ball + v.ball_vel;
         if next.x < -44.5 && next.y.abs() < 10.01 {
-            if v.mates_kickable {
+            if v.reach.mate_kickable {
                 return false;
             }
-            if v.ball_dist < 3.0 && v.self_min <= 3 {
+            if v.ball_dist < 3.0 && v.reach.self_min <= 3 {
                 return true;
             }
-            if v.self_min > v.opp_min + 3 && v.opp_min < 7 {
+            if v.reach.self_min > v.reach.opp_min + 3 && v.reach.opp_min < 7 {
                 return false;
             }
             return true;
         }
-        if self.shot_moving(v) && v.self_min < v.opp_min {
+        if self.shot_moving(v) && v.reach.self_min < v.reach.opp_min {
             return true;
         }
-        let p = ball_at(v.ball, v.ball_vel, v.self_min);
+        let p = ball_at(v.ball, v.ball_vel, v.reach.self_min);
         let thr = 1.0 + 0.1 * v.ball_dist;
         if p.y.abs() > PENALTY_Y - thr || p.x > PENALTY_X - thr {
             return false;
         }
-        if v.mates_kickable && !v.opp_kickable {
+        if v.reach.mate_kickable && !v.reach.opp_kickable {
             return false;
         }
-        if v.opp_min + 2 <= v.self_min {
+        if v.reach.opp_min + 2 <= v.reach.self_min {
             return false;
         }
         let my_d = v.pos.distance(p);
@@ -339,7 +331,7 @@ impl Goalie {
 
     /// A shot on its way into the goal (npc.md §2.3 `shot_moving`).
     fn shot_moving(&self, v: &View) -> bool {
-        if v.ball_dist > 30.0 || v.ball.x > -34.5 || v.opp_kickable || v.mates_kickable {
+        if v.ball_dist > 30.0 || v.ball.x > -34.5 || v.reach.opp_kickable || v.reach.mate_kickable {
             return false;
         }
         if v.ball_vel.x.abs() < 0.1 {
@@ -383,7 +375,7 @@ impl Goalie {
             return (GoalieDecision::Tackle, c);
         }
         let catch = skills::catchable_area(cfg);
-        let p = ball_at(v.ball, v.ball_vel, v.self_min);
+        let p = ball_at(v.ball, v.ball_vel, v.reach.self_min);
         let thr = 1.0 + 0.1 * v.ball_dist;
         let in_box =
             |min_x: f64| p.x > min_x && p.x < PENALTY_X - thr && p.y.abs() < PENALTY_Y - thr;
@@ -407,9 +399,9 @@ impl Goalie {
         if (cross.is_none()
             || line_dist < 0.8 * catch
             || cross.is_some_and(|x| x.y.abs() > GOAL_Y + 3.0))
-            && !v.opp_kickable
+            && !v.reach.opp_kickable
         {
-            if v.self_min <= v.opp_min + 2 && in_box(-54.5) {
+            if v.reach.self_min <= v.reach.opp_min + 2 && in_box(-54.5) {
                 return intercept();
             }
             return (
@@ -447,25 +439,13 @@ impl Goalie {
     /// where our table keeps one; applied to it they favour late no-turn entries, and the
     /// goalie let in 13 % of `penalty`'s straight shots instead of 0.5 %.)
     fn intercept(&self, state: &MatchState, cfg: &SimConfig, me: usize, v: &View) -> Command {
-        let r = self.reach(v);
-        if let Some(c) = basic_move::charge_kickable_opponent(state, cfg, me, &r) {
+        if let Some(c) = basic_move::charge_kickable_opponent(state, cfg, me, &v.reach) {
             return c;
         }
         let b = Body::new(state, cfg, me);
-        skills::goalie_best_intercept(b, v.opp_min)
+        skills::goalie_best_intercept(b, v.reach.opp_min)
             .or_else(|| skills::intercept(b))
             .unwrap_or(Command::Turn { moment: 0.0 })
-    }
-
-    /// The view's intercept-table summary, for the field players' shared behaviours.
-    fn reach(&self, v: &View) -> basic_move::Reach {
-        basic_move::Reach {
-            self_min: v.self_min,
-            mate_min: v.mate_min,
-            opp_min: v.opp_min,
-            mate_kickable: v.mates_kickable,
-            opp_kickable: v.opp_kickable,
-        }
     }
 
     /// `GO_TO_CATCH_POINT`: dash forward or backward if the point is (nearly) straight ahead or behind,
@@ -535,7 +515,7 @@ impl Goalie {
             let tt = (-52.5 - v.ball.x) / v.ball_vel.x;
             (v.ball.y + v.ball_vel.y * tt).abs() < 8.01
         };
-        if !(v.opp_kickable || into_goal) {
+        if !(v.reach.opp_kickable || into_goal) {
             return None;
         }
         let _ = (state, me);
@@ -602,7 +582,7 @@ impl Goalie {
             if v.ball_vel.x > 1.0 {
                 return inc * 0.5;
             }
-            if v.opp_min <= 3 {
+            if v.reach.opp_min <= 3 {
                 return 100.0;
             }
             return if p.stamina < 5600.0 { inc * 0.7 } else { 60.0 };
@@ -621,12 +601,18 @@ impl Goalie {
         me: usize,
         v: &View,
     ) -> (GoalieDecision, Command) {
-        let step = if v.opp_kickable || v.mates_kickable {
+        let step = if v.reach.opp_kickable || v.reach.mate_kickable {
             0
         } else {
-            v.mate_min.min(v.opp_min).min(30)
+            v.reach.mate_min.min(v.reach.opp_min).min(30)
         };
-        let m = Goalie::target_point(v.ball, v.ball_vel, step, v.opp_min, v.opp_kickable);
+        let m = Goalie::target_point(
+            v.ball,
+            v.ball_vel,
+            step,
+            v.reach.opp_min,
+            v.reach.opp_kickable,
+        );
         let decision = GoalieDecision::BasicMove(m);
         // 1. Tackle.
         if let Some(c) = self.tackle(state, cfg, me, v) {
@@ -693,10 +679,10 @@ impl Goalie {
         }
         // 5. Correct x.
         if (m.x - v.pos.x).abs() >= 0.5
-            && ((!v.opp_kickable && v.opp_min >= 4) || v.ball_dist > 18.0)
+            && ((!v.reach.opp_kickable && v.reach.opp_min >= 4) || v.ball_dist > 18.0)
         {
             let pw = self.basic_power(state, cfg, me, v, m);
-            if !v.opp_kickable && v.ball_dist > 30.0 {
+            if !v.reach.opp_kickable && v.ball_dist > 30.0 {
                 let c = skills::go_to_point(Body::new(state, cfg, me), world(m), 0.5, pw)
                     .unwrap_or_else(|| {
                         let want = if v.body > 0.0 { 90f64 } else { -90.0 };
@@ -723,7 +709,7 @@ impl Goalie {
             && !wide
             && (nearest_opp > 7.0
                 || v.ball_dist > 20.0
-                || ((m.y - v.pos.y).abs() < 1.0 && !v.opp_kickable))
+                || ((m.y - v.pos.y).abs() < 1.0 && !v.reach.opp_kickable))
         {
             return (
                 decision,
